@@ -1,0 +1,34 @@
+# Set-up is automatic: every target that needs the environment depends on `install`.
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+export SDL_VIDEODRIVER ?= dummy
+export SDL_AUDIODRIVER ?= dummy
+
+.PHONY: install demo test lint bench-core clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: install
+	mkdir -p out
+	$(VENV)/bin/pathfollow run scenarios/moving.toml --gif out/demo.gif
+
+test: install
+	$(PY) -m pytest -q
+
+lint: install
+	$(VENV)/bin/ruff check pathfollow tests tools
+	$(VENV)/bin/ruff format --check pathfollow tests tools
+	$(VENV)/bin/mypy
+
+bench-core: install
+	$(PY) tools/bench_core.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,7 @@
+"""`python -m pathfollow` runs the command line."""
+
+import sys
+
+from pathfollow.cli import main
+
+sys.exit(main())

@@ -1,0 +1,270 @@
+"""Command line (contracts.md section 3): `run`, `check` and `list`.
+
+The CLI only parses and reports; the work lives in scenario.py, runner.py and render.py.
+Exit codes: 0 success (an episode that did not reach the player still succeeds),
+2 bad input (a one-line message per problem on stderr, never a traceback),
+1 an internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from pathfollow.controllers import UnknownControllerError, controller_names, make_controller
+from pathfollow.scenario import ScenarioError, bundled_scenarios, load_scenario
+
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_FPS = 20.0  # frames per simulated second in GIFs and frame dumps
+DEFAULT_SCALE = 20.0  # pixels per world unit: 800x800 for the 40x40 bundled worlds
+OVERLAYS = ("trail", "boids", "rings", "waypoint", "force")
+
+
+class BadInput(Exception):
+    """Bad input found by the CLI itself (flags, output paths)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="pathfollow", description=__doc__.splitlines()[0] if __doc__ else None)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run one episode")
+    run.add_argument("scenario", help="scenario file, or the name of a bundled scenario")
+    run.add_argument("--controller", help="controller name (see `pathfollow list`)")
+    run.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
+    run.add_argument("--boids", type=str, help="flock size; short for --set flock.count=N")
+    run.add_argument(
+        "--time-limit", type=str, help="seconds; short for --set scenario.time_limit=S"
+    )
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key by dotted path (repeatable)",
+    )
+    run.add_argument("--gif", type=Path, help="write an animated GIF of the episode")
+    run.add_argument("--frames", type=Path, help="write frame_00000.png ... into this directory")
+    run.add_argument("--trace", type=Path, help="write the per-step trace as CSV")
+    run.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    run.add_argument(
+        "--fps",
+        type=_positive_float,
+        default=DEFAULT_FPS,
+        help=f"frames per simulated second for --gif/--frames (default {DEFAULT_FPS:g})",
+    )
+    run.add_argument(
+        "--scale",
+        type=_positive_float,
+        default=DEFAULT_SCALE,
+        help=f"pixels per world unit (default {DEFAULT_SCALE:g})",
+    )
+    run.add_argument(
+        "--hide",
+        action="append",
+        default=[],
+        choices=OVERLAYS,
+        help="switch off a drawing overlay (repeatable)",
+    )
+
+    check = sub.add_parser("check", help="validate scenario files")
+    check.add_argument("scenarios", nargs="+")
+
+    sub.add_parser("list", help="list controllers and bundled scenarios")
+    return parser
+
+
+# ----------------------------------------------------------------------------- outputs
+
+
+def _check_writable_file(path: Path, flag: str) -> None:
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise BadInput(f"{flag} {path}: is a directory")
+    if not parent.is_dir():
+        raise BadInput(f"{flag} {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise BadInput(f"{flag} {path}: not writable")
+
+
+def _check_writable_dir(path: Path, flag: str) -> None:
+    if path.exists() and not path.is_dir():
+        raise BadInput(f"{flag} {path}: exists and is not a directory")
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not os.access(probe, os.W_OK):
+        raise BadInput(f"{flag} {path}: not writable")
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write a file by temporary file + rename, so a failure never leaves half a file."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+# ----------------------------------------------------------------------------- commands
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pathfollow.runner import FrameOptions, controller_for, run_episode
+
+    overrides = list(args.set)
+    if args.boids is not None:
+        overrides.append(f"flock.count={args.boids}")
+    if args.time_limit is not None:
+        overrides.append(f"scenario.time_limit={args.time_limit}")
+    scenario = load_scenario(args.scenario, overrides)
+    controller = controller_for(scenario, args.controller)
+    for flag, path in (("--gif", args.gif), ("--trace", args.trace)):
+        if path is not None:
+            _check_writable_file(path, flag)
+    if args.frames is not None:
+        _check_writable_dir(args.frames, "--frames")
+
+    frames = None
+    renderer = gif = frame_dir = None
+    if args.gif is not None or args.frames is not None:
+        from pathfollow import render
+
+        every = max(1, round(1.0 / (args.fps * scenario.dt)))
+        hidden = set(args.hide)
+        renderer = render.Renderer(
+            scenario, scale=args.scale, overlays=frozenset(o for o in OVERLAYS if o not in hidden)
+        )
+        if args.gif is not None:
+            gif = render.GifWriter(renderer.size, every * scenario.dt)
+        if args.frames is not None:
+            args.frames.mkdir(parents=True, exist_ok=True)
+            frame_dir = render.FrameDirWriter(args.frames)
+
+        def sink(frame: object) -> None:
+            assert renderer is not None
+            renderer.draw(frame)  # type: ignore[arg-type]
+            if gif is not None:
+                gif.add(renderer.indexed_bytes())
+            if frame_dir is not None:
+                frame_dir.add(renderer)
+
+        frames = FrameOptions(sink, every)
+
+    result, recorder = run_episode(
+        scenario, controller, args.seed, record_trace=args.trace is not None, frames=frames
+    )
+    if gif is not None:
+        gif.save(args.gif)
+    if args.trace is not None:
+        write_atomic(args.trace, recorder.trace_csv())
+
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        outcome = (
+            f"reached in {result.time_to_target:.2f} s"
+            if result.reached
+            else f"not reached (distance {result.final_distance:.2f} at {result.sim_time:.1f} s)"
+        )
+        print(f"{result.scenario} / {result.controller} / seed {result.seed}: {outcome}")
+        print(
+            f"  path {result.path_length:.2f} units, max penetration {result.max_penetration:.4f}, "
+            f"tunnelled {'yes' if result.tunnelled else 'no'}, "
+            f"realtime x{result.realtime_factor:.0f}, "
+            f"decision median {result.decision_ms_median:.4f} ms"
+        )
+        for label, path in (("gif", args.gif), ("frames", args.frames), ("trace", args.trace)):
+            if path is not None:
+                print(f"  {label}: {path}")
+    return EXIT_OK
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    status = EXIT_OK
+    for name in args.scenarios:
+        try:
+            load_scenario(name)
+        except ScenarioError as exc:
+            for problem in exc.problems:
+                print(problem, file=sys.stderr)
+            status = EXIT_BAD_INPUT
+        else:
+            print(f"{name}: ok")
+    return status
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    for name in controller_names():
+        make_controller(name)  # every registered name must construct
+        print(f"controller\t{name}")
+    for path in bundled_scenarios():
+        print(f"scenario\t{path.stem}\t{path}")
+    return EXIT_OK
+
+
+COMMANDS = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except ScenarioError as exc:
+        for problem in exc.problems:
+            print(problem, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (UnknownControllerError, BadInput) as exc:
+        print(f"pathfollow: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("pathfollow: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error: one line, traceback only on request
+        if os.environ.get("PATHFOLLOW_DEBUG"):
+            raise
+        print(
+            f"pathfollow: internal error: {type(exc).__name__}: {exc} "
+            "(set PATHFOLLOW_DEBUG=1 for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""Controller registry: name -> factory. `make_controller` names the valid choices on error."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from pathfollow.controllers.base import Controller
+from pathfollow.controllers.direct import DirectController
+
+_REGISTRY: dict[str, Callable[[], Controller]] = {
+    "direct": DirectController,
+}
+
+# The best controller we have; `run` uses it when neither the file nor a flag names one.
+DEFAULT_CONTROLLER = "direct"
+
+
+class UnknownControllerError(ValueError):
+    pass
+
+
+def controller_names() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def make_controller(name: str) -> Controller:
+    try:
+        factory = _REGISTRY[name]
+    except KeyError:
+        valid = ", ".join(controller_names())
+        raise UnknownControllerError(f"unknown controller {name!r} (valid: {valid})") from None
+    return factory()
+
+
+__all__ = [
+    "DEFAULT_CONTROLLER",
+    "Controller",
+    "UnknownControllerError",
+    "controller_names",
+    "make_controller",
+]

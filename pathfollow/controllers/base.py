@@ -1,0 +1,33 @@
+"""The controller protocol: `reset` once per episode, then `act` once per control tick.
+
+One algorithm per file behind one small base class, as in python-pathfinding and
+PythonRobotics (design.md, "Style"). A controller returns the follower's desired
+velocity in units/s; the world clips it to `follower.max_speed` and rejects non-finite
+values before they reach the physics.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from pathfollow.geometry import Vec
+from pathfollow.scenario import Scenario
+from pathfollow.world import Observation
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the episode runner drives. `name` is the registry name."""
+
+    name: str
+
+    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        """Prepare for a new episode. `rng` is the episode's generator (or a child of it)."""
+
+    def act(self, obs: Observation) -> Vec:
+        """Return the desired follower velocity (vx, vy) in units/s."""
+
+    def debug(self) -> dict[str, Vec | None]:
+        """Optional drawing hints for the renderer, e.g. {"waypoint": (x, y)}."""

@@ -1,0 +1,184 @@
+"""Pure 2D geometry helpers on plain float tuples (no physics, no numpy state).
+
+Sources: the segment-segment and point-segment distances follow Ericson, *Real-Time
+Collision Detection* (2005), sections 5.1.2 and 5.1.9; the convexity test is the usual
+cross-product sign test over consecutive edges (O'Rourke, *Computational Geometry in C*,
+1998, ch. 1); the law of cosines is the one the paper (Harsadi et al. 2021, eq. 3) uses.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+Vec = tuple[float, float]
+
+EPS = 1e-12  # units: tolerance for degenerate lengths and areas
+
+
+def sub(a: Vec, b: Vec) -> Vec:
+    return (a[0] - b[0], a[1] - b[1])
+
+
+def dot(a: Vec, b: Vec) -> float:
+    return a[0] * b[0] + a[1] * b[1]
+
+
+def cross(a: Vec, b: Vec) -> float:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def dist(a: Vec, b: Vec) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def rotate(v: Vec, angle: float) -> Vec:
+    """Rotate `v` counter-clockwise by `angle` radians."""
+    c, s = math.cos(angle), math.sin(angle)
+    return (c * v[0] - s * v[1], s * v[0] + c * v[1])
+
+
+def cosine_law_angle(a: float, b: float, c: float) -> float:
+    """Angle (radians) opposite side `b` in a triangle with sides a, b, c.
+
+    cos(beta) = (a^2 + c^2 - b^2) / (2 a c), the paper's equation (3). Degenerate
+    triangles (a or c of zero length) return 0: the angle is undefined, and 0 ranks
+    such a point as "straight ahead", never as a detour. The cosine is clamped to
+    [-1, 1] so rounding never produces NaN for collinear points.
+    """
+    if a <= EPS or c <= EPS:
+        return 0.0
+    cos_beta = (a * a + c * c - b * b) / (2.0 * a * c)
+    return math.acos(max(-1.0, min(1.0, cos_beta)))
+
+
+def point_segment_distance(p: Vec, a: Vec, b: Vec) -> float:
+    ab = sub(b, a)
+    denom = dot(ab, ab)
+    if denom <= EPS:
+        return dist(p, a)
+    t = max(0.0, min(1.0, dot(sub(p, a), ab) / denom))
+    return dist(p, (a[0] + t * ab[0], a[1] + t * ab[1]))
+
+
+def segments_intersect(a: Vec, b: Vec, c: Vec, d: Vec) -> bool:
+    """True when closed segments ab and cd share at least one point."""
+    d1 = cross(sub(b, a), sub(c, a))
+    d2 = cross(sub(b, a), sub(d, a))
+    d3 = cross(sub(d, c), sub(a, c))
+    d4 = cross(sub(d, c), sub(b, c))
+    if ((d1 > 0 > d2) or (d1 < 0 < d2)) and ((d3 > 0 > d4) or (d3 < 0 < d4)):
+        return True
+    # Collinear or touching cases: an endpoint lies on the other segment.
+    return (
+        point_segment_distance(c, a, b) <= EPS
+        or point_segment_distance(d, a, b) <= EPS
+        or point_segment_distance(a, c, d) <= EPS
+        or point_segment_distance(b, c, d) <= EPS
+    )
+
+
+def segment_segment_distance(a: Vec, b: Vec, c: Vec, d: Vec) -> float:
+    if segments_intersect(a, b, c, d):
+        return 0.0
+    return min(
+        point_segment_distance(a, c, d),
+        point_segment_distance(b, c, d),
+        point_segment_distance(c, a, b),
+        point_segment_distance(d, a, b),
+    )
+
+
+def signed_area(points: Sequence[Vec]) -> float:
+    """Shoelace area, positive for counter-clockwise winding."""
+    n = len(points)
+    return 0.5 * sum(cross(points[i], points[(i + 1) % n]) for i in range(n))
+
+
+def is_convex(points: Sequence[Vec]) -> bool:
+    """True for a simple convex polygon of non-zero area (collinear vertices allowed)."""
+    n = len(points)
+    if n < 3 or abs(signed_area(points)) <= EPS:
+        return False
+    sign = 0.0
+    turning = 0.0
+    for i in range(n):
+        e1 = sub(points[(i + 1) % n], points[i])
+        e2 = sub(points[(i + 2) % n], points[(i + 1) % n])
+        if math.hypot(*e1) <= EPS:
+            return False  # repeated vertex
+        z = cross(e1, e2)
+        if abs(z) > EPS:
+            if sign == 0.0:
+                sign = z
+            elif (z > 0) != (sign > 0):
+                return False
+        turning += math.atan2(z, dot(e1, e2))
+    # A star polygon turns the same way at every vertex but winds more than once.
+    return abs(abs(turning) - 2.0 * math.pi) < 1e-6
+
+
+def counter_clockwise(points: Sequence[Vec]) -> tuple[Vec, ...]:
+    pts = tuple(points)
+    return pts if signed_area(pts) > 0 else tuple(reversed(pts))
+
+
+def point_in_convex(p: Vec, poly: Sequence[Vec]) -> bool:
+    """Point inside or on a counter-clockwise convex polygon."""
+    n = len(poly)
+    return all(cross(sub(poly[(i + 1) % n], poly[i]), sub(p, poly[i])) >= -EPS for i in range(n))
+
+
+def segment_convex_distance(a: Vec, b: Vec, poly: Sequence[Vec]) -> float:
+    """Distance between segment ab and a counter-clockwise convex polygon (0 if they meet)."""
+    if point_in_convex(a, poly) or point_in_convex(b, poly):
+        return 0.0
+    n = len(poly)
+    return min(segment_segment_distance(a, b, poly[i], poly[(i + 1) % n]) for i in range(n))
+
+
+def box_vertices(center: Vec, size: Vec, angle: float) -> tuple[Vec, ...]:
+    """Corners of a box (counter-clockwise), `angle` in radians about its centre."""
+    hw, hh = size[0] / 2.0, size[1] / 2.0
+    corners = ((-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh))
+    return tuple((center[0] + r[0], center[1] + r[1]) for r in (rotate(c, angle) for c in corners))
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A segment swept by a disc of `radius` (a pymunk Segment shape)."""
+
+    a: Vec
+    b: Vec
+    radius: float
+
+    def distance_to_segment(self, p: Vec, q: Vec) -> float:
+        return segment_segment_distance(p, q, self.a, self.b) - self.radius
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        r = self.radius
+        return (
+            min(self.a[0], self.b[0]) - r,
+            min(self.a[1], self.b[1]) - r,
+            max(self.a[0], self.b[0]) + r,
+            max(self.a[1], self.b[1]) + r,
+        )
+
+
+@dataclass(frozen=True)
+class ConvexPolygon:
+    """A convex polygon, vertices counter-clockwise."""
+
+    vertices: tuple[Vec, ...]
+
+    def distance_to_segment(self, p: Vec, q: Vec) -> float:
+        return segment_convex_distance(p, q, self.vertices)
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        xs = [v[0] for v in self.vertices]
+        ys = [v[1] for v in self.vertices]
+        return (min(xs), min(ys), max(xs), max(ys))
+
+
+Piece = Capsule | ConvexPolygon

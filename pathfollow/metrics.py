@@ -1,0 +1,116 @@
+"""Episode measurements: the `Recorder` that watches each step and the `EpisodeResult`.
+
+Every field of contracts.md section 3 (`run --json`) is an attribute of EpisodeResult;
+the extra fields (where the deepest penetration happened, contact counts, substeps)
+extend the contract without renaming anything. The trace keeps one row per physics
+step, row 0 being the start state, so that two runs can be compared bit for bit.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from pathfollow.geometry import Vec
+
+TRACE_COLUMNS = (
+    "t",
+    "player_x",
+    "player_y",
+    "follower_x",
+    "follower_y",
+    "follower_vx",
+    "follower_vy",
+    "command_x",
+    "command_y",
+    "penetration",
+)
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    scenario: str
+    controller: str
+    seed: int
+    boids: int
+    reached: bool
+    time_to_target: float | None  # s of simulated time; None when not reached
+    steps: int  # physics steps (each dt long)
+    path_length: float  # units travelled by the follower
+    max_penetration: float  # units: deepest overlap with any wall or obstacle
+    tunnelled: bool  # the follower centre entered or crossed a wall in some step
+    decision_ms_median: float  # wall-clock ms per controller decision
+    decision_ms_p95: float
+    wall_s: float  # wall-clock seconds of the whole episode
+    realtime_factor: float  # simulated seconds / wall seconds
+    # Extensions beyond contracts section 3.
+    sim_time: float  # s simulated
+    final_distance: float  # units, follower centre to player centre at the end
+    penetration_time: float | None  # s: when the deepest overlap happened
+    penetration_into: str | None  # "walls[2]", "obstacles[0]", "boundary"
+    tunnel_steps: int  # steps in which tunnelling was detected
+    obstacle_contacts: int  # contact begin events with moving obstacles
+    wall_contacts: int  # contact begin events with walls and the boundary
+    dt: float  # s
+    substeps: int  # physics substeps per dt
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class Recorder:
+    """Accumulates the per-step measurements of one episode."""
+
+    def __init__(self, record_trace: bool) -> None:
+        self.record_trace = record_trace
+        self.rows: list[tuple[float, ...]] = []
+        self.path_length = 0.0
+        self.max_penetration = 0.0
+        self.penetration_time: float | None = None
+        self.penetration_into: str | None = None
+        self.tunnel_steps = 0
+        self.decision_s: list[float] = []
+        self._last: Vec | None = None
+
+    def record(
+        self,
+        t: float,
+        player: Vec,
+        follower: Vec,
+        velocity: Vec,
+        command: Vec,
+        penetration: float,
+        penetration_into: str,
+        tunnelled: bool,
+    ) -> None:
+        if self._last is not None:
+            self.path_length += math.dist(self._last, follower)
+        self._last = follower
+        if penetration > self.max_penetration:
+            self.max_penetration = penetration
+            self.penetration_time = t
+            self.penetration_into = penetration_into or None
+        if tunnelled:
+            self.tunnel_steps += 1
+        if self.record_trace:
+            self.rows.append((t, *player, *follower, *velocity, *command, penetration))
+
+    def decision_ms(self) -> tuple[float, float]:
+        if not self.decision_s:
+            return 0.0, 0.0
+        ms = np.asarray(self.decision_s) * 1000.0
+        return float(np.median(ms)), float(np.percentile(ms, 95))
+
+    def trace_csv(self) -> str:
+        """The trace as CSV text; floats are written with repr so they round-trip exactly."""
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(TRACE_COLUMNS)
+        for row in self.rows:
+            writer.writerow([repr(v) for v in row])
+        return out.getvalue()

@@ -1,0 +1,366 @@
+"""The simulated world: one pymunk 7 Space per episode, stepped at a fixed dt.
+
+Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
+for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
+their script exactly, the scripted player (not a physical body: the follower never
+pushes it), and the follower, a dynamic circle driven by the controller's velocity
+command and by collision response only.
+
+`World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
+and the design notes: fixed step, one call site). Collision handling uses pymunk 7's
+`Space.on_collision`. Each substep measures the follower's contact depth and checks
+that its centre neither entered nor crossed a wall ("tunnelling"; the segment-query
+test recommended in field-notes.md).
+
+Substep rule (documented in docs/physics.md): no body may move, relative to another,
+more than SAFE_FRACTION of the thinnest feature (follower radius, wall half-thickness,
+obstacle half-extent) nor more than PENETRATION_BUDGET in one substep. pymunk moves
+bodies before it resolves contacts, so first-contact overlap is about the relative
+speed times the substep; bounding that motion bounds penetration and rules out
+tunnelling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from pathfollow.geometry import Capsule, ConvexPolygon, Vec
+from pathfollow.motion import ScriptedPath
+from pathfollow.scenario import BoxShape, Scenario
+
+# Collision types and query categories.
+WALL, OBSTACLE, FOLLOWER = 1, 2, 3
+CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
+SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
+WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
+OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
+
+SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
+PENETRATION_BUDGET = 0.04  # units: max relative motion per substep (first-contact overlap)
+COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
+BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
+MAX_SUBSTEPS = 4096  # per dt: guard against absurd speed / thickness ratios
+
+
+_EMPTY_BOIDS = np.empty((0, 2))
+_EMPTY_BOIDS.flags.writeable = False
+
+
+class CommandError(ValueError):
+    """A controller returned a command the physics must not see (NaN, inf, wrong shape)."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Read-only snapshot a controller decides from. Arrays are not writeable."""
+
+    t: float  # s
+    follower: np.ndarray  # (2,) units
+    follower_velocity: np.ndarray  # (2,) units/s
+    player: np.ndarray  # (2,) units
+    player_velocity: np.ndarray  # (2,) units/s
+    obstacles: np.ndarray  # (M, 2) units, centres
+    obstacle_velocities: np.ndarray  # (M, 2) units/s
+    boids: np.ndarray  # (N, 2) units (empty until a flock exists)
+    world: World  # for line-of-sight queries; controllers must not step it
+
+
+def _frozen(values: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    arr = np.array(values, dtype=np.float64)
+    if shape is not None:
+        arr = arr.reshape(shape)
+    arr.flags.writeable = False
+    return arr
+
+
+def _min_half_width(vertices: tuple[Vec, ...]) -> float:
+    """Half the minimum width of a convex polygon (min over edges of the vertex spread)."""
+    best = math.inf
+    n = len(vertices)
+    for i in range(n):
+        (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
+        length = math.hypot(bx - ax, by - ay)
+        if length <= 0.0:
+            continue
+        spread = max(
+            abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
+        )
+        best = min(best, spread)
+    return best / 2.0
+
+
+def substeps_for(scenario: Scenario) -> int:
+    """Substeps per dt so no body moves more than a safe fraction of the thinnest feature."""
+    thin = [scenario.follower.radius, BOUNDARY_RADIUS]
+    for _, piece in scenario.wall_pieces():
+        if isinstance(piece, Capsule):
+            thin.append(piece.radius)
+        else:
+            thin.append(_min_half_width(piece.vertices))
+    fastest_obstacle = 0.0
+    for ob in scenario.obstacles:
+        fastest_obstacle = max(fastest_obstacle, ob.speed)
+        if isinstance(ob.shape, BoxShape):
+            thin.append(min(ob.shape.size) / 2.0)
+        else:
+            thin.append(ob.shape.radius)
+    closing_speed = scenario.follower.max_speed + fastest_obstacle  # units/s
+    limit = min(SAFE_FRACTION * min(thin), PENETRATION_BUDGET)  # units per substep
+    return max(1, min(MAX_SUBSTEPS, math.ceil(closing_speed * scenario.dt / limit - 1e-9)))
+
+
+class World:
+    """One episode's physics. `step(command)` advances by exactly `scenario.dt`."""
+
+    def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        self.scenario = scenario
+        self.rng = rng
+        self.dt = scenario.dt
+        self.substeps = substeps_for(scenario)
+        self.h = scenario.dt / self.substeps  # s per substep
+        self.steps = 0
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.collision_slop = COLLISION_SLOP
+        self.shape_labels: dict[pymunk.Shape, str] = {}
+        self._build_walls()
+        self._build_obstacles()
+        self._build_follower()
+        p = scenario.player
+        self.player_script = ScriptedPath(
+            (p.position, *p.path), p.speed, "loop" if p.loop else "once"
+        )
+        # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
+        self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
+        self._player_sample = self.player_script.sample(0.0)
+        # Per-step measurements, refreshed by step().
+        self.step_penetration = 0.0  # units, deepest overlap during the last step
+        self.step_penetration_label = ""
+        self.step_tunnelled = False
+        self.obstacle_contacts = 0  # contact begin events with moving obstacles
+        self.wall_contacts = 0  # contact begin events with walls and the boundary
+        self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
+        self.space.on_collision(
+            FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
+        )
+
+    # ------------------------------------------------------------------ construction
+
+    def _add_static(self, shape: pymunk.Shape, label: str) -> None:
+        shape.collision_type = WALL
+        shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self.shape_labels[shape] = label
+        self.space.add(shape)
+
+    def _build_walls(self) -> None:
+        static = self.space.static_body
+        for index, piece in self.scenario.wall_pieces():
+            label = f"walls[{index}]"
+            if isinstance(piece, Capsule):
+                self._add_static(pymunk.Segment(static, piece.a, piece.b, piece.radius), label)
+            elif isinstance(piece, ConvexPolygon):
+                self._add_static(pymunk.Poly(static, list(piece.vertices)), label)
+        w, h = self.scenario.size
+        r = BOUNDARY_RADIUS
+        corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
+        for i in range(4):
+            a, b = corners[i], corners[(i + 1) % 4]
+            self._add_static(pymunk.Segment(static, a, b, r), "boundary")
+
+    def _build_obstacles(self) -> None:
+        self.obstacle_scripts: list[ScriptedPath] = []
+        self.obstacle_bodies: list[pymunk.Body] = []
+        for i, ob in enumerate(self.scenario.obstacles):
+            script = ScriptedPath(ob.path, ob.speed, "loop" if ob.loop else "bounce")
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = script.position(0.0)
+            shape: pymunk.Shape
+            if isinstance(ob.shape, BoxShape):
+                body.angle = ob.shape.angle
+                shape = pymunk.Poly.create_box(body, ob.shape.size)
+            else:
+                shape = pymunk.Circle(body, ob.shape.radius)
+            shape.collision_type = OBSTACLE
+            shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            self.shape_labels[shape] = f"obstacles[{i}]"
+            self.space.add(body, shape)
+            self.obstacle_scripts.append(script)
+            self.obstacle_bodies.append(body)
+
+    def _build_follower(self) -> None:
+        f = self.scenario.follower
+        body = pymunk.Body(mass=1.0, moment=math.inf)
+        body.position = f.position
+        shape = pymunk.Circle(body, f.radius)
+        shape.collision_type = FOLLOWER
+        shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self.space.add(body, shape)
+        self.follower_body = body
+        self.follower_shape = shape
+        self.max_speed = f.max_speed
+
+    # ------------------------------------------------------------------ collisions
+
+    def _other(self, arbiter: pymunk.Arbiter) -> pymunk.Shape:
+        a, b = arbiter.shapes
+        return b if a is self.follower_shape else a
+
+    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        if self._other(arbiter).collision_type == OBSTACLE:
+            self.obstacle_contacts += 1
+        else:
+            self.wall_contacts += 1
+
+    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        points = arbiter.contact_point_set.points
+        if not points:
+            return
+        depth = -min(p.distance for p in points)
+        if depth > self.step_penetration:
+            self.step_penetration = depth
+            self.step_penetration_label = self.shape_labels.get(self._other(arbiter), "?")
+
+    # ------------------------------------------------------------------ stepping
+
+    @property
+    def t(self) -> float:
+        """Simulated time, s. Computed from the step count so it never drifts."""
+        return self.steps * self.dt
+
+    def _validated(self, command: Any) -> tuple[float, float]:
+        try:
+            vx, vy = (float(c) for c in command)
+        except (TypeError, ValueError):
+            raise CommandError(f"command must be 2 numbers (vx, vy), got {command!r}") from None
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise CommandError(f"command must be finite, got ({vx!r}, {vy!r})")
+        speed = math.hypot(vx, vy)
+        if speed > self.max_speed:
+            k = self.max_speed / speed
+            vx, vy = vx * k, vy * k
+        return vx, vy
+
+    def step(self, command: Any) -> None:
+        """Advance by one dt with the follower commanded to velocity `command` (units/s).
+
+        The command is clipped to the follower's max_speed. A non-finite or malformed
+        command raises CommandError before anything moves.
+        """
+        vx, vy = self._validated(command)
+        self.step_penetration = 0.0
+        self.step_penetration_label = ""
+        self.step_tunnelled = False
+        t0 = self.t
+        t1 = (self.steps + 1) * self.dt
+        h = self.h
+        # Obstacles on one straight leg for the whole step move linearly: one velocity
+        # does it. Those that turn within the step are set from the script per substep.
+        turning: list[tuple[ScriptedPath, pymunk.Body]] = []
+        samples = [script.sample(t1) for script in self.obstacle_scripts]
+        for script, ob_body, (x0, y0, _, _, leg0), (x1, y1, _, _, leg1) in zip(
+            self.obstacle_scripts,
+            self.obstacle_bodies,
+            self._obstacle_samples,
+            samples,
+            strict=True,
+        ):
+            if leg0 == leg1:
+                ob_body.velocity = ((x1 - x0) / self.dt, (y1 - y0) / self.dt)
+            else:
+                turning.append((script, ob_body))
+        body = self.follower_body
+        inv_h = body.mass / h  # kg/s: force per unit of velocity error
+        for k in range(self.substeps):
+            for script, ob_body in turning:
+                ts = t0 + k * h
+                xa, ya, _, _, _ = script.sample(ts)
+                xb, yb, _, _, _ = script.sample(ts + h)
+                ob_body.position = (xa, ya)
+                ob_body.velocity = ((xb - xa) / h, (yb - ya) / h)
+            # A force that brings the velocity to the command during this substep's
+            # velocity integration, which pymunk runs before the contact solver: the
+            # solver then removes any component into a wall. Setting body.velocity
+            # directly would be applied before collision detection and push the body
+            # into walls every substep.
+            v = body.velocity
+            body.force = ((vx - v.x) * inv_h, (vy - v.y) * inv_h)
+            before = body.position
+            self._physics_step(h)
+            self._check_tunnel(before, body.position)
+        self.steps += 1
+        # Snap to the script so obstacles sit exactly where it puts them at every step.
+        for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
+            ob_body.position = (x1, y1)
+        self._obstacle_samples = samples
+        self._player_sample = self.player_script.sample(t1)
+
+    def _physics_step(self, h: float) -> None:
+        self.space.step(h)  # the only call of space.step in the project
+
+    def _check_tunnel(self, before: pymunk.Vec2d, after: pymunk.Vec2d) -> None:
+        if not (math.isfinite(after.x) and math.isfinite(after.y)):
+            self.step_tunnelled = True
+            return
+        space = self.space
+        if before != after and space.segment_query_first(before, after, 0.0, WALL_FILTER):
+            self.step_tunnelled = True
+        inside = space.point_query_nearest(after, 0.0, SOLID_FILTER)
+        if inside is not None and inside.distance < 0.0:
+            self.step_tunnelled = True
+
+    # ------------------------------------------------------------------ reading
+
+    @property
+    def follower_position(self) -> Vec:
+        p = self.follower_body.position
+        return (p.x, p.y)
+
+    @property
+    def follower_velocity(self) -> Vec:
+        v = self.follower_body.velocity
+        return (v.x, v.y)
+
+    @property
+    def player_position(self) -> Vec:
+        x, y, _, _, _ = self._player_sample
+        return (x, y)
+
+    def obstacle_positions(self) -> list[Vec]:
+        return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
+
+    def observe(self) -> Observation:
+        n_obs = len(self._obstacle_samples)
+        px, py, pvx, pvy, _ = self._player_sample
+        return Observation(
+            t=self.t,
+            follower=_frozen(self.follower_position),
+            follower_velocity=_frozen(self.follower_velocity),
+            player=_frozen((px, py)),
+            player_velocity=_frozen((pvx, pvy)),
+            obstacles=_frozen([s[:2] for s in self._obstacle_samples], (n_obs, 2)),
+            obstacle_velocities=_frozen([s[2:4] for s in self._obstacle_samples], (n_obs, 2)),
+            boids=_EMPTY_BOIDS,
+            world=self,
+        )
+
+    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
+        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle)."""
+        flt = SOLID_FILTER if obstacles else WALL_FILTER
+        return self.space.segment_query_first(a, b, radius, flt) is None
+
+    def clearance(self, p: Vec) -> float:
+        """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
+        reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
+        info = self.space.point_query_nearest(p, reach, SOLID_FILTER)
+        return math.inf if info is None else float(info.distance)
