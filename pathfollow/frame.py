@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,7 +18,7 @@ class Frame:
     player: Vec  # units
     follower: Vec  # units
     obstacles: tuple[Vec, ...]  # units: obstacle centres, in scenario order
-    trail: tuple[Vec, ...]  # units: follower positions so far, oldest first
+    trail: Sequence[Vec]  # units: follower positions so far, oldest first (may be live)
     reached: bool  # the follower has reached the player
     controller: str = ""  # shown in the caption
     boids: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))  # (N, 2) units

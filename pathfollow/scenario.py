@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import reprlib
 import tomllib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -53,7 +54,7 @@ class PolylineWall:
 
     def pieces(self) -> tuple[Piece, ...]:
         r = self.thickness / 2.0
-        return tuple(Capsule(a, b, r) for a, b in zip(self.points, self.points[1:], strict=False))
+        return tuple(Capsule(a, b, r) for a, b in itertools.pairwise(self.points))
 
 
 @dataclass(frozen=True)
@@ -71,10 +72,10 @@ class BoxWall:
 
 @dataclass(frozen=True)
 class PolygonWall:
-    points: tuple[Vec, ...]  # counter-clockwise after loading
+    points: tuple[Vec, ...]  # as in the file, either winding
 
     def pieces(self) -> tuple[Piece, ...]:
-        return (ConvexPolygon(self.points),)
+        return (ConvexPolygon(counter_clockwise(self.points)),)
 
 
 Wall = PolylineWall | BoxWall | PolygonWall
@@ -199,13 +200,29 @@ class ScenarioError(ValueError):
 # ----------------------------------------------------------------------------- reading
 
 
+_SHORT_REPR = reprlib.Repr()
+_SHORT_REPR.maxlevel, _SHORT_REPR.maxlist, _SHORT_REPR.maxdict = 3, 6, 4
+_SHORT_REPR.maxstring = _SHORT_REPR.maxother = 40
+
+
 def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    """A short repr for messages: bounded in length and nesting depth."""
+    return _SHORT_REPR.repr(value)
 
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _finite_float(value: Any) -> float | None:
+    """The value as a finite float; None for non-numbers, NaN, inf and huge integers."""
+    if not _is_number(value):
+        return None
+    try:
+        x = float(value)
+    except OverflowError:  # a TOML integer beyond float range
+        return None
+    return x if math.isfinite(x) else None
 
 
 class _Reader:
@@ -264,8 +281,8 @@ class _Reader:
         if not _is_number(value):
             self.fail(key, f"expected a number, got {_show(value)}")
             return None
-        x = float(value)
-        if not math.isfinite(x):
+        x = _finite_float(value)
+        if x is None:
             self.fail(key, f"expected a finite number, got {_show(value)}")
             return None
         if low is not None and (x < low or (low_open and x == low)):
@@ -317,7 +334,7 @@ class _Reader:
         if (
             not isinstance(value, list)
             or len(value) != 2
-            or not all(_is_number(v) and math.isfinite(float(v)) for v in value)
+            or not all(_finite_float(v) is not None for v in value)
             or (positive and not all(float(v) > 0 for v in value))
         ):
             self.fail(key, f"expected {what}, got {_show(value)}")
@@ -393,7 +410,7 @@ def _read_wall(r: _Reader, raw: Any, key: str) -> Wall | None:
     if not is_convex(pts):
         r.fail(f"{key}.polygon", "polygon must be convex, simple and of non-zero area")
         return None
-    return PolygonWall(counter_clockwise(pts))
+    return PolygonWall(pts)
 
 
 def _read_obstacle(r: _Reader, raw: Any, key: str) -> Obstacle | None:
@@ -545,7 +562,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     """Validate a raw TOML document (as from `tomllib`) and build the `Scenario`."""
     r = _Reader(source)
     top = r.table(raw, "", _TOP, ("scenario", "player", "follower"))
-    if top is None or r.problems:
+    if top is None or not {"scenario", "player", "follower"} <= top.keys():
         raise ScenarioError(r.problems)
 
     meta = r.table(top["scenario"], "scenario", _SCENARIO_KEYS, ("name", "size")) or {}
@@ -568,7 +585,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     p_speed = r.number(pl, "speed", "player", 3.0, low=0.0)
     p_path = r.points(pl["path"], "player.path", 2) if "path" in pl else ()
     p_loop = r.boolean(pl, "loop", "player", False)
-    if p_loop and not p_path:
+    if p_loop and p_path == ():
         r.fail("player.loop", "loop = true needs a path")
 
     fo = r.table(top["follower"], "follower", _FOLLOWER_KEYS, ("position",)) or {}
@@ -681,10 +698,9 @@ def _parse_key_path(key: str) -> list[str | int] | None:
     parts: list[str | int] = []
     for token in key.split("."):
         name, _, rest = token.partition("[")
-        if not name and not parts:
+        if not name:
             return None
-        if name:
-            parts.append(name)
+        parts.append(name)
         while rest:
             index, sep, rest = rest.partition("]")
             if not sep or not index.isdigit() or (rest and not rest.startswith("[")):

@@ -355,9 +355,27 @@ class World:
         )
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
-        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle)."""
+        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle).
+
+        `Space.segment_query_first` with a radius misses shapes whose bounding box the
+        bare segment does not cross (Chipmunk's BB-tree walk ignores the radius; see
+        docs/physics.md), so candidates come from a bounding-box query inflated by the
+        radius and each is tested on its own.
+        """
         flt = SOLID_FILTER if obstacles else WALL_FILTER
-        return self.space.segment_query_first(a, b, radius, flt) is None
+        if radius <= 0.0:
+            return self.space.segment_query_first(a, b, 0.0, flt) is None
+        box = pymunk.BB(
+            min(a[0], b[0]) - radius,
+            min(a[1], b[1]) - radius,
+            max(a[0], b[0]) + radius,
+            max(a[1], b[1]) + radius,
+        )
+        for shape in self.space.bb_query(box, flt):
+            hit = shape.segment_query(a, b, radius)
+            if hit is not None and hit.shape is not None:
+                return False
+        return True
 
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""

@@ -1,0 +1,128 @@
+"""The command line: exit codes, one-line errors, JSON fields, trace and outputs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pathfollow.cli import main
+
+CONTRACT_FIELDS = {
+    "scenario",
+    "controller",
+    "seed",
+    "boids",
+    "reached",
+    "time_to_target",
+    "steps",
+    "path_length",
+    "max_penetration",
+    "tunnelled",
+    "decision_ms_median",
+    "decision_ms_p95",
+    "wall_s",
+    "realtime_factor",
+}
+
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+    return subprocess.run(
+        [sys.executable, "-m", "pathfollow", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+
+
+def test_run_json_has_every_contract_field() -> None:
+    proc = cli("run", "scenarios/moving.toml", "--json", "--seed", "4", "--boids", "90")
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)  # exactly one object, nothing else on stdout
+    assert result.keys() >= CONTRACT_FIELDS
+    assert result["scenario"] == "moving" and result["seed"] == 4 and result["boids"] == 90
+    assert result["reached"] is True and result["time_to_target"] > 0
+    assert result["tunnelled"] is False and result["max_penetration"] <= 0.1
+    assert result["realtime_factor"] > 0
+
+
+def test_not_reached_is_still_success(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "u_trap", "--time-limit", "2", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["reached"] is False and result["time_to_target"] is None
+    assert result["steps"] == 120
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["run", "scenarios/moving.toml", "--controller", "nope"], "valid: direct"),
+        (["run", "scenarios/moving.toml", "--set", "flock.count=-3"], "flock.count"),
+        (["run", "scenarios/moving.toml", "--set", "follower.max_sped=3"], "follower.max_sped"),
+        (["run", "scenarios/moving.toml", "--boids", "many"], "flock.count"),
+        (["run", "scenarios/moving.toml", "--seed", "-1"], "--seed"),
+        (["run", "no/such/file.toml"], "no such file"),
+        (["run", "scenarios/moving.toml", "--trace", "/no/such/dir/t.csv"], "does not exist"),
+        (["run", "scenarios/moving.toml", "--frobnicate"], "unrecognized"),
+        (["check", "no/such/file.toml"], "no such file"),
+        (["explode"], "invalid choice"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(args: list[str], fragment: str) -> None:
+    proc = cli(*args)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert fragment in lines[0]
+    assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_check(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        '[scenario]\nname = "b"\nsize = [10.0, 10.0]\n'
+        '[player]\nposition = [2.0, 5.0]\nspeed = "fast"\n'
+        "[follower]\nposition = [1.0, 1.0]\nradius = -1\n"
+    )
+    proc = cli("check", "scenarios/moving.toml", str(bad))
+    assert proc.returncode == 2
+    problems = proc.stderr.strip().splitlines()
+    assert {line.split(": ")[1] for line in problems} == {"player.speed", "follower.radius"}
+    assert all(line.startswith(str(bad)) for line in problems)
+    assert cli("check", *[str(p) for p in Path("scenarios").glob("*.toml")]).returncode == 0
+
+
+def test_list_names_controllers_and_scenarios(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["list"]) == 0
+    rows = [line.split("\t") for line in capsys.readouterr().out.splitlines()]
+    assert ["controller", "direct"] in rows
+    assert {r[1] for r in rows if r[0] == "scenario"} >= {"moving", "complex", "u_trap"}
+
+
+def test_trace_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "trace.csv"
+    assert main(["run", "moving", "--time-limit", "1.5", "--trace", str(trace), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    with trace.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:5] == ["t", "player_x", "player_y", "follower_x", "follower_y"]
+    assert len(rows) == result["steps"] + 2  # header, start state, one row per step
+    assert float(rows[1][0]) == 0.0
+    assert float(rows[-1][0]) == pytest.approx(result["steps"] / 60.0)
+    assert [float(v) for v in rows[1][3:5]] == [7.0, 7.0]
+
+
+def test_failed_run_keeps_the_old_trace(tmp_path: Path) -> None:
+    trace = tmp_path / "trace.csv"
+    trace.write_text("precious")
+    proc = cli("run", "moving", "--set", "flock.count=-1", "--trace", str(trace))
+    assert proc.returncode == 2
+    assert trace.read_text() == "precious"
+    assert list(tmp_path.iterdir()) == [trace]

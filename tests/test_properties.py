@@ -1,0 +1,93 @@
+"""Property tests: random wall layouts under random and absurd commands.
+
+Whatever the layout and however hard the follower is driven, its centre never enters
+or crosses a wall, its state stays finite, and a non-finite command is refused before
+it reaches the physics.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from pathfollow.scenario import ScenarioError, parse_scenario
+from pathfollow.world import CommandError, World
+
+from helpers import centre_hits, overlap
+
+SIZE = 30.0  # units
+
+coord = st.floats(1.0, SIZE - 1.0)
+polyline_wall = st.builds(
+    lambda pts, t: {"polyline": pts, "thickness": t},
+    st.lists(st.tuples(coord, coord).map(list), min_size=2, max_size=4),
+    st.floats(0.05, 2.0),
+)
+box_wall = st.builds(
+    lambda c, w, h, a: {"box": {"center": c, "size": [w, h], "angle": a}},
+    st.tuples(st.floats(5.0, SIZE - 5.0), st.floats(5.0, SIZE - 5.0)).map(list),
+    st.floats(0.1, 6.0),
+    st.floats(0.1, 6.0),
+    st.floats(-180.0, 180.0),
+)
+magnitude = st.sampled_from([0.0, 1.0, 5.0, 1e3, 1e9, 1e300])
+command = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), magnitude).map(
+    lambda c: (c[0] * c[2], c[1] * c[2])
+)
+
+
+def build(walls: list[dict[str, Any]], start: list[float], speed: float, dt: float) -> Any:
+    raw = {
+        "scenario": {"name": "prop", "size": [SIZE, SIZE], "dt": dt},
+        "player": {"position": [SIZE - 1.0, SIZE - 1.0]},
+        "follower": {"position": start, "max_speed": speed},
+        "walls": walls,
+    }
+    try:
+        return parse_scenario(raw, "prop.toml")
+    except ScenarioError:
+        return None
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    walls=st.lists(st.one_of(polyline_wall, box_wall), min_size=1, max_size=6),
+    start=st.tuples(coord, coord).map(list),
+    speed=st.sampled_from([1.0, 5.0, 20.0, 60.0]),
+    dt=st.sampled_from([1.0 / 60.0, 1.0 / 30.0, 1.0 / 15.0]),
+    commands=st.lists(command, min_size=1, max_size=8),
+)
+def test_random_layouts_never_tunnel(
+    walls: list[dict[str, Any]],
+    start: list[float],
+    speed: float,
+    dt: float,
+    commands: list[tuple[float, float]],
+) -> None:
+    scenario = build(walls, start, speed, dt)
+    assume(scenario is not None)
+    world = World(scenario, np.random.default_rng(0))
+    for k in range(120):
+        before = world.follower_position
+        world.step(commands[k % len(commands)])
+        after = world.follower_position
+        assert all(math.isfinite(v) for v in (*after, *world.follower_velocity))
+        assert not world.step_tunnelled, f"tunnelled at step {k + 1}"
+        assert centre_hits(scenario, before, after) is None, f"centre in a wall at step {k + 1}"
+        # Overlap stays well below the radius: the circle never sinks into a wall.
+        assert overlap(scenario, after, []) < 0.5 * scenario.follower.radius
+
+
+@given(bad=st.sampled_from([math.nan, math.inf, -math.inf]), other=st.floats(-10, 10))
+def test_non_finite_command_is_refused(bad: float, other: float) -> None:
+    scenario = build([], [5.0, 5.0], 5.0, 1.0 / 60.0)
+    world = World(scenario, np.random.default_rng(0))
+    for cmd in ((bad, other), (other, bad)):
+        with pytest.raises(CommandError, match="finite"):
+            world.step(cmd)
+    assert world.steps == 0 and world.follower_position == (5.0, 5.0)

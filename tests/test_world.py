@@ -1,0 +1,122 @@
+"""World physics: no tunnelling, bounded penetration, exact scripts, guarded commands."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pathfollow.runner import Episode, max_steps
+from pathfollow.scenario import load_scenario
+from pathfollow.world import SAFE_FRACTION, CommandError, World
+
+from helpers import centre_hits, overlap, scenario_from
+
+PENETRATION_BOUND = 0.1  # units (issue 2: contact depth in normal motion)
+
+
+def test_bundled_scenario_collisions(bundled_path: Path) -> None:
+    """Drive `direct` through a whole bundled scenario and check every step."""
+    scenario = load_scenario(bundled_path)
+    ep = Episode.start(scenario, "direct", 0)
+    world = ep.world
+    steps = min(max_steps(scenario), 1800)
+    deepest = 0.0
+    for k in range(steps):
+        before = world.follower_position
+        world.step(ep.controller.act(world.observe()))
+        after = world.follower_position
+        assert not world.step_tunnelled, f"world reported tunnelling at step {k + 1}"
+        hit = centre_hits(scenario, before, after)
+        assert hit is None, f"follower centre touched {hit} at step {k + 1}: {after}"
+        expected = [script.position(world.t) for script in world.obstacle_scripts]
+        actual = [(b.position.x, b.position.y) for b in world.obstacle_bodies]
+        assert actual == expected, f"obstacle off its script at step {k + 1}"
+        depth = overlap(scenario, after, expected)
+        assert depth <= PENETRATION_BOUND, f"overlap {depth:.4f} at step {k + 1}"
+        deepest = max(deepest, world.step_penetration)
+        if ep.reached():
+            break
+    assert deepest <= PENETRATION_BOUND
+
+
+def test_reported_penetration_matches_geometry() -> None:
+    scenario = scenario_from(walls=[{"box": {"center": [20.0, 20.0], "size": [4.0, 4.0]}}])
+    world = World(scenario, np.random.default_rng(0))
+    world.follower_body.position = (17.8, 20.0)  # circle overlaps the box face x=18 by 0.3
+    world.step((0.0, 0.0))
+    assert world.step_penetration == pytest.approx(0.3, abs=0.02)
+    assert world.step_penetration_label == "walls[0]"
+
+
+def test_tunnel_detector_fires_on_a_crossing() -> None:
+    scenario = scenario_from(walls=[{"polyline": [[20.0, 0.0], [20.0, 40.0]], "thickness": 0.2}])
+    world = World(scenario, np.random.default_rng(0))
+    world._check_tunnel(
+        world.follower_body.position.__class__(19.0, 5.0),
+        world.follower_body.position.__class__(21.0, 5.0),
+    )
+    assert world.step_tunnelled
+
+
+def test_substep_rule_on_fast_follower_and_thin_walls() -> None:
+    scenario = scenario_from(
+        scenario={"name": "fast", "size": [40.0, 40.0], "dt": 1.0 / 15.0},
+        follower={"position": [5.0, 20.0], "max_speed": 30.0},
+        walls=[{"polyline": [[20.0, 2.0], [20.0, 38.0]], "thickness": 0.05}],
+    )
+    world = World(scenario, np.random.default_rng(0))
+    per_substep = scenario.follower.max_speed * world.h
+    assert per_substep <= SAFE_FRACTION * 0.025 + 1e-12
+    for k in range(60):
+        before = world.follower_position
+        world.step((1e9, 0.0))  # far past max_speed: clipped to 30 units/s
+        assert centre_hits(scenario, before, world.follower_position) is None, k
+        assert not world.step_tunnelled
+    assert world.follower_position[0] < 20.0
+    assert world.follower_position[0] == pytest.approx(20.0 - 0.025 - 0.5, abs=0.05)
+
+
+def test_speed_is_capped() -> None:
+    world = World(scenario_from(), np.random.default_rng(0))
+    world.step((300.0, 400.0))
+    speed = math.hypot(*world.follower_velocity)
+    assert speed == pytest.approx(world.max_speed)
+
+
+@pytest.mark.parametrize(
+    "command",
+    [(math.nan, 0.0), (0.0, math.inf), (-math.inf, 1.0), "fast", (1.0,), (1.0, 2.0, 3.0), None],
+    ids=["nan", "inf", "-inf", "string", "one", "three", "none"],
+)
+def test_bad_command_never_reaches_the_physics(command: object) -> None:
+    world = World(scenario_from(), np.random.default_rng(0))
+    start = world.follower_position
+    with pytest.raises(CommandError):
+        world.step(command)
+    assert world.steps == 0
+    assert world.follower_position == start
+
+
+def test_player_walks_its_path_and_stands() -> None:
+    scenario = scenario_from(
+        player={"position": [30.0, 30.0], "speed": 2.0, "path": [[30.0, 30.0], [30.0, 20.0]]}
+    )
+    world = World(scenario, np.random.default_rng(0))
+    for _ in range(150):  # 2.5 s at 2 units/s
+        world.step((0.0, 0.0))
+    assert world.player_position == pytest.approx((30.0, 25.0))
+    for _ in range(600):
+        world.step((0.0, 0.0))
+    assert world.player_position == (30.0, 20.0)
+
+
+def test_line_of_sight() -> None:
+    scenario = scenario_from(walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 10.0]}}])
+    world = World(scenario, np.random.default_rng(0))
+    assert not world.line_of_sight((10.0, 20.0), (30.0, 20.0))
+    assert world.line_of_sight((10.0, 30.0), (30.0, 30.0))
+    assert not world.line_of_sight((10.0, 25.6), (30.0, 25.6), radius=0.8)  # swept disc grazes
+    assert world.clearance((10.0, 20.0)) == pytest.approx(9.0)
