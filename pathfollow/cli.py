@@ -13,11 +13,11 @@ import json
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from pathfollow.atomic import atomic_write_text
 from pathfollow.controllers import UnknownControllerError, controller_names, make_controller
 from pathfollow.scenario import ScenarioError, bundled_scenarios, load_scenario
 
@@ -129,18 +129,6 @@ def _check_writable_dir(path: Path, flag: str) -> None:
         raise BadInput(f"{flag} {path}: not writable")
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write a file by temporary file + rename, so a failure never leaves half a file."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 # ----------------------------------------------------------------------------- commands
 
 
@@ -192,7 +180,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if gif is not None:
         gif.save(args.gif)
     if args.trace is not None:
-        write_atomic(args.trace, recorder.trace_csv())
+        atomic_write_text(args.trace, recorder.trace_csv())
 
     if args.json:
         print(json.dumps(result.to_json()))

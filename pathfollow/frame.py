@@ -18,7 +18,7 @@ class Frame:
     player: Vec  # units
     follower: Vec  # units
     obstacles: tuple[Vec, ...]  # units: obstacle centres, in scenario order
-    trail: Sequence[Vec]  # units: follower positions so far, oldest first (may be live)
+    trail: Sequence[Vec]  # units: follower positions so far (one per frame), oldest first
     reached: bool  # the follower has reached the player
     controller: str = ""  # shown in the caption
     boids: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))  # (N, 2) units

@@ -32,17 +32,16 @@ save leaves any existing file untouched.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
-import secrets
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from enum import IntEnum
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Final
 
 import numpy as np
 
+from pathfollow.atomic import atomic_write
 from pathfollow.frame import Frame
 from pathfollow.geometry import Capsule, ConvexPolygon, Piece, Vec
 from pathfollow.scenario import Scenario
@@ -123,40 +122,6 @@ def canvas_size(world: Vec, scale: float) -> tuple[int, int]:
         max(1, math.ceil(world[0] * scale - 1e-9)),
         max(1, math.ceil(world[1] * scale - 1e-9)),
     )
-
-
-# ----------------------------------------------------------------------------- atomic files
-
-
-def _atomic_write(path: str | Path, write: Callable[[IO[bytes]], None], *, sync: bool) -> None:
-    """Write a file through `write(fh)` into a temporary sibling, then rename it onto `path`.
-
-    The temporary file is created with mode 0o666 minus the umask (as `open` would), not
-    0o600 as `tempfile.mkstemp` would, so the result has normal permissions. On any failure
-    the temporary file is removed and `path` is left as it was.
-    """
-    target = Path(path)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    for _ in range(100):
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)
-        except FileExistsError:
-            continue
-        break
-    else:  # pragma: no cover - 100 collisions of 32 random bits
-        raise FileExistsError(f"cannot create a temporary file next to {target}")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-            if sync:
-                fh.flush()
-                os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 def _indexed_image(size: tuple[int, int], indexed: bytes) -> Image.Image:
@@ -429,7 +394,7 @@ class Renderer:
     def save_png(self, path: str | Path) -> None:
         """Save the current image as an 8-bit palette PNG (atomically)."""
         im = _indexed_image(self.size, self.indexed_bytes())
-        _atomic_write(path, lambda fh: im.save(fh, format="PNG", compress_level=3), sync=False)
+        atomic_write(path, lambda fh: im.save(fh, format="PNG", compress_level=3), sync=False)
 
 
 # ----------------------------------------------------------------------------- GIF
@@ -549,7 +514,7 @@ class GifWriter:
             fh.write(last)
             fh.write(b";")
 
-        _atomic_write(path, write, sync=True)
+        atomic_write(path, write, sync=True)
 
 
 # ----------------------------------------------------------------------------- PNG frames

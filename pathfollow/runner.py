@@ -78,7 +78,7 @@ def _frame(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fram
         player=world.player_position,
         follower=world.follower_position,
         obstacles=tuple(world.obstacle_positions()),
-        trail=trail,  # the runner's live list: a sink draws it at once, never keeps it
+        trail=tuple(trail),
         reached=reached,
         controller=ep.controller.name,
         waypoint=hints.get("waypoint"),

@@ -48,3 +48,17 @@ def scenario_from(**sections: Any) -> Scenario:
     }
     raw.update(sections)
     return parse_scenario(raw, "test.toml")
+
+
+def piece_distance(p: Piece, q: Piece) -> float:
+    """Distance between two convex pieces (capsules or polygons); 0 when they overlap."""
+    from pathfollow.geometry import Capsule, point_in_convex
+
+    if isinstance(p, Capsule):
+        return max(0.0, q.distance_to_segment(p.a, p.b) - p.radius)
+    if isinstance(q, Capsule):
+        return piece_distance(q, p)
+    if any(point_in_convex(v, q.vertices) for v in p.vertices):
+        return 0.0
+    n = len(p.vertices)
+    return min(q.distance_to_segment(p.vertices[i], p.vertices[(i + 1) % n]) for i in range(n))
