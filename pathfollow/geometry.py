@@ -12,6 +12,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 Vec = tuple[float, float]
 
 EPS = 1e-12  # units: tolerance for degenerate lengths and areas
@@ -182,3 +184,15 @@ class ConvexPolygon:
 
 
 Piece = Capsule | ConvexPolygon
+
+
+def cosine_law_angles(a: np.ndarray | float, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Vectorised `cosine_law_angle`: angles (radians) opposite sides b; 0 where a or c is 0."""
+    a_arr = np.broadcast_to(np.asarray(a, dtype=np.float64), np.shape(b))
+    denom = 2.0 * a_arr * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos_beta = (a_arr * a_arr + c * c - b * b) / denom
+    angles: np.ndarray = np.where(
+        (a_arr > EPS) & (c > EPS), np.arccos(np.clip(cos_beta, -1.0, 1.0)), 0.0
+    )
+    return angles

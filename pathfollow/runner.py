@@ -81,6 +81,7 @@ def _frame(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fram
         trail=tuple(trail),
         reached=reached,
         controller=ep.controller.name,
+        boids=world.flock.positions(),
         waypoint=hints.get("waypoint"),
         force=hints.get("force"),
         finished=finished,

@@ -140,6 +140,14 @@ class FlockParams:
     goal: float = 1.0
     swarm_radius: float = 15.0  # units
     bounds: Vec = (35.0, 35.0)  # units
+    # Where the paper is silent (documented in flock.py):
+    neighbour_radius: float = 3.0  # units: cohesion and alignment act within this
+    separation_radius: float = 1.0  # units: separation acts within this
+    spawn_radius: float = 2.0  # units: boids start in a disc this wide around the follower
+    anchor: str = "follower"  # what the swarm radius is measured from: follower|player|spawn
+    avoid_range: float = 2.0  # units: obstacle repulsion starts this close
+    max_force: float = 10.0  # units/s^2: cap on each rule's steering force
+    containment: float = 10.0  # weight that steers boids back inside radius and bounds
 
 
 @dataclass(frozen=True)
@@ -365,6 +373,19 @@ _PLAYER_KEYS = {"position", "radius", "speed", "path", "loop"}
 _FOLLOWER_KEYS = {"position", "radius", "max_speed", "reach_distance", "controller"}
 _FLOCK_KEYS = set(FlockParams.__dataclass_fields__)
 _POTENTIAL_KEYS = set(PotentialParams.__dataclass_fields__)
+_POSITIVE_PARAMS = {
+    "k_attract",
+    "radius",
+    "range",
+    "max_speed",
+    "swarm_radius",
+    "neighbour_radius",
+    "separation_radius",
+    "spawn_radius",
+    "avoid_range",
+    "max_force",
+}
+ANCHORS = ("follower", "player", "spawn")
 _WALL_SHAPES = ("polyline", "box", "polygon")
 _OBSTACLE_SHAPES = ("box", "circle")
 
@@ -456,13 +477,18 @@ def _read_params(r: _Reader, raw: Any, key: str, cls: type[T], allowed: set[str]
         return None
     values: dict[str, Any] = {}
     ok = True
-    for name in allowed:
+    for name in cls.__dataclass_fields__:  # type: ignore[attr-defined]
         current = getattr(default, name)
         if name == "count":
             v: Any = r.integer(table, name, key, current, low=0, high=MAX_BOIDS)
+        elif name == "anchor":
+            v = r.string(table, name, key, current)
+            if v is not None and v not in ANCHORS:
+                r.fail(f"{key}.anchor", f"expected one of {', '.join(ANCHORS)}, got {v!r}")
+                v = None
         elif name == "bounds":
             v = r.pair(table[name], f"{key}.{name}", positive=True) if name in table else current
-        elif name in ("k_attract", "radius", "range", "max_speed", "swarm_radius"):
+        elif name in _POSITIVE_PARAMS:
             v = r.number(table, name, key, current, low=0.0, low_open=True)
         else:
             v = r.number(table, name, key, current, low=0.0)

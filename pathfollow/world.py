@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pymunk
 
+from pathfollow.flock import Flock, obstacle_rows
 from pathfollow.geometry import Capsule, ConvexPolygon, Vec
 from pathfollow.motion import ScriptedPath
 from pathfollow.scenario import BoxShape, Scenario
@@ -36,19 +37,20 @@ from pathfollow.scenario import BoxShape, Scenario
 # Collision types and query categories.
 WALL, OBSTACLE, FOLLOWER = 1, 2, 3
 CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
+CAT_CLEARANCE, CAT_QUERY = 0b1000, 0b10000  # inflated query-only copies, and their queries
 SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
 WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
 OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
+CLEARANCE_FILTER = pymunk.ShapeFilter(categories=CAT_QUERY, mask=CAT_CLEARANCE)
+_CLEARANCE_SHAPE_FILTER = pymunk.ShapeFilter(categories=CAT_CLEARANCE, mask=CAT_QUERY)
 
 SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
 PENETRATION_BUDGET = 0.04  # units: max relative motion per substep (first-contact overlap)
 COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
 BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
 MAX_SUBSTEPS = 4096  # per dt: guard against absurd speed / thickness ratios
-
-
-_EMPTY_BOIDS = np.empty((0, 2))
-_EMPTY_BOIDS.flags.writeable = False
+CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a follower
+# in ordinary contact (depth <= 0.03) is still outside every inflated shape
 
 
 class CommandError(ValueError):
@@ -66,7 +68,7 @@ class Observation:
     player_velocity: np.ndarray  # (2,) units/s
     obstacles: np.ndarray  # (M, 2) units, centres
     obstacle_velocities: np.ndarray  # (M, 2) units/s
-    boids: np.ndarray  # (N, 2) units (empty until a flock exists)
+    boids: np.ndarray  # (N, 2) units, the flock's positions
     world: World  # for line-of-sight queries; controllers must not step it
 
 
@@ -128,6 +130,7 @@ class World:
         self.space.gravity = (0.0, 0.0)
         self.space.collision_slop = COLLISION_SLOP
         self.shape_labels: dict[pymunk.Shape, str] = {}
+        self.inflation = max(0.0, scenario.follower.radius - CLEARANCE_SLACK)  # units
         self._build_walls()
         self._build_obstacles()
         self._build_follower()
@@ -138,6 +141,8 @@ class World:
         # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
         self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
         self._player_sample = self.player_script.sample(0.0)
+        self.flock = Flock(scenario, rng)
+        self._obstacle_rows = obstacle_rows(scenario, self.obstacle_positions())
         # Per-step measurements, refreshed by step().
         self.step_penetration = 0.0  # units, deepest overlap during the last step
         self.step_penetration_label = ""
@@ -159,20 +164,31 @@ class World:
         self.shape_labels[shape] = label
         self.space.add(shape)
 
+    def _add_clearance(self, shape: pymunk.Shape) -> None:
+        """A query-only copy grown by the follower radius: a ray against these is a
+        swept-disc test (Minkowski sum), one cheap `segment_query_first`."""
+        shape.sensor = True
+        shape.filter = _CLEARANCE_SHAPE_FILTER
+        self.space.add(shape)
+
     def _build_walls(self) -> None:
         static = self.space.static_body
+        grow = self.inflation
         for index, piece in self.scenario.wall_pieces():
             label = f"walls[{index}]"
             if isinstance(piece, Capsule):
                 self._add_static(pymunk.Segment(static, piece.a, piece.b, piece.radius), label)
+                self._add_clearance(pymunk.Segment(static, piece.a, piece.b, piece.radius + grow))
             elif isinstance(piece, ConvexPolygon):
                 self._add_static(pymunk.Poly(static, list(piece.vertices)), label)
+                self._add_clearance(pymunk.Poly(static, list(piece.vertices), radius=grow))
         w, h = self.scenario.size
         r = BOUNDARY_RADIUS
         corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
         for i in range(4):
             a, b = corners[i], corners[(i + 1) % 4]
             self._add_static(pymunk.Segment(static, a, b, r), "boundary")
+            self._add_clearance(pymunk.Segment(static, a, b, r + grow))
 
     def _build_obstacles(self) -> None:
         self.obstacle_scripts: list[ScriptedPath] = []
@@ -185,14 +201,19 @@ class World:
             if isinstance(ob.shape, BoxShape):
                 body.angle = ob.shape.angle
                 shape = pymunk.Poly.create_box(body, ob.shape.size)
+                grown: pymunk.Shape = pymunk.Poly.create_box(
+                    body, ob.shape.size, radius=self.inflation
+                )
             else:
                 shape = pymunk.Circle(body, ob.shape.radius)
+                grown = pymunk.Circle(body, ob.shape.radius + self.inflation)
             shape.collision_type = OBSTACLE
             shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
             shape.friction = 0.0
             shape.elasticity = 0.0
             self.shape_labels[shape] = f"obstacles[{i}]"
             self.space.add(body, shape)
+            self._add_clearance(grown)
             self.obstacle_scripts.append(script)
             self.obstacle_bodies.append(body)
 
@@ -304,6 +325,10 @@ class World:
             ob_body.position = (x1, y1)
         self._obstacle_samples = samples
         self._player_sample = self.player_script.sample(t1)
+        rows = self._obstacle_rows
+        for i, (x1, y1, _, _, _) in enumerate(samples):
+            rows[i, 1], rows[i, 2] = x1, y1
+        self.flock.step(self.dt, self.follower_position, self.player_position, rows)
 
     def _physics_step(self, h: float) -> None:
         self.space.step(h)  # the only call of space.step in the project
@@ -350,7 +375,7 @@ class World:
             player_velocity=_frozen((pvx, pvy)),
             obstacles=_frozen([s[:2] for s in self._obstacle_samples], (n_obs, 2)),
             obstacle_velocities=_frozen([s[2:4] for s in self._obstacle_samples], (n_obs, 2)),
-            boids=_EMPTY_BOIDS,
+            boids=_frozen(self.flock.positions()),
             world=self,
         )
 
@@ -376,6 +401,15 @@ class World:
             if hit is not None and hit.shape is not None:
                 return False
         return True
+
+    def clear_path(self, a: Vec, b: Vec) -> bool:
+        """True when the follower's disc can move straight from a to b without touching a
+        wall or a moving obstacle (as they are now). One ray against the inflated copies.
+
+        A start already inside an inflated shape (the follower pressed deeper than
+        CLEARANCE_SLACK into something) counts as blocked.
+        """
+        return self.space.segment_query_first(a, b, 0.0, CLEARANCE_FILTER) is None
 
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""

@@ -6,13 +6,16 @@ from collections.abc import Callable
 
 from pathfollow.controllers.base import Controller
 from pathfollow.controllers.direct import DirectController
+from pathfollow.controllers.potential import PAPER, PotentialFieldController
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
     "direct": DirectController,
+    "pf": PotentialFieldController,
+    "pf-paper": lambda: PotentialFieldController(PAPER, name="pf-paper"),
 }
 
 # The best controller we have; `run` uses it when neither the file nor a flag names one.
-DEFAULT_CONTROLLER = "direct"
+DEFAULT_CONTROLLER = "pf"
 
 
 class UnknownControllerError(ValueError):

@@ -1,0 +1,328 @@
+"""`pf` and `pf-paper`: the paper's attractive potential field with boid waypoints.
+
+Harsadi, Asmiatun and Putri (2021), sections 2.6, 2.7 and 3.1. The follower is pulled
+toward its target by the attractive force of Khatib's potential field, F_att = k1 * rho
+(eq. 2). The player carries a field of radius 30 split into areas (rings) 5 wide; boids
+and the follower are classified by ring. When an obstacle lies on the way (a swept
+line-of-sight test of the follower's disc against walls and moving obstacles,
+`World.clear_path`), the follower considers the boids in its ring or closer; for boid A,
+follower B and player C the angle beta at B comes from the law of cosines (eq. 3),
+cos(beta) = (a^2 + c^2 - b^2) / (2 a c) with a = |BC|, b = |CA|, c = |AB|; the boids are
+sorted by beta and one becomes the tentative target. Attraction toward the player
+resumes when the player is in sight again.
+
+`pf-paper` is that text as literally as it allows: candidates are the boids in the
+follower's ring or closer that the follower can see (a boid it cannot reach is no
+"leap"), the largest beta wins ("if angle beta is bigger, boid position gets further
+with the obstacles"), the follower chases that boid itself with F_att = k1 * rho toward
+it, and keeps it until it reaches it, sees the player, or loses sight of it. Nothing
+else: no stall recovery, no avoidance of moving obstacles beyond what the boids do.
+
+`pf` is the improved default. Its departures, each switchable for the ablation in
+docs/pf.md:
+1. `cost_to_go`: candidates are ranked by |B - A| + D(A), where D is the geodesic
+   cost-to-go to the player over the static walls (a navigation function,
+   navfield.py; Barraquand and Latombe 1991), with beta as the tie-break, instead of
+   by the largest beta alone. The ring filter is dropped: it forbids the detours away
+   from the player that U-traps and long walls need. The cells of the navigation
+   field's downhill path are candidates too, so a waypoint exists even where no boid is
+   visible. This removes APF's local minima.
+2. `fixed_waypoint`: the waypoint is the boid's position when it was chosen, not the
+   moving boid, so the follower runs a straight leg instead of chasing a boid that
+   wanders off; it is reviewed every `REVIEW_S` for a better one.
+3. `full_speed`: the speed is k1 times the distance to the *player* (capped at
+   max_speed), not to the waypoint, so the follower does not slow down at every
+   intermediate waypoint.
+4. `avoid_moving`: a velocity-obstacle check over sampled velocities (Fiorini and
+   Shiller, IJRR 17(7), 1998) steers around moving obstacles predicted to come within
+   reach in the next `HORIZON_S`, so the follower is not struck or pinched.
+5. `stall_recovery`: if the distance to the player has not shrunk by `STALL_PROGRESS`
+   in `STALL_WINDOW_S`, the follower drops its waypoint and follows the navigation
+   field's path alone for `RECOVERY_S`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathfollow.geometry import Vec, cosine_law_angles
+from pathfollow.navfield import NavigationField
+from pathfollow.scenario import BoxShape, Scenario
+from pathfollow.world import Observation, World
+
+REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
+MAX_VISIBILITY_CHECKS = 48  # boid line-of-sight tests per waypoint choice
+DESCENT_CELLS = 80  # navigation-field cells looked ahead for path waypoints
+HORIZON_S = 1.0  # s: how far ahead moving obstacles are predicted
+AVOID_MARGIN = 0.3  # units of extra clearance kept from moving obstacles
+SENSE_RANGE = 6.0  # units beyond an obstacle's extent at which it is considered
+STALL_WINDOW_S = 1.5  # s
+STALL_PROGRESS = 0.5  # units the distance to the player must shrink per window
+RECOVERY_S = 1.0  # s spent on the navigation path after a stall
+HEADINGS = 24  # sampled directions for the velocity-obstacle check
+
+
+@dataclass(frozen=True)
+class PfOptions:
+    """Which departures from the paper are on (all on: `pf`; all off: `pf-paper`)."""
+
+    cost_to_go: bool = True
+    fixed_waypoint: bool = True
+    full_speed: bool = True
+    avoid_moving: bool = True
+    stall_recovery: bool = True
+
+
+PAPER = PfOptions(False, False, False, False, False)
+
+
+class PotentialFieldController:
+    def __init__(self, options: PfOptions = PfOptions(), name: str = "pf") -> None:
+        self.options = options
+        self.name = name
+        self.waypoint: Vec | None = None
+        self.command: Vec = (0.0, 0.0)
+
+    # ------------------------------------------------------------------ episode
+
+    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        pot = scenario.potential
+        self.k1 = pot.k_attract  # 1/s
+        self.field_radius = pot.radius  # units
+        self.ring_width = pot.range  # units
+        self.radius = scenario.follower.radius
+        self.max_speed = scenario.follower.max_speed
+        self.reach_waypoint = scenario.follower.radius  # units
+        self.waypoint = None
+        self.waypoint_boid = -1  # index of the chased boid (pf-paper)
+        self.next_review = 0.0
+        self.recover_until = -1.0
+        self.history: deque[tuple[float, float]] = deque()
+        self.command = (0.0, 0.0)
+        self.rng = rng
+        self.nav: NavigationField | None = None
+        if self.options.cost_to_go or self.options.stall_recovery:
+            self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
+        extents = []
+        for ob in scenario.obstacles:
+            if isinstance(ob.shape, BoxShape):
+                extents.append(math.hypot(*ob.shape.size) / 2.0)
+            else:
+                extents.append(ob.shape.radius)
+        self.obstacle_extent = np.array(extents, dtype=np.float64)
+
+    def debug(self) -> dict[str, Vec | None]:
+        return {"waypoint": self.waypoint, "force": self.command}
+
+    # ------------------------------------------------------------------ rings
+
+    def ring(self, distance: np.ndarray | float) -> np.ndarray:
+        """Area index around the player: 0 for [0, range), ...; outside the field -> last+1."""
+        outside = math.ceil(self.field_radius / self.ring_width)
+        d = np.asarray(distance, dtype=np.float64)
+        rings: np.ndarray = np.where(
+            d < self.field_radius, np.floor(d / self.ring_width), outside
+        ).astype(np.int64)
+        return rings
+
+    # ------------------------------------------------------------------ decisions
+
+    def act(self, obs: Observation) -> Vec:
+        world = obs.world
+        f = (float(obs.follower[0]), float(obs.follower[1]))
+        p = (float(obs.player[0]), float(obs.player[1]))
+        t = obs.t
+        if world.clear_path(f, p):
+            self.waypoint, self.waypoint_boid = None, -1
+            target = p
+        else:
+            if self.options.fixed_waypoint:
+                self._update_fixed_waypoint(obs, world, f, p, t)
+            else:
+                self._update_boid_waypoint(obs, world, f, p)
+            target = self.waypoint if self.waypoint is not None else p
+        velocity = self._attraction(f, p, target)
+        if self.options.avoid_moving and obs.obstacles.shape[0]:
+            velocity = self._avoid_moving(obs, world, f, velocity)
+        if self.options.stall_recovery:
+            self._watch_progress(t, math.dist(f, p))
+        self.command = velocity
+        return velocity
+
+    def _attraction(self, f: Vec, p: Vec, target: Vec) -> Vec:
+        dx, dy = target[0] - f[0], target[1] - f[1]
+        rho = math.hypot(dx, dy)
+        if rho < 1e-12:
+            return (0.0, 0.0)
+        magnitude = self.k1 * (math.dist(f, p) if self.options.full_speed else rho)
+        magnitude = min(magnitude, self.max_speed)
+        return (dx / rho * magnitude, dy / rho * magnitude)
+
+    # pf-paper: chase the boid with the largest beta -----------------------------
+
+    def _update_boid_waypoint(self, obs: Observation, world: World, f: Vec, p: Vec) -> None:
+        boids = obs.boids
+        i = self.waypoint_boid
+        if 0 <= i < boids.shape[0]:
+            wp = (float(boids[i, 0]), float(boids[i, 1]))
+            if math.dist(f, wp) > self.reach_waypoint and world.clear_path(f, wp):
+                self.waypoint = wp
+                return
+        self.waypoint_boid = self._largest_beta_boid(boids, world, f, p)
+        if self.waypoint_boid >= 0:
+            b = boids[self.waypoint_boid]
+            self.waypoint = (float(b[0]), float(b[1]))
+        else:
+            self.waypoint = None
+
+    def _largest_beta_boid(self, boids: np.ndarray, world: World, f: Vec, p: Vec) -> int:
+        if boids.shape[0] == 0:
+            return -1
+        to_player = np.hypot(boids[:, 0] - p[0], boids[:, 1] - p[1])  # b = |CA|
+        to_follower = np.hypot(boids[:, 0] - f[0], boids[:, 1] - f[1])  # c = |AB|
+        a = math.dist(f, p)  # a = |BC|
+        eligible = (self.ring(to_player) <= self.ring(a)) & (to_follower > self.reach_waypoint)
+        beta = cosine_law_angles(a, to_player, to_follower)
+        order = np.flatnonzero(eligible)[np.argsort(-beta[eligible], kind="stable")]
+        for i in order[:MAX_VISIBILITY_CHECKS]:
+            if world.clear_path(f, (float(boids[i, 0]), float(boids[i, 1]))):
+                return int(i)
+        return -1
+
+    # pf: fixed waypoints ranked by cost-to-go -----------------------------------
+
+    def _update_fixed_waypoint(
+        self, obs: Observation, world: World, f: Vec, p: Vec, t: float
+    ) -> None:
+        wp = self.waypoint
+        keep = (
+            wp is not None
+            and t < self.next_review
+            and math.dist(f, wp) > self.reach_waypoint
+            and world.clear_path(f, wp)
+        )
+        if keep:
+            return
+        self.next_review = t + REVIEW_S
+        self.waypoint = self._best_point(obs, world, f, p, boids=t >= self.recover_until)
+
+    def _best_point(
+        self, obs: Observation, world: World, f: Vec, p: Vec, boids: bool
+    ) -> Vec | None:
+        """The visible point with the lowest estimated cost |F - A| + cost(A).
+
+        First the navigation field's downhill path is scanned from the follower until
+        it goes out of sight (a farther visible point on it is never worse, by the
+        triangle inequality); then only boids that could beat that are checked for
+        visibility, best first.
+        """
+        best: Vec | None = None
+        best_score = math.inf
+        nav = self.nav
+        if nav is not None:
+            nav.to(p)
+            misses = 0
+            for c in nav.descend(f, DESCENT_CELLS)[1:]:
+                q = nav.centre(c)
+                if world.clear_path(f, q):
+                    best, misses = q, 0
+                elif best is not None or misses >= 3:
+                    break
+                else:
+                    misses += 1
+            if best is not None:
+                best_score = self._scores(np.array([best]), f, p)[0]
+        if boids and obs.boids.shape[0]:
+            points = obs.boids
+            score = self._scores(points, f, p)
+            to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
+            better = (score < best_score) & (to_follower > self.reach_waypoint)
+            order = np.flatnonzero(better)[np.argsort(score[better], kind="stable")]
+            for i in order[:MAX_VISIBILITY_CHECKS]:
+                q = (float(points[i, 0]), float(points[i, 1]))
+                if world.clear_path(f, q):
+                    return q
+        return best
+
+    def _scores(self, points: np.ndarray, f: Vec, p: Vec) -> np.ndarray:
+        to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
+        to_player = np.hypot(points[:, 0] - p[0], points[:, 1] - p[1])
+        beta = cosine_law_angles(math.dist(f, p), to_player, to_follower)
+        if self.options.cost_to_go and self.nav is not None:
+            score = to_follower + self.nav.cost(points)
+        else:
+            score = to_follower + to_player
+        result: np.ndarray = score + 1e-3 * beta  # the paper's angle breaks ties
+        return result
+
+    # moving obstacles -----------------------------------------------------------
+
+    def _avoid_moving(self, obs: Observation, world: World, f: Vec, desired: Vec) -> Vec:
+        rel = obs.obstacles - obs.follower  # (M, 2) obstacle centres relative to us
+        reach = self.obstacle_extent + self.radius + AVOID_MARGIN
+        near = np.hypot(rel[:, 0], rel[:, 1]) < reach + SENSE_RANGE
+        if not near.any():
+            return desired
+        rel, ob_v, reach = rel[near], obs.obstacle_velocities[near], reach[near]
+        want = np.array(desired)
+        if _first_contact(want[None, :], rel, ob_v, reach)[0] >= HORIZON_S:
+            return desired
+        speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
+        angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
+        cand = np.concatenate(
+            [np.column_stack((s * np.cos(angles), s * np.sin(angles))) for s in speeds]
+            + [np.zeros((1, 2))]
+        )
+        contact = _first_contact(cand, rel, ob_v, reach)
+        # Prefer safe velocities close to the desired one; unsafe ones by later contact.
+        cost = np.hypot(*(cand - want).T) + 3.0 * self.max_speed * np.maximum(
+            0.0, 1.0 - contact / HORIZON_S
+        )
+        for i in np.argsort(cost, kind="stable")[:8]:
+            v = (float(cand[i, 0]), float(cand[i, 1]))
+            ahead = (f[0] + v[0] * 0.2, f[1] + v[1] * 0.2)
+            if (v[0] == 0.0 and v[1] == 0.0) or world.clear_path(f, ahead):
+                return v
+        return desired
+
+    # stalls -----------------------------------------------------------------------
+
+    def _watch_progress(self, t: float, distance: float) -> None:
+        history = self.history
+        history.append((t, distance))
+        while history and t - history[0][0] > STALL_WINDOW_S:
+            oldest_t, oldest_d = history.popleft()
+            if t - oldest_t >= STALL_WINDOW_S and oldest_d - distance < STALL_PROGRESS:
+                if distance > 2.0 * self.reach_waypoint and t >= self.recover_until:
+                    self.recover_until = t + RECOVERY_S
+                    self.waypoint = None
+                    self.next_review = t
+                history.clear()
+                break
+
+
+def _first_contact(
+    velocities: np.ndarray, rel: np.ndarray, ob_v: np.ndarray, reach: np.ndarray
+) -> np.ndarray:
+    """For each candidate velocity (K, 2), the first time (s, capped at HORIZON_S) at
+    which any obstacle (relative centre rel (M, 2), velocity ob_v, contact distance
+    reach) comes within reach, moving in straight lines."""
+    u = velocities[:, None, :] - ob_v[None, :, :]  # (K, M, 2) our velocity relative to it
+    d = rel[None, :, :]  # (1, M, 2)
+    uu = np.sum(u * u, axis=2)
+    ud = np.sum(u * d, axis=2)
+    dd = np.sum(d * d, axis=2)
+    r2 = reach[None, :] ** 2
+    # |d - u t|^2 = r^2  ->  uu t^2 - 2 ud t + (dd - r2) = 0 ; earliest root in [0, H]
+    disc = ud * ud - uu * (dd - r2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_hit = np.where(uu > 1e-12, (ud - np.sqrt(np.maximum(disc, 0.0))) / uu, np.inf)
+    t_hit = np.where(disc < 0.0, np.inf, t_hit)
+    inside = dd < r2
+    t_hit = np.where(inside, 0.0, np.where(t_hit < 0.0, np.inf, t_hit))
+    first: np.ndarray = np.minimum(t_hit.min(axis=1), HORIZON_S)
+    return first

@@ -1,0 +1,160 @@
+"""Navigation function: geodesic cost-to-go to a goal over the static walls.
+
+A numerical potential field without local minima (Barraquand and Latombe, "Robot Motion
+Planning: A Distributed Representation Approach", IJRR 10(6), 1991): the free cells of
+an occupancy grid (walls inflated by the follower radius) get their shortest 8-connected
+path length to the goal cell, by Dijkstra's algorithm with no corner cutting (diagonal
+cost sqrt(2) cells, as in the MovingAI convention). `pf` uses it to rank boid waypoints
+by cost-to-go, which removes the classic APF failure in U-shaped traps and behind long
+walls (design.md, "The method"). Moving obstacles are not in the grid: they are dynamic
+and handled by line of sight and local avoidance.
+
+The search is one numba-compiled function over flat arrays and a binary heap.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numba
+import numpy as np
+
+from pathfollow.distance_field import DistanceField, wall_distance_field
+from pathfollow.geometry import Vec
+from pathfollow.scenario import Scenario
+
+DEFAULT_CELL = 0.5  # units
+
+
+@numba.njit(cache=True)
+def _dijkstra(free: np.ndarray, nx: int, ny: int, goal: int, cell: float) -> np.ndarray:
+    n = nx * ny
+    dist = np.full(n, np.inf)
+    dist[goal] = 0.0
+    heap = [(0.0, goal)]
+    diag = cell * math.sqrt(2.0)
+    while heap:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
+            continue
+        ux, uy = u % nx, u // nx
+        for dy in range(-1, 2):
+            vy = uy + dy
+            if vy < 0 or vy >= ny:
+                continue
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                vx = ux + dx
+                if vx < 0 or vx >= nx:
+                    continue
+                v = vy * nx + vx
+                if not free[v]:
+                    continue
+                if dx != 0 and dy != 0:
+                    if not free[uy * nx + vx] or not free[vy * nx + ux]:
+                        continue  # no corner cutting
+                    nd = d + diag
+                else:
+                    nd = d + cell
+                if nd < dist[v]:
+                    dist[v] = nd
+                    heapq.heappush(heap, (nd, v))
+    return dist
+
+
+@numba.njit(cache=True)
+def _downhill(dist: np.ndarray, free: np.ndarray, nx: int, ny: int) -> np.ndarray:
+    """For each cell, its lowest-cost legal neighbour (itself at the goal or a dead end)."""
+    n = nx * ny
+    nxt = np.arange(n)
+    for u in range(n):
+        if not np.isfinite(dist[u]):
+            continue
+        ux, uy = u % nx, u // nx
+        best_d = dist[u]
+        for dy in range(-1, 2):
+            vy = uy + dy
+            if vy < 0 or vy >= ny:
+                continue
+            for dx in range(-1, 2):
+                vx = ux + dx
+                if (dx == 0 and dy == 0) or vx < 0 or vx >= nx:
+                    continue
+                v = vy * nx + vx
+                if dx != 0 and dy != 0 and (not free[uy * nx + vx] or not free[vy * nx + ux]):
+                    continue
+                if dist[v] < best_d:
+                    best_d = dist[v]
+                    nxt[u] = v
+    return nxt
+
+
+class NavigationField:
+    """Free-cell grid of a scenario's static walls; `to(goal)` gives cost-to-go fields."""
+
+    def __init__(self, scenario: Scenario, clearance: float, cell: float = DEFAULT_CELL) -> None:
+        w, h = scenario.size
+        self.cell = cell
+        self.nx, self.ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
+        xs = (np.arange(self.nx) + 0.5) * cell
+        ys = (np.arange(self.ny) + 0.5) * cell
+        cx, cy = np.meshgrid(xs, ys)
+        field: DistanceField = wall_distance_field(scenario)
+        self.free = np.ascontiguousarray((field.sample(cx, cy) >= clearance).ravel())
+        self._goal_cell = -1
+        self.dist = np.full(self.nx * self.ny, np.inf)
+        self.next = np.arange(self.nx * self.ny)
+
+    def cell_of(self, p: Vec) -> int:
+        i = min(max(int(p[0] / self.cell), 0), self.nx - 1)
+        j = min(max(int(p[1] / self.cell), 0), self.ny - 1)
+        return j * self.nx + i
+
+    def centre(self, index: int) -> Vec:
+        return ((index % self.nx + 0.5) * self.cell, (index // self.nx + 0.5) * self.cell)
+
+    def nearest_free(self, p: Vec) -> int:
+        """The free cell nearest to p (p's own cell when it is free)."""
+        c = self.cell_of(p)
+        if self.free[c]:
+            return c
+        idx = np.flatnonzero(self.free)
+        if idx.size == 0:
+            return c
+        xs = (idx % self.nx + 0.5) * self.cell
+        ys = (idx // self.nx + 0.5) * self.cell
+        return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
+
+    def to(self, goal: Vec) -> bool:
+        """Point the field at `goal`; True when it had to be recomputed."""
+        g = self.nearest_free(goal)
+        if g == self._goal_cell:
+            return False
+        self._goal_cell = g
+        self.dist = _dijkstra(self.free, self.nx, self.ny, g, self.cell)
+        self.next = _downhill(self.dist, self.free, self.nx, self.ny)
+        return True
+
+    def cost(self, points: np.ndarray) -> np.ndarray:
+        """Cost-to-go (units) of points (N, 2): their cell's value plus the offset to it."""
+        i = np.clip((points[:, 0] / self.cell).astype(np.intp), 0, self.nx - 1)
+        j = np.clip((points[:, 1] / self.cell).astype(np.intp), 0, self.ny - 1)
+        cx, cy = (i + 0.5) * self.cell, (j + 0.5) * self.cell
+        offset = np.hypot(points[:, 0] - cx, points[:, 1] - cy)
+        result: np.ndarray = self.dist[j * self.nx + i] + offset
+        return result
+
+    def descend(self, start: Vec, steps: int) -> list[int]:
+        """Cells visited walking downhill from start's nearest free cell, up to `steps`."""
+        u = self.nearest_free(start)
+        path = [u]
+        nxt = self.next
+        for _ in range(steps):
+            v = int(nxt[u])
+            if v == u:
+                break
+            path.append(v)
+            u = v
+        return path
