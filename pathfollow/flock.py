@@ -25,13 +25,21 @@ Choices where the paper is silent (all are `[flock]` keys, see contracts.md):
   "flock released from the agent"), outside walls and obstacles, with random headings at
   cruise speed, drawn from the episode's generator.
 - Obstacle repulsion acts within `avoid_range` 2 units of a wall (signed distance field,
-  distance_field.py) or a moving obstacle (exact box and circle distances), growing
-  linearly as the boid gets closer.
+  distance_field.py) or a moving obstacle (exact box and circle distances). Its
+  direction is the sum of the outward normals, each weighted by closeness
+  (1 - d / avoid_range); like every rule its strength is the capped steering force.
+- `max_neighbours` 12: a boid heeds at most this many neighbours, taken in cell-scan
+  order (topological interaction, as measured in starling flocks: Ballerini et al.,
+  PNAS 105(4), 2008), so a dense flock costs boids x 12, not boids squared.
 
 Boids never end inside a wall or a moving obstacle: a move that would bring a boid
-within `WALL_MARGIN` of a wall is refused (the boid stays and its velocity is reflected),
-and a boid that a moving obstacle runs into is pushed out to the obstacle's surface.
-They may overlap each other.
+within the wall margin of a wall is refused (the boid stays and its velocity is
+reflected), a boid that a moving obstacle runs into is pushed out to the obstacle's
+surface, and a boid squeezed where neither works takes the old place of the next boid
+that is still clear. Boid moves are substepped to stay below the margin. The margin is
+`WALL_MARGIN`, or 0.75 of the field's cell on huge worlds, above the field's
+interpolation error. If spawning finds no room, the remaining boids start on the
+follower. Boids may overlap each other.
 
 The per-step update is one numba-compiled kernel (no Python loop over boids), with a
 uniform-grid cell list for neighbours (Hockney and Eastwood, *Computer Simulation Using
@@ -53,12 +61,12 @@ WALL_MARGIN = 0.1  # units: boids keep this far from walls (> SDF interpolation 
 SPAWN_TRIES = 12  # rounds of rejection sampling, each with a wider disc
 MAX_CELLS = 256  # cell-list cells per side at most
 
-# Obstacle rows passed to the kernel: kind (0 circle, 1 box), cx, cy, a, b, cos, sin
-# where a is the radius or half-width and b the half-height.
-OBSTACLE_COLUMNS = 7
+# Obstacle rows passed to the kernel: kind (0 circle, 1 box), cx, cy, a, b, cos, sin,
+# bounding radius, where a is the radius or half-width and b the half-height.
+OBSTACLE_COLUMNS = 8
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _sdf(values: np.ndarray, cell: float, x: float, y: float) -> float:
     ny, nx = values.shape
     fx = min(max(x / cell, 0.0), nx - 1.000001)
@@ -67,10 +75,11 @@ def _sdf(values: np.ndarray, cell: float, x: float, y: float) -> float:
     tx, ty = fx - ix, fy - iy
     top: float = values[iy, ix] * (1.0 - tx) + values[iy, ix + 1] * tx
     bottom: float = values[iy + 1, ix] * (1.0 - tx) + values[iy + 1, ix + 1] * tx
-    return top * (1.0 - ty) + bottom * ty
+    value: float = top * (1.0 - ty) + bottom * ty
+    return value
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _sdf_normal(values: np.ndarray, cell: float, x: float, y: float) -> tuple[float, float]:
     e = 0.5 * cell
     gx = _sdf(values, cell, x + e, y) - _sdf(values, cell, x - e, y)
@@ -81,7 +90,7 @@ def _sdf_normal(values: np.ndarray, cell: float, x: float, y: float) -> tuple[fl
     return gx / g, gy / g
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _obstacle_distance(ob: np.ndarray, x: float, y: float) -> tuple[float, float, float]:
     """Signed distance from (x, y) to one obstacle row, and the outward normal there."""
     dx, dy = x - ob[1], y - ob[2]
@@ -106,7 +115,29 @@ def _obstacle_distance(ob: np.ndarray, x: float, y: float) -> tuple[float, float
     return d, c * nlx - s * nly, s * nlx + c * nly
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def _valid(
+    sdf: np.ndarray, sdf_cell: float, obstacles: np.ndarray, x: float, y: float, margin: float
+) -> bool:
+    """Outside every wall by the margin and outside every moving obstacle."""
+    if _sdf(sdf, sdf_cell, x, y) < margin:
+        return False
+    for o in range(obstacles.shape[0]):
+        if not _far(obstacles[o], x, y, 0.0) and _obstacle_distance(obstacles[o], x, y)[0] <= 0.0:
+            return False
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _far(ob: np.ndarray, x: float, y: float, distance: float) -> bool:
+    """True when (x, y) is surely more than `distance` from the obstacle (bounding circle)."""
+    dx: float = x - ob[1]
+    dy: float = y - ob[2]
+    reach: float = ob[7] + distance
+    return dx * dx + dy * dy > reach * reach
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _steer(
     dx: float, dy: float, vx: float, vy: float, max_speed: float, max_force: float
 ) -> tuple[float, float]:
@@ -121,7 +152,7 @@ def _steer(
     return fx, fy
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _flock_step(
     px: np.ndarray,
     py: np.ndarray,
@@ -144,7 +175,7 @@ def _flock_step(
     neigh_r, sep_r, min_speed, max_speed = params[0], params[1], params[2], params[3]
     w_sep, w_ali, w_coh, w_avoid, w_goal = params[4], params[5], params[6], params[7], params[8]
     swarm_r, w_contain, avoid_range, max_force = params[9], params[10], params[11], params[12]
-    margin = params[13]
+    margin, max_neighbours = params[13], int(params[14])
     neigh_r2, sep_r2 = neigh_r * neigh_r, sep_r * sep_r
     m = obstacles.shape[0]
 
@@ -179,7 +210,7 @@ def _flock_step(
                 if gx < 0 or gx >= ncx:
                     continue
                 j = head[gy * ncx + gx]
-                while j != -1:
+                while j != -1 and count < max_neighbours:
                     if j != i:
                         dx, dy = px[j] - pix, py[j] - piy
                         d2 = dx * dx + dy * dy
@@ -217,6 +248,8 @@ def _flock_step(
             av_x += nx * k
             av_y += ny * k
         for o in range(m):
+            if _far(obstacles[o], pix, piy, avoid_range):
+                continue
             d, nx, ny = _obstacle_distance(obstacles[o], pix, piy)
             if d < avoid_range:
                 k = (avoid_range - d) / avoid_range
@@ -260,15 +293,25 @@ def _flock_step(
                 wx, wy = wx - 2.0 * vn * nx, wy - 2.0 * vn * ny
             qx, qy = pix, piy
         # Never inside a moving obstacle: push out to its surface (plus the margin).
+        pushed = False
         for o in range(m):
+            if _far(obstacles[o], qx, qy, margin):
+                continue
             d, nx, ny = _obstacle_distance(obstacles[o], qx, qy)
             if d < margin:
-                rx, ry = qx + nx * (margin - d), qy + ny * (margin - d)
-                if _sdf(sdf, sdf_cell, rx, ry) >= margin:
-                    qx, qy = rx, ry
+                pushed = True
+                qx, qy = qx + nx * (margin - d), qy + ny * (margin - d)
                 vn = wx * nx + wy * ny
                 if vn < 0.0:
                     wx, wy = wx - 2.0 * vn * nx, wy - 2.0 * vn * ny
+        if pushed and not _valid(sdf, sdf_cell, obstacles, qx, qy, margin):
+            # Squeezed between an obstacle and a wall (or two obstacles): take the old
+            # place of the next boid that is still clear.
+            for k in range(1, n):
+                j = (i + k) % n
+                if _valid(sdf, sdf_cell, obstacles, px[j], py[j], margin):
+                    qx, qy = px[j], py[j]
+                    break
         npx[i], npy[i], nvx[i], nvy[i] = qx, qy, wx, wy
     px[:] = npx
     py[:] = npy
@@ -289,9 +332,10 @@ def obstacle_rows(scenario: Scenario, positions: list[Vec]) -> np.ndarray:
                 ob.shape.size[1] / 2,
                 math.cos(ob.shape.angle),
                 math.sin(ob.shape.angle),
+                math.hypot(*ob.shape.size) / 2,
             )
         else:
-            row[:] = (0.0, x, y, ob.shape.radius, 0.0, 1.0, 0.0)
+            row[:] = (0.0, x, y, ob.shape.radius, 0.0, 1.0, 0.0, ob.shape.radius)
     return rows
 
 
@@ -301,6 +345,10 @@ class Flock:
     def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
         self.scenario = scenario
         p = scenario.flock
+        self.field: DistanceField = wall_distance_field(scenario)
+        # Interpolation error of the field is at most cell * sqrt(2) / 2: keep clear of it.
+        wall_margin = max(WALL_MARGIN, 0.75 * self.field.cell)
+        self.margin = wall_margin
         self.params = np.array(
             [
                 p.neighbour_radius,
@@ -316,23 +364,28 @@ class Flock:
                 p.containment,
                 p.avoid_range,
                 p.max_force,
-                WALL_MARGIN,
+                wall_margin,
+                p.max_neighbours,
             ],
             dtype=np.float64,
         )
         w, h = scenario.size
         bw, bh = min(p.bounds[0], w), min(p.bounds[1], h)
         self.bounds = np.array([(w - bw) / 2, (h - bh) / 2, (w + bw) / 2, (h + bh) / 2])
-        self.field: DistanceField = wall_distance_field(scenario)
         self.spawn_point = scenario.follower.position
-        self.px, self.py, self.vx, self.vy = self._spawn(rng, p.count)
+        px, py, vx, vy = self._spawn(rng, p.count)
+        self.pos = np.column_stack((px, py))  # (N, 2) units
+        self.vel = np.column_stack((vx, vy))  # (N, 2) units/s
+        # Column views the kernel updates in place.
+        self.px, self.py = self.pos[:, 0], self.pos[:, 1]
+        self.vx, self.vy = self.vel[:, 0], self.vel[:, 1]
 
     def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        ok = self.field.sample(x, y) >= 2.0 * WALL_MARGIN
+        ok = self.field.sample(x, y) >= 2.0 * self.margin
         rows = obstacle_rows(self.scenario, [ob.path[0] for ob in self.scenario.obstacles])
         for row in rows:
             d = np.array([_obstacle_distance(row, a, b)[0] for a, b in zip(x, y, strict=True)])
-            ok &= d >= 2.0 * WALL_MARGIN
+            ok &= d >= 2.0 * self.margin
         result: np.ndarray = ok
         return result
 
@@ -359,6 +412,10 @@ class Flock:
             radius *= 1.5
         px = np.concatenate(xs)[:count] if xs else np.empty(0)
         py = np.concatenate(ys)[:count] if ys else np.empty(0)
+        if px.shape[0] < count:  # no room found: the rest start on the follower itself
+            missing = count - px.shape[0]
+            px = np.concatenate((px, np.full(missing, cx)))
+            py = np.concatenate((py, np.full(missing, cy)))
         heading = rng.random(px.shape[0]) * 2.0 * math.pi
         vx = p.speed * np.cos(heading)
         vy = p.speed * np.sin(heading)
@@ -374,10 +431,11 @@ class Flock:
         return int(self.px.shape[0])
 
     def positions(self) -> np.ndarray:
-        return np.column_stack((self.px, self.py))
+        """A copy of the (N, 2) positions (the flock keeps updating its own array)."""
+        return self.pos.copy()
 
     def velocities(self) -> np.ndarray:
-        return np.column_stack((self.vx, self.vy))
+        return self.vel.copy()
 
     def anchor(self, follower: Vec, player: Vec) -> Vec:
         mode = self.scenario.flock.anchor
@@ -388,21 +446,28 @@ class Flock:
         return follower
 
     def step(self, dt: float, follower: Vec, player: Vec, obstacles: np.ndarray) -> None:
-        """Advance every boid by dt toward `player`, around walls and `obstacles` rows."""
+        """Advance every boid by dt toward `player`, around walls and `obstacles` rows.
+
+        Substeps keep every boid's move below the wall margin, so no boid can jump a
+        wall between two checks, whatever dt and max_speed are.
+        """
         ax, ay = self.anchor(follower, player)
-        _flock_step(
-            self.px,
-            self.py,
-            self.vx,
-            self.vy,
-            self.params,
-            self.field.values,
-            self.field.cell,
-            obstacles,
-            ax,
-            ay,
-            player[0],
-            player[1],
-            self.bounds,
-            dt,
-        )
+        n = max(1, math.ceil(self.scenario.flock.max_speed * dt / self.margin - 1e-9))
+        h = dt / n
+        for _ in range(n):
+            _flock_step(
+                self.px,
+                self.py,
+                self.vx,
+                self.vy,
+                self.params,
+                self.field.values,
+                self.field.cell,
+                obstacles,
+                ax,
+                ay,
+                player[0],
+                player[1],
+                self.bounds,
+                h,
+            )

@@ -28,11 +28,13 @@ DEFAULT_CELL = 0.5  # units
 
 
 @numba.njit(cache=True)
-def _dijkstra(free: np.ndarray, nx: int, ny: int, goal: int, cell: float) -> np.ndarray:
+def _dijkstra(free: np.ndarray, nx: int, ny: int, goals: np.ndarray, cell: float) -> np.ndarray:
     n = nx * ny
     dist = np.full(n, np.inf)
-    dist[goal] = 0.0
-    heap = [(0.0, goal)]
+    heap = [(0.0, goals[0])]
+    for g in goals:
+        dist[g] = 0.0
+        heapq.heappush(heap, (0.0, g))
     diag = cell * math.sqrt(2.0)
     while heap:
         d, u = heapq.heappop(heap)
@@ -133,9 +135,23 @@ class NavigationField:
         if g == self._goal_cell:
             return False
         self._goal_cell = g
-        self.dist = _dijkstra(self.free, self.nx, self.ny, g, self.cell)
-        self.next = _downhill(self.dist, self.free, self.nx, self.ny)
+        self._search(np.array([g], dtype=np.int64))
         return True
+
+    def to_disc(self, centre: Vec, radius: float) -> None:
+        """Point the field at every free cell whose centre is within `radius` of centre."""
+        idx = np.flatnonzero(self.free)
+        xs = (idx % self.nx + 0.5) * self.cell
+        ys = (idx // self.nx + 0.5) * self.cell
+        inside = idx[(xs - centre[0]) ** 2 + (ys - centre[1]) ** 2 <= radius * radius]
+        if inside.size == 0:
+            inside = np.array([self.nearest_free(centre)])
+        self._goal_cell = -1
+        self._search(inside.astype(np.int64))
+
+    def _search(self, goals: np.ndarray) -> None:
+        self.dist = _dijkstra(self.free, self.nx, self.ny, goals, self.cell)
+        self.next = _downhill(self.dist, self.free, self.nx, self.ny)
 
     def cost(self, points: np.ndarray) -> np.ndarray:
         """Cost-to-go (units) of points (N, 2): their cell's value plus the offset to it."""

@@ -148,6 +148,7 @@ class FlockParams:
     avoid_range: float = 2.0  # units: obstacle repulsion starts this close
     max_force: float = 10.0  # units/s^2: cap on each rule's steering force
     containment: float = 10.0  # weight that steers boids back inside radius and bounds
+    max_neighbours: int = 12  # count: neighbours a boid heeds at most (topological)
 
 
 @dataclass(frozen=True)
@@ -481,6 +482,8 @@ def _read_params(r: _Reader, raw: Any, key: str, cls: type[T], allowed: set[str]
         current = getattr(default, name)
         if name == "count":
             v: Any = r.integer(table, name, key, current, low=0, high=MAX_BOIDS)
+        elif name == "max_neighbours":
+            v = r.integer(table, name, key, current, low=1, high=MAX_BOIDS)
         elif name == "anchor":
             v = r.string(table, name, key, current)
             if v is not None and v not in ANCHORS:
@@ -626,6 +629,8 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     potential = _read_params(
         r, top.get("potential", {}), "potential", PotentialParams, _POTENTIAL_KEYS
     )
+    if flock is not None and flock.speed > flock.max_speed:
+        r.fail("flock.speed", "the cruise speed must not exceed flock.max_speed")
     if potential is not None and potential.range > potential.radius:
         r.fail("potential.range", "the ring width must not exceed the field radius")
 

@@ -8,9 +8,9 @@ command and by collision response only.
 
 `World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
 and the design notes: fixed step, one call site). Collision handling uses pymunk 7's
-`Space.on_collision`. Each substep measures the follower's contact depth and checks
-that its centre neither entered nor crossed a wall ("tunnelling"; the segment-query
-test recommended in field-notes.md).
+`Space.on_collision`. Each substep measures the follower's contact depth, and each step
+checks that its centre neither entered nor crossed a wall ("tunnelling"; the
+segment-query test recommended in field-notes.md).
 
 Substep rule (documented in docs/physics.md): no body may move, relative to another,
 more than SAFE_FRACTION of the thinnest feature (follower radius, wall half-thickness,
@@ -45,7 +45,7 @@ CLEARANCE_FILTER = pymunk.ShapeFilter(categories=CAT_QUERY, mask=CAT_CLEARANCE)
 _CLEARANCE_SHAPE_FILTER = pymunk.ShapeFilter(categories=CAT_CLEARANCE, mask=CAT_QUERY)
 
 SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
-PENETRATION_BUDGET = 0.04  # units: max relative motion per substep (first-contact overlap)
+PENETRATION_BUDGET = 0.05  # units: max relative motion per substep (first-contact overlap)
 COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
 BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
 MAX_SUBSTEPS = 4096  # per dt: guard against absurd speed / thickness ratios
@@ -70,14 +70,6 @@ class Observation:
     obstacle_velocities: np.ndarray  # (M, 2) units/s
     boids: np.ndarray  # (N, 2) units, the flock's positions
     world: World  # for line-of-sight queries; controllers must not step it
-
-
-def _frozen(values: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
-    arr = np.array(values, dtype=np.float64)
-    if shape is not None:
-        arr = arr.reshape(shape)
-    arr.flags.writeable = False
-    return arr
 
 
 def _min_half_width(vertices: tuple[Vec, ...]) -> float:
@@ -301,6 +293,7 @@ class World:
             else:
                 turning.append((script, ob_body))
         body = self.follower_body
+        start = body.position
         inv_h = body.mass / h  # kg/s: force per unit of velocity error
         for k in range(self.substeps):
             for script, ob_body in turning:
@@ -316,9 +309,8 @@ class World:
             # into walls every substep.
             v = body.velocity
             body.force = ((vx - v.x) * inv_h, (vy - v.y) * inv_h)
-            before = body.position
             self._physics_step(h)
-            self._check_tunnel(before, body.position)
+        self._check_tunnel(start, body.position)
         self.steps += 1
         # Snap to the script so obstacles sit exactly where it puts them at every step.
         for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
@@ -365,17 +357,23 @@ class World:
         return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
 
     def observe(self) -> Observation:
-        n_obs = len(self._obstacle_samples)
+        p, v = self.follower_body.position, self.follower_body.velocity
         px, py, pvx, pvy, _ = self._player_sample
+        agents = np.array((p.x, p.y, v.x, v.y, px, py, pvx, pvy))
+        agents.flags.writeable = False
+        samples = np.array(self._obstacle_samples, dtype=np.float64).reshape(-1, 5)
+        samples.flags.writeable = False
+        boids = self.flock.positions()
+        boids.flags.writeable = False
         return Observation(
             t=self.t,
-            follower=_frozen(self.follower_position),
-            follower_velocity=_frozen(self.follower_velocity),
-            player=_frozen((px, py)),
-            player_velocity=_frozen((pvx, pvy)),
-            obstacles=_frozen([s[:2] for s in self._obstacle_samples], (n_obs, 2)),
-            obstacle_velocities=_frozen([s[2:4] for s in self._obstacle_samples], (n_obs, 2)),
-            boids=_frozen(self.flock.positions()),
+            follower=agents[0:2],
+            follower_velocity=agents[2:4],
+            player=agents[4:6],
+            player_velocity=agents[6:8],
+            obstacles=samples[:, 0:2],
+            obstacle_velocities=samples[:, 2:4],
+            boids=boids,
             world=self,
         )
 

@@ -107,13 +107,21 @@ class PotentialFieldController:
         self.nav: NavigationField | None = None
         if self.options.cost_to_go or self.options.stall_recovery:
             self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
-        extents = []
+        reach = []  # units: centre distance at which an obstacle touches our margin
         for ob in scenario.obstacles:
             if isinstance(ob.shape, BoxShape):
-                extents.append(math.hypot(*ob.shape.size) / 2.0)
+                extent = math.hypot(*ob.shape.size) / 2.0
             else:
-                extents.append(ob.shape.radius)
-        self.obstacle_extent = np.array(extents, dtype=np.float64)
+                extent = ob.shape.radius
+            reach.append(extent + self.radius + AVOID_MARGIN)
+        self.obstacle_reach = reach
+        speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
+        angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
+        self.velocity_samples = np.concatenate(
+            [np.column_stack((s * np.cos(angles), s * np.sin(angles))) for s in speeds]
+            + [np.zeros((1, 2))]
+        )
+        self.obstacle_reach_array = np.array(reach, dtype=np.float64)
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoint, "force": self.command}
@@ -262,22 +270,30 @@ class PotentialFieldController:
     # moving obstacles -----------------------------------------------------------
 
     def _avoid_moving(self, obs: Observation, world: World, f: Vec, desired: Vec) -> Vec:
-        rel = obs.obstacles - obs.follower  # (M, 2) obstacle centres relative to us
-        reach = self.obstacle_extent + self.radius + AVOID_MARGIN
-        near = np.hypot(rel[:, 0], rel[:, 1]) < reach + SENSE_RANGE
-        if not near.any():
+        # Cheap scalar check of the desired velocity first: most ticks end here.
+        reach_all = self.obstacle_reach
+        near: list[int] = []
+        threatened = False
+        for i, ((ox, oy), (ovx, ovy)) in enumerate(
+            zip(obs.obstacles.tolist(), obs.obstacle_velocities.tolist(), strict=True)
+        ):
+            dx, dy = ox - f[0], oy - f[1]
+            reach = reach_all[i]
+            if dx * dx + dy * dy >= (reach + SENSE_RANGE) ** 2:
+                continue
+            near.append(i)
+            if not threatened:
+                threatened = (
+                    _contact_time(desired[0] - ovx, desired[1] - ovy, dx, dy, reach) < HORIZON_S
+                )
+        if not threatened:
             return desired
-        rel, ob_v, reach = rel[near], obs.obstacle_velocities[near], reach[near]
+        rel = obs.obstacles[near] - obs.follower
+        ob_v = obs.obstacle_velocities[near]
+        reach_near = self.obstacle_reach_array[near]
         want = np.array(desired)
-        if _first_contact(want[None, :], rel, ob_v, reach)[0] >= HORIZON_S:
-            return desired
-        speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
-        angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
-        cand = np.concatenate(
-            [np.column_stack((s * np.cos(angles), s * np.sin(angles))) for s in speeds]
-            + [np.zeros((1, 2))]
-        )
-        contact = _first_contact(cand, rel, ob_v, reach)
+        cand = self.velocity_samples
+        contact = _first_contact(cand, rel, ob_v, reach_near)
         # Prefer safe velocities close to the desired one; unsafe ones by later contact.
         cost = np.hypot(*(cand - want).T) + 3.0 * self.max_speed * np.maximum(
             0.0, 1.0 - contact / HORIZON_S
@@ -303,6 +319,23 @@ class PotentialFieldController:
                     self.next_review = t
                 history.clear()
                 break
+
+
+def _contact_time(ux: float, uy: float, dx: float, dy: float, reach: float) -> float:
+    """First time (s) at which a point at offset (dx, dy), approached at relative
+    velocity (ux, uy), comes within `reach`; inf if never (scalar `_first_contact`)."""
+    dd = dx * dx + dy * dy
+    r2 = reach * reach
+    if dd < r2:
+        return 0.0
+    uu = ux * ux + uy * uy
+    ud = ux * dx + uy * dy
+    if uu <= 1e-12 or ud <= 0.0:
+        return math.inf
+    disc = ud * ud - uu * (dd - r2)
+    if disc < 0.0:
+        return math.inf
+    return (ud - math.sqrt(disc)) / uu
 
 
 def _first_contact(
