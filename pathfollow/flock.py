@@ -91,17 +91,17 @@ def _sdf_normal(values: np.ndarray, cell: float, x: float, y: float) -> tuple[fl
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _obstacle_distance(ob: np.ndarray, x: float, y: float) -> tuple[float, float, float]:
+def _obstacle_distance(obs: np.ndarray, o: int, x: float, y: float) -> tuple[float, float, float]:
     """Signed distance from (x, y) to one obstacle row, and the outward normal there."""
-    dx, dy = x - ob[1], y - ob[2]
-    if ob[0] == 0.0:  # circle
+    dx, dy = x - obs[o, 1], y - obs[o, 2]
+    if obs[o, 0] == 0.0:  # circle
         d = math.hypot(dx, dy)
         if d < 1e-12:
-            return -ob[3], 1.0, 0.0
-        return d - ob[3], dx / d, dy / d
-    c, s = ob[5], ob[6]
+            return -obs[o, 3], 1.0, 0.0
+        return d - obs[o, 3], dx / d, dy / d
+    c, s = obs[o, 5], obs[o, 6]
     lx, ly = c * dx + s * dy, -s * dx + c * dy
-    qx, qy = abs(lx) - ob[3], abs(ly) - ob[4]
+    qx, qy = abs(lx) - obs[o, 3], abs(ly) - obs[o, 4]
     sx = 1.0 if lx >= 0.0 else -1.0
     sy = 1.0 if ly >= 0.0 else -1.0
     if qx > 0.0 or qy > 0.0:
@@ -123,17 +123,17 @@ def _valid(
     if _sdf(sdf, sdf_cell, x, y) < margin:
         return False
     for o in range(obstacles.shape[0]):
-        if not _far(obstacles[o], x, y, 0.0) and _obstacle_distance(obstacles[o], x, y)[0] <= 0.0:
+        if not _far(obstacles, o, x, y, 0.0) and _obstacle_distance(obstacles, o, x, y)[0] <= 0.0:
             return False
     return True
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _far(ob: np.ndarray, x: float, y: float, distance: float) -> bool:
+def _far(obs: np.ndarray, o: int, x: float, y: float, distance: float) -> bool:
     """True when (x, y) is surely more than `distance` from the obstacle (bounding circle)."""
-    dx: float = x - ob[1]
-    dy: float = y - ob[2]
-    reach: float = ob[7] + distance
+    dx: float = x - obs[o, 1]
+    dy: float = y - obs[o, 2]
+    reach: float = obs[o, 7] + distance
     return dx * dx + dy * dy > reach * reach
 
 
@@ -248,9 +248,9 @@ def _flock_step(
             av_x += nx * k
             av_y += ny * k
         for o in range(m):
-            if _far(obstacles[o], pix, piy, avoid_range):
+            if _far(obstacles, o, pix, piy, avoid_range):
                 continue
-            d, nx, ny = _obstacle_distance(obstacles[o], pix, piy)
+            d, nx, ny = _obstacle_distance(obstacles, o, pix, piy)
             if d < avoid_range:
                 k = (avoid_range - d) / avoid_range
                 av_x += nx * k
@@ -295,9 +295,9 @@ def _flock_step(
         # Never inside a moving obstacle: push out to its surface (plus the margin).
         pushed = False
         for o in range(m):
-            if _far(obstacles[o], qx, qy, margin):
+            if _far(obstacles, o, qx, qy, margin):
                 continue
-            d, nx, ny = _obstacle_distance(obstacles[o], qx, qy)
+            d, nx, ny = _obstacle_distance(obstacles, o, qx, qy)
             if d < margin:
                 pushed = True
                 qx, qy = qx + nx * (margin - d), qy + ny * (margin - d)
@@ -383,8 +383,8 @@ class Flock:
     def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         ok = self.field.sample(x, y) >= 2.0 * self.margin
         rows = obstacle_rows(self.scenario, [ob.path[0] for ob in self.scenario.obstacles])
-        for row in rows:
-            d = np.array([_obstacle_distance(row, a, b)[0] for a, b in zip(x, y, strict=True)])
+        for o in range(rows.shape[0]):
+            d = np.array([_obstacle_distance(rows, o, a, b)[0] for a, b in zip(x, y, strict=True)])
             ok &= d >= 2.0 * self.margin
         result: np.ndarray = ok
         return result

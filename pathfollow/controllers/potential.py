@@ -18,18 +18,18 @@ with the obstacles"), the follower chases that boid itself with F_att = k1 * rho
 it, and keeps it until it reaches it, sees the player, or loses sight of it. Nothing
 else: no stall recovery, no avoidance of moving obstacles beyond what the boids do.
 
-`pf` is the improved default. Its departures, each switchable for the ablation in
-docs/pf.md:
-1. `cost_to_go`: candidates are ranked by |B - A| + D(A), where D is the geodesic
-   cost-to-go to the player over the static walls (a navigation function,
+`pf` is the improved default. Its departures, each switchable (`PfOptions`) for the
+ablation in docs/pf.md:
+1. `cost_to_go`: waypoints are fixed points, ranked by |B - A| + D(A), where D is the
+   geodesic cost-to-go to the player over the static walls (a navigation function,
    navfield.py; Barraquand and Latombe 1991), with beta as the tie-break, instead of
-   by the largest beta alone. The ring filter is dropped: it forbids the detours away
-   from the player that U-traps and long walls need. The cells of the navigation
-   field's downhill path are candidates too, so a waypoint exists even where no boid is
-   visible. This removes APF's local minima.
-2. `fixed_waypoint`: the waypoint is the boid's position when it was chosen, not the
-   moving boid, so the follower runs a straight leg instead of chasing a boid that
-   wanders off; it is reviewed every `REVIEW_S` for a better one.
+   the moving boid with the largest beta. The ring filter is dropped: it forbids the
+   detours away from the player that U-traps and long walls need. The candidates are
+   the visible boids and the visible part of the navigation field's downhill path, so
+   a waypoint exists even where no boid is visible. A held waypoint is reviewed every
+   `REVIEW_S` for a better one. This removes APF's local minima.
+2. `boids`: boids are candidates at all (off: the navigation path only). Kept
+   switchable because the ablation shows what the boids add on each map.
 3. `full_speed`: the speed is k1 times the distance to the *player* (capped at
    max_speed), not to the waypoint, so the follower does not slow down at every
    intermediate waypoint.
@@ -70,14 +70,16 @@ HEADINGS = 24  # sampled directions for the velocity-obstacle check
 class PfOptions:
     """Which departures from the paper are on (all on: `pf`; all off: `pf-paper`)."""
 
-    cost_to_go: bool = True
-    fixed_waypoint: bool = True
+    cost_to_go: bool = True  # rank fixed waypoints by cost-to-go (else: chase largest beta)
+    boids: bool = True  # boids are waypoint candidates (off: navigation path only)
     full_speed: bool = True
     avoid_moving: bool = True
     stall_recovery: bool = True
 
 
-PAPER = PfOptions(False, False, False, False, False)
+PAPER = PfOptions(
+    cost_to_go=False, boids=True, full_speed=False, avoid_moving=False, stall_recovery=False
+)
 
 
 class PotentialFieldController:
@@ -148,8 +150,9 @@ class PotentialFieldController:
             self.waypoint, self.waypoint_boid = None, -1
             target = p
         else:
-            if self.options.fixed_waypoint:
-                self._update_fixed_waypoint(obs, world, f, p, t)
+            recovering = t < self.recover_until
+            if self.options.cost_to_go or recovering:
+                self._update_fixed_waypoint(obs, world, f, p, t, recovering)
             else:
                 self._update_boid_waypoint(obs, world, f, p)
             target = self.waypoint if self.waypoint is not None else p
@@ -204,7 +207,7 @@ class PotentialFieldController:
     # pf: fixed waypoints ranked by cost-to-go -----------------------------------
 
     def _update_fixed_waypoint(
-        self, obs: Observation, world: World, f: Vec, p: Vec, t: float
+        self, obs: Observation, world: World, f: Vec, p: Vec, t: float, recovering: bool
     ) -> None:
         wp = self.waypoint
         keep = (
@@ -216,7 +219,8 @@ class PotentialFieldController:
         if keep:
             return
         self.next_review = t + REVIEW_S
-        self.waypoint = self._best_point(obs, world, f, p, boids=t >= self.recover_until)
+        use_boids = self.options.boids and not recovering
+        self.waypoint = self._best_point(obs, world, f, p, boids=use_boids)
 
     def _best_point(
         self, obs: Observation, world: World, f: Vec, p: Vec, boids: bool
@@ -260,7 +264,7 @@ class PotentialFieldController:
         to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
         to_player = np.hypot(points[:, 0] - p[0], points[:, 1] - p[1])
         beta = cosine_law_angles(math.dist(f, p), to_player, to_follower)
-        if self.options.cost_to_go and self.nav is not None:
+        if self.nav is not None:
             score = to_follower + self.nav.cost(points)
         else:
             score = to_follower + to_player

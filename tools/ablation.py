@@ -1,0 +1,82 @@
+"""Ablation of `pf`'s departures from the paper (issue 3), on every bundled scenario.
+
+For each variant (pf, pf with one departure switched off, pf-paper) and each bundled
+scenario: success rate over seeds 0..RUNS-1 at 70 and 90 boids, mean time to target of
+the successful runs, and its ratio to the lower bound where the player stands still.
+Prints Markdown; docs/pf.md quotes one run. Run with `make ablation`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import statistics
+import sys
+import time
+
+from pathfollow.controllers.potential import PAPER, PfOptions, PotentialFieldController
+from pathfollow.lower_bound import lower_bound_time
+from pathfollow.runner import run_episode
+from pathfollow.scenario import bundled_scenarios, load_scenario
+
+RUNS = 10  # seeds per scenario and boid count
+BOIDS = (70, 90)
+
+VARIANTS: dict[str, PfOptions] = {
+    "pf": PfOptions(),
+    "no cost_to_go (largest beta)": dataclasses.replace(PfOptions(), cost_to_go=False),
+    "no boids": dataclasses.replace(PfOptions(), boids=False),
+    "no full_speed": dataclasses.replace(PfOptions(), full_speed=False),
+    "no avoid_moving": dataclasses.replace(PfOptions(), avoid_moving=False),
+    "no stall_recovery": dataclasses.replace(PfOptions(), stall_recovery=False),
+    "largest beta, no stall_recovery": dataclasses.replace(
+        PfOptions(), cost_to_go=False, stall_recovery=False
+    ),
+    "pf-paper": PAPER,
+}
+
+
+def main() -> None:
+    runs = int(sys.argv[1]) if len(sys.argv) > 1 else RUNS
+    scenarios = [load_scenario(p) for p in bundled_scenarios()]
+    bounds = {s.name: lower_bound_time(s) for s in scenarios}
+    started = time.time()
+    header = "| variant | " + " | ".join(s.name for s in scenarios) + " | all |"
+    print(
+        f"{runs} seeds x {len(BOIDS)} boid counts per cell; each cell: reached %, "
+        "mean time to target (s), and / lower bound where the player stands.\n"
+    )
+    print(header)
+    print("|---" * (len(scenarios) + 2) + "|")
+    for label, options in VARIANTS.items():
+        cells = []
+        reached_all = total_all = 0
+        for base in scenarios:
+            times = []
+            reached = total = 0
+            for boids in BOIDS:
+                s = load_scenario(base.source, [f"flock.count={boids}"])
+                for seed in range(runs):
+                    ctrl = PotentialFieldController(options, name=label)
+                    result, _ = run_episode(s, ctrl, seed)
+                    total += 1
+                    if result.reached and not result.tunnelled:
+                        reached += 1
+                        times.append(result.time_to_target or 0.0)
+            reached_all += reached
+            total_all += total
+            cell = f"{100 * reached / total:.0f}%"
+            if times:
+                mean = statistics.fmean(times)
+                lb = bounds[base.name]
+                cell += f", {mean:.2f}" + (f" ({mean / lb:.2f}x)" if lb else "")
+            cells.append(cell)
+        print(
+            f"| {label} | " + " | ".join(cells) + f" | {100 * reached_all / total_all:.0f}% |",
+            flush=True,
+        )
+    lbs = ", ".join(f"{k} {v:.2f} s" for k, v in bounds.items() if v is not None)
+    print(f"\nLower bounds: {lbs}. Wall time {time.time() - started:.0f} s.")
+
+
+if __name__ == "__main__":
+    main()
