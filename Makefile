@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test lint bench-core clean
+.PHONY: install demo test lint bench-core bench-pf ablation clean
 
 install: $(STAMP)
 
@@ -29,6 +29,12 @@ lint: install
 
 bench-core: install
 	$(PY) tools/bench_core.py
+
+bench-pf: install
+	$(PY) tools/bench_pf.py
+
+ablation: install
+	$(PY) tools/ablation.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from pathfollow.geometry import Vec
+from pathfollow.world import World
 
 TRACE_COLUMNS = (
     "t",
@@ -77,28 +78,31 @@ class Recorder:
         self.decision_s: list[float] = []
         self._last: Vec | None = None
 
-    def record(
-        self,
-        t: float,
-        player: Vec,
-        follower: Vec,
-        velocity: Vec,
-        command: Vec,
-        penetration: float,
-        penetration_into: str,
-        tunnelled: bool,
-    ) -> None:
+    def record(self, world: World, command: Vec) -> None:
+        """Take the measurements of the step `world` just made under `command`."""
+        follower = world.follower_position
         if self._last is not None:
             self.path_length += math.dist(self._last, follower)
         self._last = follower
+        penetration = world.step_penetration
         if penetration > self.max_penetration:
             self.max_penetration = penetration
-            self.penetration_time = t
-            self.penetration_into = penetration_into or None
-        if tunnelled:
+            self.penetration_time = world.t
+            self.penetration_into = world.step_penetration_label or None
+        if world.step_tunnelled:
             self.tunnel_steps += 1
         if self.record_trace:
-            self.rows.append((t, *player, *follower, *velocity, *command, penetration))
+            self.rows.append(
+                (
+                    world.t,
+                    *world.player_position,
+                    *follower,
+                    *world.follower_velocity,
+                    float(command[0]),
+                    float(command[1]),
+                    penetration,
+                )
+            )
 
     def decision_ms(self) -> tuple[float, float]:
         if not self.decision_s:

@@ -103,22 +103,14 @@ def run_episode(
     world = ep.world
     rec = Recorder(record_trace)
     command: Vec = (0.0, 0.0)
-    rec.record(
-        0.0,
-        world.player_position,
-        world.follower_position,
-        world.follower_velocity,
-        command,
-        0.0,
-        "",
-        False,
-    )
+    rec.record(world, command)
     trail: list[Vec] = [world.follower_position]
     reached = ep.reached()
     time_to_target = 0.0 if reached else None
     if frames is not None:
         frames.sink(_frame(ep, trail, reached, finished=reached))
     limit = max_steps(scenario)
+    reach = scenario.follower.reach_distance
     clock = time.perf_counter
     while world.steps < limit and not (reached and stop_on_reach):
         obs = world.observe()
@@ -126,18 +118,9 @@ def run_episode(
         command = ep.controller.act(obs)
         rec.decision_s.append(clock() - t0)
         world.step(command)
+        rec.record(world, command)
         follower = world.follower_position
-        rec.record(
-            world.t,
-            world.player_position,
-            follower,
-            world.follower_velocity,
-            (float(command[0]), float(command[1])),
-            world.step_penetration,
-            world.step_penetration_label,
-            world.step_tunnelled,
-        )
-        if not reached and ep.reached():
+        if not reached and math.dist(follower, world.player_position) <= reach:
             reached = True
             time_to_target = world.t
         if frames is not None and world.steps % frames.every == 0:

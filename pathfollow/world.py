@@ -221,6 +221,8 @@ class World:
         self.space.add(body, shape)
         self.follower_body = body
         self.follower_shape = shape
+        self._follower_xy: Vec = (body.position.x, body.position.y)
+        self._follower_v: Vec = (0.0, 0.0)
         self.max_speed = f.max_speed
 
     # ------------------------------------------------------------------ collisions
@@ -289,7 +291,9 @@ class World:
             strict=True,
         ):
             if leg0 == leg1:
-                ob_body.velocity = ((x1 - x0) / self.dt, (y1 - y0) / self.dt)
+                velocity = ((x1 - x0) / self.dt, (y1 - y0) / self.dt)
+                if ob_body.velocity != velocity:  # pymunk setters are slow: skip repeats
+                    ob_body.velocity = velocity
             else:
                 turning.append((script, ob_body))
         body = self.follower_body
@@ -310,17 +314,18 @@ class World:
             v = body.velocity
             body.force = ((vx - v.x) * inv_h, (vy - v.y) * inv_h)
             self._physics_step(h)
-        self._check_tunnel(start, body.position)
+        end, v = body.position, body.velocity
+        self._follower_xy, self._follower_v = (end.x, end.y), (v.x, v.y)
+        self._check_tunnel(start, end)
         self.steps += 1
         # Snap to the script so obstacles sit exactly where it puts them at every step.
         for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
             ob_body.position = (x1, y1)
         self._obstacle_samples = samples
         self._player_sample = self.player_script.sample(t1)
-        rows = self._obstacle_rows
-        for i, (x1, y1, _, _, _) in enumerate(samples):
-            rows[i, 1], rows[i, 2] = x1, y1
-        self.flock.step(self.dt, self.follower_position, self.player_position, rows)
+        if samples:
+            self._obstacle_rows[:, 1:3] = [sample[:2] for sample in samples]
+        self.flock.step(self.dt, self.follower_position, self.player_position, self._obstacle_rows)
 
     def _physics_step(self, h: float) -> None:
         self.space.step(h)  # the only call of space.step in the project
@@ -340,13 +345,12 @@ class World:
 
     @property
     def follower_position(self) -> Vec:
-        p = self.follower_body.position
-        return (p.x, p.y)
+        """Where the follower was at the end of the last step (cached: pymunk reads cost)."""
+        return self._follower_xy
 
     @property
     def follower_velocity(self) -> Vec:
-        v = self.follower_body.velocity
-        return (v.x, v.y)
+        return self._follower_v
 
     @property
     def player_position(self) -> Vec:
@@ -357,9 +361,9 @@ class World:
         return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
 
     def observe(self) -> Observation:
-        p, v = self.follower_body.position, self.follower_body.velocity
+        (fx, fy), (fvx, fvy) = self._follower_xy, self._follower_v
         px, py, pvx, pvy, _ = self._player_sample
-        agents = np.array((p.x, p.y, v.x, v.y, px, py, pvx, pvy))
+        agents = np.array((fx, fy, fvx, fvy, px, py, pvx, pvy))
         agents.flags.writeable = False
         samples = np.array(self._obstacle_samples, dtype=np.float64).reshape(-1, 5)
         samples.flags.writeable = False

@@ -1,0 +1,94 @@
+"""Speed and quality benchmark of the flock and `pf` (issue 3). Run with `make bench-pf`.
+
+Prints Markdown tables of figures measured in this one run (medians; never asserted in
+tests): the flock update per step, the `pf` decision cost, the realtime factor of a
+60 s episode of moving.toml at several flock sizes, and, on every bundled scenario
+where the player stands, pf's mean time to target against the lower bound.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from pathfollow.lower_bound import lower_bound_time
+from pathfollow.runner import run_episode
+from pathfollow.scenario import bundled_scenarios, load_scenario
+from pathfollow.world import World
+
+FLOCK_SIZES = (70, 90, 1000, 5000)
+EPISODE_SIZES = (90, 1000)
+FLOCK_STEPS = 500  # flock updates timed per size
+EPISODE_REPEATS = 3  # 60 s episodes timed per size
+QUALITY_SEEDS = range(10)
+
+
+def flock_update_ms(count: int) -> float:
+    scenario = load_scenario("moving", [f"flock.count={count}"])
+    world = World(scenario, np.random.default_rng(0))
+    for _ in range(60):  # let the flock leave its spawn disc
+        world.step((0.0, 0.0))
+    flock, rows = world.flock, world._obstacle_rows
+    times = []
+    for _ in range(FLOCK_STEPS):
+        t0 = time.perf_counter()
+        flock.step(world.dt, world.follower_position, world.player_position, rows)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3
+
+
+def episode(count: int) -> tuple[float, float, float]:
+    """Medians over EPISODE_REPEATS runs of the full 60 s (not stopped at reach)."""
+    scenario = load_scenario("moving", [f"flock.count={count}"])
+    results = [
+        run_episode(scenario, "pf", 0, stop_on_reach=False)[0] for _ in range(EPISODE_REPEATS)
+    ]
+    return (
+        statistics.median(r.realtime_factor for r in results),
+        statistics.median(r.decision_ms_median for r in results),
+        statistics.median(r.decision_ms_p95 for r in results),
+    )
+
+
+def main() -> None:
+    run_episode(load_scenario("moving"), "pf", 0)  # load the compiled kernels first
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}; date: {time.strftime('%Y-%m-%d')}\n"
+    )
+    sizes = [int(a) for a in sys.argv[1:]] or list(FLOCK_SIZES)
+    print("| boids | flock update per step (median) |")
+    print("|---|---|")
+    for n in sizes:
+        print(f"| {n} | {flock_update_ms(n):.3f} ms |", flush=True)
+    print(
+        "\n| boids | 60 s moving.toml episode with pf: realtime factor | pf decision median | p95 |"
+    )
+    print("|---|---|---|---|")
+    for n in EPISODE_SIZES:
+        factor, median, p95 = episode(n)
+        print(f"| {n} | {factor:.0f}x | {median:.4f} ms | {p95:.4f} ms |", flush=True)
+    print("\n| scenario | lower bound | pf mean time (10 seeds, 70 boids) | ratio |")
+    print("|---|---|---|---|")
+    for path in bundled_scenarios():
+        scenario = load_scenario(path)
+        bound = lower_bound_time(scenario)
+        if bound is None:
+            continue
+        times = [run_episode(scenario, "pf", s)[0].time_to_target for s in QUALITY_SEEDS]
+        done = [t for t in times if t is not None]
+        mean = statistics.fmean(done) if done else float("nan")
+        print(
+            f"| {scenario.name} | {bound:.2f} s | {mean:.2f} s "
+            f"({len(done)}/{len(times)} reached) | {mean / bound:.2f} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
