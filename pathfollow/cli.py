@@ -19,6 +19,7 @@ from typing import NoReturn
 
 from pathfollow.atomic import atomic_write_text
 from pathfollow.controllers import UnknownControllerError, controller_names, make_controller
+from pathfollow.movingai import MovingAIError
 from pathfollow.scenario import ScenarioError, bundled_scenarios, load_scenario
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
@@ -103,6 +104,11 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("scenarios", nargs="+")
 
     sub.add_parser("list", help="list controllers and bundled scenarios")
+
+    path = sub.add_parser("path", help="shortest octile path on a MovingAI map (grid A*)")
+    path.add_argument("map", type=Path, help="a MovingAI .map file")
+    path.add_argument("cells", nargs="*", type=int, metavar="N", help="SX SY GX GY")
+    path.add_argument("--scen", type=Path, help="check every problem of a .scen file")
     return parser
 
 
@@ -226,7 +232,26 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list}
+def _cmd_path(args: argparse.Namespace) -> int:
+    from pathfollow.movingai import check_problems, load_map, load_scen
+
+    grid_map = load_map(args.map)
+    if args.scen is not None:
+        if args.cells:
+            raise BadInput("path: give either SX SY GX GY or --scen, not both")
+        problems = load_scen(args.scen)
+        matched, total, worst = check_problems(grid_map, problems)
+        print(f"matched {matched} / {total}, worst relative error {worst:.3g}")
+        return EXIT_OK
+    if len(args.cells) != 4:
+        raise BadInput(f"path: expected SX SY GX GY (4 integers), got {len(args.cells)}")
+    sx, sy, gx, gy = args.cells
+    length = grid_map.shortest((sx, sy), (gx, gy))
+    print(f"{length!r}" if math.isfinite(length) else "inf")
+    return EXIT_OK
+
+
+COMMANDS = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "path": _cmd_path}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -237,7 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for problem in exc.problems:
             print(problem, file=sys.stderr)
         return EXIT_BAD_INPUT
-    except (UnknownControllerError, BadInput) as exc:
+    except (UnknownControllerError, BadInput, MovingAIError) as exc:
         print(f"pathfollow: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

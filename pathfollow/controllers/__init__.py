@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from pathfollow.controllers.astar import AStarController
 from pathfollow.controllers.base import Controller
 from pathfollow.controllers.direct import DirectController
 from pathfollow.controllers.potential import PAPER, PotentialFieldController
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
+    "astar": AStarController,
     "direct": DirectController,
     "pf": PotentialFieldController,
     "pf-paper": lambda: PotentialFieldController(PAPER, name="pf-paper"),

@@ -30,9 +30,10 @@ ablation in docs/pf.md:
    `REVIEW_S` for a better one. This removes APF's local minima.
 2. `boids`: boids are candidates at all (off: the navigation path only). Kept
    switchable because the ablation shows what the boids add on each map.
-3. `full_speed`: the speed is k1 times the distance to the *player* (capped at
-   max_speed), not to the waypoint, so the follower does not slow down at every
-   intermediate waypoint.
+3. `full_speed`: the follower runs at max_speed toward its target (Reynolds' "seek")
+   instead of at k1 * rho: the paper's law slows it at every intermediate waypoint and
+   over the last 5 units to the player (k1 = 1), which costs about half a second per
+   episode and lets a walking player keep ahead of it.
 4. `avoid_moving`: a velocity-obstacle check over sampled velocities (Fiorini and
    Shiller, IJRR 17(7), 1998) steers around moving obstacles predicted to come within
    reach in the next `HORIZON_S`, so the follower is not struck or pinched.
@@ -169,8 +170,10 @@ class PotentialFieldController:
         rho = math.hypot(dx, dy)
         if rho < 1e-12:
             return (0.0, 0.0)
-        magnitude = self.k1 * (math.dist(f, p) if self.options.full_speed else rho)
-        magnitude = min(magnitude, self.max_speed)
+        if self.options.full_speed:
+            magnitude = self.max_speed  # seek: full speed until the player is reached
+        else:
+            magnitude = min(self.k1 * rho, self.max_speed)  # the paper's F_att = k1 * rho
         return (dx / rho * magnitude, dy / rho * magnitude)
 
     # pf-paper: chase the boid with the largest beta -----------------------------

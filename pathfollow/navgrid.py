@@ -1,0 +1,187 @@
+"""Occupancy grids and grid A* (Hart, Nilsson and Raphael, IEEE TSSC 4(2), 1968).
+
+The search follows the MovingAI benchmark convention (Sturtevant, "Benchmarks for
+Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012): 8-connected moves, cost 1 straight
+and sqrt(2) diagonal, no corner cutting (a diagonal move needs both orthogonally
+adjacent cells free), and the octile distance as the heuristic, which is admissible and
+consistent under these costs, so the first expansion of the goal is optimal. The grid
+is a flat boolean array (row-major, index = y * width + x); the open list is a binary
+heap of (f, tie, index) tuples; g, parent and closed state live in flat numpy arrays.
+The search is one numba-compiled function: no Python object per node.
+
+Ties on f are broken toward larger g (deeper nodes first), the usual choice that keeps
+A* from expanding every node of a plateau; the remaining ties by insertion order, so
+results are deterministic.
+
+`world_grid` builds the occupancy grid of a running world: static walls (from the
+signed distance field) and the current footprints of the moving obstacles, inflated by
+the follower radius.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numba
+import numpy as np
+
+from pathfollow.distance_field import wall_distance_field
+from pathfollow.geometry import Vec
+from pathfollow.scenario import BoxShape, Scenario
+
+SQRT2 = math.sqrt(2.0)
+
+
+@numba.njit(cache=True)
+def _octile(ax: int, ay: int, bx: int, by: int) -> float:
+    dx, dy = abs(ax - bx), abs(ay - by)
+    return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+
+
+@numba.njit(cache=True)
+def _astar(free: np.ndarray, width: int, height: int, start: int, goal: int) -> np.ndarray:
+    """Cells of a shortest path from start to goal (inclusive), or empty if none."""
+    n = width * height
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    gx, gy = goal % width, goal // width
+    g[start] = 0.0
+    tie = 0
+    heap = [(_octile(start % width, start // width, gx, gy), 0.0, tie, start)]
+    found = False
+    while heap:
+        _, neg_g, _, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == goal:
+            found = True
+            break
+        ux, uy = u % width, u // width
+        gu = g[u]
+        for dy in range(-1, 2):
+            vy = uy + dy
+            if vy < 0 or vy >= height:
+                continue
+            for dx in range(-1, 2):
+                vx = ux + dx
+                if (dx == 0 and dy == 0) or vx < 0 or vx >= width:
+                    continue
+                v = vy * width + vx
+                if not free[v] or closed[v]:
+                    continue
+                if dx != 0 and dy != 0:
+                    if not free[uy * width + vx] or not free[vy * width + ux]:
+                        continue
+                    cost = gu + SQRT2
+                else:
+                    cost = gu + 1.0
+                if cost < g[v]:
+                    g[v] = cost
+                    parent[v] = u
+                    tie += 1
+                    heapq.heappush(heap, (cost + _octile(vx, vy, gx, gy), -cost, tie, v))
+    if not found:
+        return np.empty(0, dtype=np.int64)
+    length = 1
+    u = goal
+    while u != start:
+        u = parent[u]
+        length += 1
+    path = np.empty(length, dtype=np.int64)
+    u = goal
+    for i in range(length - 1, -1, -1):
+        path[i] = u
+        u = parent[u]
+    return path
+
+
+class Grid:
+    """A boolean occupancy grid (True = free) with cell size `cell` in world units."""
+
+    def __init__(self, free: np.ndarray, cell: float = 1.0) -> None:
+        self.height, self.width = free.shape
+        self.free = np.ascontiguousarray(free.ravel())
+        self.cell = cell
+
+    def index(self, x: int, y: int) -> int:
+        return y * self.width + x
+
+    def astar(self, start: int, goal: int) -> np.ndarray:
+        """Cell indices of a shortest path (start and goal included); empty if none."""
+        return _astar(self.free, self.width, self.height, start, goal)
+
+    def path_length(self, path: np.ndarray) -> float:
+        """Octile length of a cell path, in cells."""
+        if path.shape[0] < 2:
+            return 0.0
+        x, y = path % self.width, path // self.width
+        diagonal = (np.diff(x) != 0) & (np.diff(y) != 0)
+        return float(np.where(diagonal, SQRT2, 1.0).sum())
+
+    # world coordinates (cell (0, 0) at the world origin, rows going up) -------------
+
+    def cell_of(self, p: Vec) -> int:
+        i = min(max(int(p[0] / self.cell), 0), self.width - 1)
+        j = min(max(int(p[1] / self.cell), 0), self.height - 1)
+        return j * self.width + i
+
+    def centre(self, index: int) -> Vec:
+        return ((index % self.width + 0.5) * self.cell, (index // self.width + 0.5) * self.cell)
+
+    def nearest_free(self, p: Vec) -> int:
+        c = self.cell_of(p)
+        if self.free[c]:
+            return c
+        idx = np.flatnonzero(self.free)
+        if idx.size == 0:
+            return c
+        xs = (idx % self.width + 0.5) * self.cell
+        ys = (idx // self.width + 0.5) * self.cell
+        return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
+
+
+class WorldGrid:
+    """Occupancy grid of a scenario: static walls once, moving obstacles per call."""
+
+    def __init__(self, scenario: Scenario, cell: float, clearance: float) -> None:
+        w, h = scenario.size
+        self.scenario = scenario
+        self.cell = cell
+        self.clearance = clearance
+        self.nx, self.ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
+        xs = (np.arange(self.nx) + 0.5) * cell
+        ys = (np.arange(self.ny) + 0.5) * cell
+        self.cx, self.cy = np.meshgrid(xs, ys)
+        field = wall_distance_field(scenario)
+        self.static_free = field.sample(self.cx, self.cy) >= clearance
+
+    def grid(self, obstacle_positions: list[Vec]) -> Grid:
+        """The grid with the moving obstacles at `obstacle_positions` marked blocked."""
+        free = self.static_free.copy()
+        r = self.clearance
+        for ob, (ox, oy) in zip(self.scenario.obstacles, obstacle_positions, strict=True):
+            shape = ob.shape
+            extent = (
+                math.hypot(*shape.size) / 2 if isinstance(shape, BoxShape) else shape.radius
+            ) + r
+            i0 = max(0, int((ox - extent) / self.cell))
+            i1 = min(self.nx, int((ox + extent) / self.cell) + 1)
+            j0 = max(0, int((oy - extent) / self.cell))
+            j1 = min(self.ny, int((oy + extent) / self.cell) + 1)
+            if i0 >= i1 or j0 >= j1:
+                continue
+            px = self.cx[j0:j1, i0:i1] - ox
+            py = self.cy[j0:j1, i0:i1] - oy
+            if isinstance(shape, BoxShape):
+                c, s = math.cos(shape.angle), math.sin(shape.angle)
+                lx, ly = np.abs(c * px + s * py), np.abs(-s * px + c * py)
+                qx = np.maximum(lx - shape.size[0] / 2, 0.0)
+                qy = np.maximum(ly - shape.size[1] / 2, 0.0)
+                blocked = np.hypot(qx, qy) < r
+            else:
+                blocked = np.hypot(px, py) < shape.radius + r
+            free[j0:j1, i0:i1] &= ~blocked
+        return Grid(free, self.cell)
