@@ -3,17 +3,15 @@
 The shortest collision-free path of the follower's centre (walls inflated by the
 follower radius) from its start to within `reach_distance` of the player, divided by
 `max_speed`. The path is found on a fine grid (navfield.py at 0.1 units) by Dijkstra
-from the player, then shortened to the
-shortest chain of mutually visible points along it (the world's swept-disc line of
-sight), so grid zig-zags do not inflate it; walls are inflated by the radius less the world's
-`CLEARANCE_SLACK`, as in the line of sight, so the bound errs low, never high. Moving obstacles are ignored, so it is a bound no
-controller can beat, not a prediction.
+from the player, then shortened to the shortest chain of mutually visible points along
+it (the world's swept-disc line of sight), so grid zig-zags do not inflate it. Walls
+are inflated by the radius less the world's `CLEARANCE_SLACK`, as in the line of
+sight, so the bound errs low, never high. Moving obstacles are ignored: it is a bound
+no controller can beat, not a prediction.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
 import dataclasses
 import itertools
 import math

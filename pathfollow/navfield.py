@@ -20,8 +20,8 @@ import math
 import numba
 import numpy as np
 
-from pathfollow.distance_field import DistanceField, wall_distance_field
 from pathfollow.geometry import Vec
+from pathfollow.navgrid import static_grid
 from pathfollow.scenario import Scenario
 
 DEFAULT_CELL = 0.5  # units
@@ -97,37 +97,22 @@ class NavigationField:
     """Free-cell grid of a scenario's static walls; `to(goal)` gives cost-to-go fields."""
 
     def __init__(self, scenario: Scenario, clearance: float, cell: float = DEFAULT_CELL) -> None:
-        w, h = scenario.size
+        self.grid = static_grid(scenario, cell, clearance)
         self.cell = cell
-        self.nx, self.ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
-        xs = (np.arange(self.nx) + 0.5) * cell
-        ys = (np.arange(self.ny) + 0.5) * cell
-        cx, cy = np.meshgrid(xs, ys)
-        field: DistanceField = wall_distance_field(scenario)
-        self.free = np.ascontiguousarray((field.sample(cx, cy) >= clearance).ravel())
+        self.nx, self.ny = self.grid.width, self.grid.height
+        self.free = self.grid.free
         self._goal_cell = -1
         self.dist = np.full(self.nx * self.ny, np.inf)
         self.next = np.arange(self.nx * self.ny)
 
     def cell_of(self, p: Vec) -> int:
-        i = min(max(int(p[0] / self.cell), 0), self.nx - 1)
-        j = min(max(int(p[1] / self.cell), 0), self.ny - 1)
-        return j * self.nx + i
+        return self.grid.cell_of(p)
 
     def centre(self, index: int) -> Vec:
-        return ((index % self.nx + 0.5) * self.cell, (index // self.nx + 0.5) * self.cell)
+        return self.grid.centre(index)
 
     def nearest_free(self, p: Vec) -> int:
-        """The free cell nearest to p (p's own cell when it is free)."""
-        c = self.cell_of(p)
-        if self.free[c]:
-            return c
-        idx = np.flatnonzero(self.free)
-        if idx.size == 0:
-            return c
-        xs = (idx % self.nx + 0.5) * self.cell
-        ys = (idx // self.nx + 0.5) * self.cell
-        return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
+        return self.grid.nearest_free(p)
 
     def to(self, goal: Vec) -> bool:
         """Point the field at `goal`; True when it had to be recomputed."""

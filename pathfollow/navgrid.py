@@ -52,7 +52,7 @@ def _astar(free: np.ndarray, width: int, height: int, start: int, goal: int) -> 
     heap = [(_octile(start % width, start // width, gx, gy), 0.0, tie, start)]
     found = False
     while heap:
-        _, neg_g, _, u = heapq.heappop(heap)
+        _, _neg_g, _, u = heapq.heappop(heap)
         if closed[u]:
             continue
         closed[u] = True
@@ -102,7 +102,7 @@ class Grid:
     """A boolean occupancy grid (True = free) with cell size `cell` in world units."""
 
     def __init__(self, free: np.ndarray, cell: float = 1.0) -> None:
-        self.height, self.width = free.shape
+        self.height, self.width = int(free.shape[0]), int(free.shape[1])
         self.free = np.ascontiguousarray(free.ravel())
         self.cell = cell
 
@@ -143,20 +143,30 @@ class Grid:
         return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
 
 
+def cell_centres(scenario: Scenario, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y of every cell centre, as (rows, columns) arrays."""
+    w, h = scenario.size
+    nx, ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
+    cx, cy = np.meshgrid((np.arange(nx) + 0.5) * cell, (np.arange(ny) + 0.5) * cell)
+    return cx, cy
+
+
+def static_grid(scenario: Scenario, cell: float, clearance: float) -> Grid:
+    """Free cells: centres at least `clearance` from every wall and the boundary."""
+    cx, cy = cell_centres(scenario, cell)
+    return Grid(wall_distance_field(scenario).sample(cx, cy) >= clearance, cell)
+
+
 class WorldGrid:
     """Occupancy grid of a scenario: static walls once, moving obstacles per call."""
 
     def __init__(self, scenario: Scenario, cell: float, clearance: float) -> None:
-        w, h = scenario.size
         self.scenario = scenario
         self.cell = cell
         self.clearance = clearance
-        self.nx, self.ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
-        xs = (np.arange(self.nx) + 0.5) * cell
-        ys = (np.arange(self.ny) + 0.5) * cell
-        self.cx, self.cy = np.meshgrid(xs, ys)
-        field = wall_distance_field(scenario)
-        self.static_free = field.sample(self.cx, self.cy) >= clearance
+        self.cx, self.cy = cell_centres(scenario, cell)
+        self.ny, self.nx = self.cx.shape
+        self.static_free = static_grid(scenario, cell, clearance).free.reshape(self.cx.shape)
 
     def grid(self, obstacle_positions: list[Vec]) -> Grid:
         """The grid with the moving obstacles at `obstacle_positions` marked blocked."""

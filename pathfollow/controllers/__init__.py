@@ -7,11 +7,13 @@ from collections.abc import Callable
 from pathfollow.controllers.astar import AStarController
 from pathfollow.controllers.base import Controller
 from pathfollow.controllers.direct import DirectController
+from pathfollow.controllers.dpc import DpcController
 from pathfollow.controllers.potential import PAPER, PotentialFieldController
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
     "astar": AStarController,
     "direct": DirectController,
+    "dpc": DpcController,
     "pf": PotentialFieldController,
     "pf-paper": lambda: PotentialFieldController(PAPER, name="pf-paper"),
 }

@@ -95,7 +95,7 @@ class AStarController:
         self.grid, self.goal_cell = grid, grid.cell_of(p)
         self.next_replan = t + REPLAN_S
         self.path_cells = cells
-        self.waypoints = self._smooth(f, [grid.centre(int(c)) for c in cells[1:]], world) + [p]
+        self.waypoints = [*self._smooth(f, [grid.centre(int(c)) for c in cells[1:]], world), p]
         if cells.size == 0:
             self.waypoints = [p]
 

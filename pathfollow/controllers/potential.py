@@ -37,19 +37,19 @@ ablation in docs/pf.md:
 4. `avoid_moving`: a velocity-obstacle check over sampled velocities (Fiorini and
    Shiller, IJRR 17(7), 1998) steers around moving obstacles predicted to come within
    reach in the next `HORIZON_S`, so the follower is not struck or pinched.
-5. `stall_recovery`: if the distance to the player has not shrunk by `STALL_PROGRESS`
-   in `STALL_WINDOW_S`, the follower drops its waypoint and follows the navigation
-   field's path alone for `RECOVERY_S`.
+5. `stall_recovery`: if the distance to the player has not shrunk by 0.5 units in
+   1.5 s (recovery.py), the follower drops its waypoint and follows the navigation
+   field's path alone for 1 s.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
+from pathfollow.controllers.recovery import StallWatch, visible_path_point
 from pathfollow.geometry import Vec, cosine_law_angles
 from pathfollow.navfield import NavigationField
 from pathfollow.scenario import BoxShape, Scenario
@@ -57,13 +57,9 @@ from pathfollow.world import Observation, World
 
 REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
 MAX_VISIBILITY_CHECKS = 48  # boid line-of-sight tests per waypoint choice
-DESCENT_CELLS = 80  # navigation-field cells looked ahead for path waypoints
 HORIZON_S = 1.0  # s: how far ahead moving obstacles are predicted
 AVOID_MARGIN = 0.3  # units of extra clearance kept from moving obstacles
 SENSE_RANGE = 6.0  # units beyond an obstacle's extent at which it is considered
-STALL_WINDOW_S = 1.5  # s
-STALL_PROGRESS = 0.5  # units the distance to the player must shrink per window
-RECOVERY_S = 1.0  # s spent on the navigation path after a stall
 HEADINGS = 24  # sampled directions for the velocity-obstacle check
 
 
@@ -103,8 +99,7 @@ class PotentialFieldController:
         self.waypoint = None
         self.waypoint_boid = -1  # index of the chased boid (pf-paper)
         self.next_review = 0.0
-        self.recover_until = -1.0
-        self.history: deque[tuple[float, float]] = deque()
+        self.stall = StallWatch(near=2.0 * self.reach_waypoint)
         self.command = (0.0, 0.0)
         self.rng = rng
         self.nav: NavigationField | None = None
@@ -151,7 +146,7 @@ class PotentialFieldController:
             self.waypoint, self.waypoint_boid = None, -1
             target = p
         else:
-            recovering = t < self.recover_until
+            recovering = self.stall.recovering(t)
             if self.options.cost_to_go or recovering:
                 self._update_fixed_waypoint(obs, world, f, p, t, recovering)
             else:
@@ -160,8 +155,9 @@ class PotentialFieldController:
         velocity = self._attraction(f, p, target)
         if self.options.avoid_moving and obs.obstacles.shape[0]:
             velocity = self._avoid_moving(obs, world, f, velocity)
-        if self.options.stall_recovery:
-            self._watch_progress(t, math.dist(f, p))
+        if self.options.stall_recovery and self.stall.update(t, math.dist(f, p)):
+            self.waypoint = None
+            self.next_review = t
         self.command = velocity
         return velocity
 
@@ -237,18 +233,8 @@ class PotentialFieldController:
         """
         best: Vec | None = None
         best_score = math.inf
-        nav = self.nav
-        if nav is not None:
-            nav.to(p)
-            misses = 0
-            for c in nav.descend(f, DESCENT_CELLS)[1:]:
-                q = nav.centre(c)
-                if world.clear_path(f, q):
-                    best, misses = q, 0
-                elif best is not None or misses >= 3:
-                    break
-                else:
-                    misses += 1
+        if self.nav is not None:
+            best = visible_path_point(self.nav, world, f, p)
             if best is not None:
                 best_score = self._scores(np.array([best]), f, p)[0]
         if boids and obs.boids.shape[0]:
@@ -311,21 +297,6 @@ class PotentialFieldController:
             if (v[0] == 0.0 and v[1] == 0.0) or world.clear_path(f, ahead):
                 return v
         return desired
-
-    # stalls -----------------------------------------------------------------------
-
-    def _watch_progress(self, t: float, distance: float) -> None:
-        history = self.history
-        history.append((t, distance))
-        while history and t - history[0][0] > STALL_WINDOW_S:
-            oldest_t, oldest_d = history.popleft()
-            if t - oldest_t >= STALL_WINDOW_S and oldest_d - distance < STALL_PROGRESS:
-                if distance > 2.0 * self.reach_waypoint and t >= self.recover_until:
-                    self.recover_until = t + RECOVERY_S
-                    self.waypoint = None
-                    self.next_review = t
-                history.clear()
-                break
 
 
 def _contact_time(ux: float, uy: float, dx: float, dy: float, reach: float) -> float:

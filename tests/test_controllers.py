@@ -1,0 +1,132 @@
+"""Every registered controller: the common contract, determinism; the comparators
+`astar` and `dpc` reach the player everywhere; `astar` replans around a blocker."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pathfollow.controllers import controller_names, make_controller
+from pathfollow.controllers.astar import AStarController
+from pathfollow.controllers.dpc import LINK_RADIUS, build_chain
+from pathfollow.runner import Episode, run_episode
+from pathfollow.scenario import load_scenario
+from pathfollow.world import World
+
+from helpers import scenario_from
+
+
+@pytest.mark.parametrize("name", controller_names())
+def test_common_contract(name: str) -> None:
+    """reset, then act gives a finite 2-vector within the speed limit, on every map kind."""
+    for scenario_name in ("moving", "complex", "walking_player"):
+        ep = Episode.start(load_scenario(scenario_name), name, 0)
+        limit = ep.scenario.follower.max_speed
+        assert ep.controller.name == name
+        for _ in range(90):
+            command = ep.controller.act(ep.world.observe())
+            vx, vy = (float(c) for c in command)
+            assert math.isfinite(vx) and math.isfinite(vy)
+            assert math.hypot(vx, vy) <= limit * (1 + 1e-9) + 1e-9 or name == "direct"
+            ep.world.step(command)
+        hints = ep.controller.debug()
+        assert set(hints) <= {"waypoint", "force"}
+
+
+@pytest.mark.parametrize("name", controller_names())
+def test_deterministic_per_seed(name: str) -> None:
+    scenario = load_scenario("moving", ["scenario.time_limit=5"])
+    _, a = run_episode(scenario, name, 3, record_trace=True)
+    _, b = run_episode(scenario, name, 3, record_trace=True)
+    step = next((i for i, (x, y) in enumerate(zip(a.rows, b.rows, strict=True)) if x != y), None)
+    assert step is None and len(a.rows) == len(b.rows), f"{name}: traces differ at step {step}"
+
+
+@pytest.mark.parametrize("name", ["astar", "dpc"])
+@pytest.mark.parametrize("boids", [70, 90])
+def test_comparators_reach_every_bundled_scenario(
+    bundled_path: Path, name: str, boids: int
+) -> None:
+    scenario = load_scenario(bundled_path, [f"flock.count={boids}"])
+    for seed in range(10):
+        result, _ = run_episode(scenario, name, seed)
+        where = f"{name} {scenario.name} seed {seed} boids {boids}"
+        assert result.reached, f"{where}: {result.final_distance:.2f} away at the end"
+        assert not result.tunnelled, where
+
+
+def test_astar_replans_around_a_block_that_closes_its_path() -> None:
+    """Two gaps in a wall; the follower starts nearer the lower one, and a block slides
+    into the lower gap while the follower heads for it. astar must replan and cross
+    through the upper gap."""
+    scenario = scenario_from(
+        scenario={"name": "blocker", "size": [40.0, 20.0], "time_limit": 30.0},
+        player={"position": [35.0, 6.0]},
+        follower={"position": [5.0, 6.0]},
+        walls=[
+            {"polyline": [[20.0, 0.0], [20.0, 3.5]], "thickness": 1.0},
+            {"polyline": [[20.0, 7.5], [20.0, 12.5]], "thickness": 1.0},
+            {"polyline": [[20.0, 16.5], [20.0, 20.0]], "thickness": 1.0},
+        ],
+        obstacles=[{"box": {"size": [1.2, 4.0]}, "path": [[17.0, 5.5], [20.0, 5.5]], "speed": 1.2}],
+    )
+    first = AStarController()
+    ep = Episode.start(scenario, first, 0)
+    first.act(ep.world.observe())
+    assert any(19.0 < x < 21.0 and y < 7.5 for x, y in first.waypoints), "first plan: lower gap"
+    controller = AStarController()
+    result, rec = run_episode(scenario, controller, 0, record_trace=True)
+    assert result.reached and not result.tunnelled
+    crossing = [
+        row for a, row in zip(rec.rows, rec.rows[1:], strict=False) if a[3] < 20.0 <= row[3]
+    ]
+    assert crossing, "never crossed the wall"
+    assert crossing[0][4] > 12.5, f"crossed at y = {crossing[0][4]:.2f}, through the blocked gap"
+    assert len(controller.replan_ms) > 1
+
+
+def test_astar_goes_straight_when_it_sees_the_player() -> None:
+    ep = Episode.start(scenario_from(), "astar", 0)
+    vx, vy = ep.controller.act(ep.world.observe())
+    assert math.atan2(vy, vx) == pytest.approx(math.atan2(30.0, 30.0))
+    assert math.hypot(vx, vy) == pytest.approx(ep.scenario.follower.max_speed)
+
+
+def test_dpc_chain_links_are_visible_within_radius_and_progress() -> None:
+    scenario = scenario_from(
+        player={"position": [30.0, 20.0]},
+        follower={"position": [10.0, 20.0]},
+        walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 12.0]}}],
+        flock={"count": 0},
+    )
+    world = World(scenario, np.random.default_rng(0))
+    boids = np.array(
+        [
+            [13.0, 24.0],
+            [16.0, 27.5],
+            [20.0, 28.0],
+            [24.0, 27.0],
+            [27.0, 23.0],
+            [25.0, 14.0],
+            [40.0, 40.0],
+        ]
+    )
+    f, p = (10.0, 20.0), (30.0, 20.0)
+    chain = build_chain(boids, world, f, p, 0.5)
+    assert chain, "no chain around the wall"
+    previous = f
+    for link in chain:
+        assert math.dist(previous, link) <= LINK_RADIUS
+        assert world.clear_path(previous, link)
+        assert math.dist(link, p) < math.dist(previous, p)
+        previous = link
+    assert world.clear_path(chain[-1], p)  # the chain ends where the player is in sight
+    assert (25.0, 14.0) not in chain  # hidden behind the wall from every earlier link
+
+
+def test_registry_rejects_unknown_names() -> None:
+    with pytest.raises(ValueError, match="valid: astar, direct, dpc, pf, pf-paper"):
+        make_controller("nope")
