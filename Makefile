@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test lint bench-core bench-pf ablation clean
+.PHONY: install demo test lint bench-core bench-pf bench-controllers ablation clean
 
 install: $(STAMP)
 
@@ -32,6 +32,9 @@ bench-core: install
 
 bench-pf: install
 	$(PY) tools/bench_pf.py
+
+bench-controllers: install
+	$(PY) tools/bench_controllers.py
 
 ablation: install
 	$(PY) tools/ablation.py

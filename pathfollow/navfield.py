@@ -15,13 +15,12 @@ The search is one numba-compiled function over flat arrays and a binary heap.
 from __future__ import annotations
 
 import heapq
-import math
 
 import numba
 import numpy as np
 
 from pathfollow.geometry import Vec
-from pathfollow.navgrid import static_grid
+from pathfollow.navgrid import move, static_grid
 from pathfollow.scenario import Scenario
 
 DEFAULT_CELL = 0.5  # units
@@ -35,34 +34,18 @@ def _dijkstra(free: np.ndarray, nx: int, ny: int, goals: np.ndarray, cell: float
     for g in goals:
         dist[g] = 0.0
         heapq.heappush(heap, (0.0, g))
-    diag = cell * math.sqrt(2.0)
     while heap:
         d, u = heapq.heappop(heap)
         if d > dist[u]:
             continue
-        ux, uy = u % nx, u // nx
-        for dy in range(-1, 2):
-            vy = uy + dy
-            if vy < 0 or vy >= ny:
+        for k in range(8):
+            v, step = move(free, nx, ny, u, k)
+            if v < 0:
                 continue
-            for dx in range(-1, 2):
-                if dx == 0 and dy == 0:
-                    continue
-                vx = ux + dx
-                if vx < 0 or vx >= nx:
-                    continue
-                v = vy * nx + vx
-                if not free[v]:
-                    continue
-                if dx != 0 and dy != 0:
-                    if not free[uy * nx + vx] or not free[vy * nx + ux]:
-                        continue  # no corner cutting
-                    nd = d + diag
-                else:
-                    nd = d + cell
-                if nd < dist[v]:
-                    dist[v] = nd
-                    heapq.heappush(heap, (nd, v))
+            nd = d + step * cell
+            if nd < dist[v]:
+                dist[v] = nd
+                heapq.heappush(heap, (nd, v))
     return dist
 
 
@@ -74,22 +57,12 @@ def _downhill(dist: np.ndarray, free: np.ndarray, nx: int, ny: int) -> np.ndarra
     for u in range(n):
         if not np.isfinite(dist[u]):
             continue
-        ux, uy = u % nx, u // nx
         best_d = dist[u]
-        for dy in range(-1, 2):
-            vy = uy + dy
-            if vy < 0 or vy >= ny:
-                continue
-            for dx in range(-1, 2):
-                vx = ux + dx
-                if (dx == 0 and dy == 0) or vx < 0 or vx >= nx:
-                    continue
-                v = vy * nx + vx
-                if dx != 0 and dy != 0 and (not free[uy * nx + vx] or not free[vy * nx + ux]):
-                    continue
-                if dist[v] < best_d:
-                    best_d = dist[v]
-                    nxt[u] = v
+        for k in range(8):
+            v, _ = move(free, nx, ny, u, k)
+            if v >= 0 and dist[v] < best_d:
+                best_d = dist[v]
+                nxt[u] = v
     return nxt
 
 

@@ -33,6 +33,30 @@ from pathfollow.scenario import BoxShape, Scenario
 SQRT2 = math.sqrt(2.0)
 
 
+# The 8 moves (dx, dy), rows of the grid first: this order fixes how ties break.
+MOVES = np.array([(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)])
+
+
+@numba.njit(cache=True)
+def move(free: np.ndarray, width: int, height: int, u: int, k: int) -> tuple[int, float]:
+    """Cell reached from u by MOVES[k] and its cost in cells (1 or sqrt(2)); (-1, inf)
+    when the move leaves the grid, enters a blocked cell or cuts a corner (a diagonal
+    needs both orthogonal neighbours free)."""
+    dx, dy = MOVES[k, 0], MOVES[k, 1]
+    ux, uy = u % width, u // width
+    vx, vy = ux + dx, uy + dy
+    if vx < 0 or vx >= width or vy < 0 or vy >= height:
+        return -1, np.inf
+    v = vy * width + vx
+    if not free[v]:
+        return -1, np.inf
+    if dx != 0 and dy != 0:
+        if not free[uy * width + vx] or not free[vy * width + ux]:
+            return -1, np.inf
+        return v, SQRT2
+    return v, 1.0
+
+
 @numba.njit(cache=True)
 def _octile(ax: int, ay: int, bx: int, by: int) -> float:
     dx, dy = abs(ax - bx), abs(ay - by)
@@ -59,30 +83,17 @@ def _astar(free: np.ndarray, width: int, height: int, start: int, goal: int) -> 
         if u == goal:
             found = True
             break
-        ux, uy = u % width, u // width
         gu = g[u]
-        for dy in range(-1, 2):
-            vy = uy + dy
-            if vy < 0 or vy >= height:
+        for k in range(8):
+            v, step = move(free, width, height, u, k)
+            if v < 0 or closed[v]:
                 continue
-            for dx in range(-1, 2):
-                vx = ux + dx
-                if (dx == 0 and dy == 0) or vx < 0 or vx >= width:
-                    continue
-                v = vy * width + vx
-                if not free[v] or closed[v]:
-                    continue
-                if dx != 0 and dy != 0:
-                    if not free[uy * width + vx] or not free[vy * width + ux]:
-                        continue
-                    cost = gu + SQRT2
-                else:
-                    cost = gu + 1.0
-                if cost < g[v]:
-                    g[v] = cost
-                    parent[v] = u
-                    tie += 1
-                    heapq.heappush(heap, (cost + _octile(vx, vy, gx, gy), -cost, tie, v))
+            cost = gu + step
+            if cost < g[v]:
+                g[v] = cost
+                parent[v] = u
+                tie += 1
+                heapq.heappush(heap, (cost + _octile(v % width, v // width, gx, gy), -cost, tie, v))
     if not found:
         return np.empty(0, dtype=np.int64)
     length = 1

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from hypothesis import strategies as st
+
 from pathfollow.geometry import Piece, Vec
 from pathfollow.scenario import Scenario, parse_scenario
 
@@ -62,3 +64,20 @@ def piece_distance(p: Piece, q: Piece) -> float:
         return 0.0
     n = len(p.vertices)
     return min(q.distance_to_segment(p.vertices[i], p.vertices[(i + 1) % n]) for i in range(n))
+
+
+# Hypothesis strategies for random wall layouts in a SIZE x SIZE world (raw TOML tables).
+SIZE = 30.0  # units
+coord = st.floats(1.0, SIZE - 1.0)
+polyline_wall = st.builds(
+    lambda pts, t: {"polyline": pts, "thickness": t},
+    st.lists(st.tuples(coord, coord).map(list), min_size=2, max_size=4),
+    st.floats(0.05, 2.0),
+)
+box_wall = st.builds(
+    lambda c, w, h, a: {"box": {"center": c, "size": [w, h], "angle": a}},
+    st.tuples(st.floats(5.0, SIZE - 5.0), st.floats(5.0, SIZE - 5.0)).map(list),
+    st.floats(0.1, 6.0),
+    st.floats(0.1, 6.0),
+    st.floats(-180.0, 180.0),
+)

@@ -40,7 +40,7 @@ from pathfollow.scenario import (
 )
 from pathfollow.world import World
 
-from helpers import scenario_from
+from helpers import SIZE, box_wall, coord, polyline_wall, scenario_from
 
 DT = 1.0 / 60.0
 NO_OBSTACLES = np.zeros((0, OBSTACLE_COLUMNS))
@@ -802,20 +802,6 @@ def test_cli_boids_zero_runs(capsys: pytest.CaptureFixture[str]) -> None:
 # ----------------------------------------------------------------------------- properties
 
 
-SIZE = 30.0  # units
-coord = st.floats(1.0, SIZE - 1.0)
-polyline_wall = st.builds(
-    lambda pts, t: {"polyline": pts, "thickness": t},
-    st.lists(st.tuples(coord, coord).map(list), min_size=2, max_size=4),
-    st.floats(0.05, 2.0),
-)
-box_wall = st.builds(
-    lambda c, w, h, a: {"box": {"center": c, "size": [w, h], "angle": a}},
-    st.tuples(st.floats(5.0, SIZE - 5.0), st.floats(5.0, SIZE - 5.0)).map(list),
-    st.floats(0.1, 6.0),
-    st.floats(0.1, 6.0),
-    st.floats(-180.0, 180.0),
-)
 polygon_wall = st.builds(
     lambda c, r, a: {
         "polygon": [

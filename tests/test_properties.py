@@ -18,23 +18,8 @@ from hypothesis import strategies as st
 from pathfollow.scenario import ScenarioError, parse_scenario
 from pathfollow.world import CommandError, World
 
-from helpers import centre_hits, overlap
+from helpers import SIZE, box_wall, centre_hits, coord, overlap, polyline_wall
 
-SIZE = 30.0  # units
-
-coord = st.floats(1.0, SIZE - 1.0)
-polyline_wall = st.builds(
-    lambda pts, t: {"polyline": pts, "thickness": t},
-    st.lists(st.tuples(coord, coord).map(list), min_size=2, max_size=4),
-    st.floats(0.05, 2.0),
-)
-box_wall = st.builds(
-    lambda c, w, h, a: {"box": {"center": c, "size": [w, h], "angle": a}},
-    st.tuples(st.floats(5.0, SIZE - 5.0), st.floats(5.0, SIZE - 5.0)).map(list),
-    st.floats(0.1, 6.0),
-    st.floats(0.1, 6.0),
-    st.floats(-180.0, 180.0),
-)
 magnitude = st.sampled_from([0.0, 1.0, 5.0, 1e3, 1e9, 1e300])
 command = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), magnitude).map(
     lambda c: (c[0] * c[2], c[1] * c[2])
