@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test lint bench-core bench-pf bench-controllers ablation clean
+.PHONY: install demo test lint bench bench-core bench-pf bench-controllers ablation clean
 
 install: $(STAMP)
 
@@ -26,6 +26,9 @@ lint: install
 	$(VENV)/bin/ruff check pathfollow tests tools
 	$(VENV)/bin/ruff format --check pathfollow tests tools
 	$(VENV)/bin/mypy
+
+bench: install
+	$(PY) tools/results.py
 
 bench-core: install
 	$(PY) tools/bench_core.py

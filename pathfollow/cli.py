@@ -47,6 +47,18 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    value = _seed(text)
+    return value
+
+
+def _count_positive(text: str) -> int:
+    value = _seed(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
 def _seed(text: str) -> int:
     try:
         value = int(text)
@@ -104,6 +116,25 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("scenarios", nargs="+")
 
     sub.add_parser("list", help="list controllers and bundled scenarios")
+
+    bench = sub.add_parser("bench", help="benchmark controllers (contracts.md section 4)")
+    bench.add_argument("--scenarios", nargs="+", default=None, metavar="FILE")
+    bench.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
+    bench.add_argument("--boids", nargs="+", type=_count, default=None, metavar="N")
+    bench.add_argument("--runs", type=_count_positive, default=None)
+    bench.add_argument("--seed", type=_seed, default=0)
+    bench.add_argument("--latency", choices=("ideal", "charged"), default="ideal")
+    bench.add_argument(
+        "--jobs",
+        type=_count_positive,
+        default=None,
+        help="worker processes (default: the CPU count)",
+    )
+    bench.add_argument("--executor", choices=("local", "dask"), default="local")
+    bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
+    bench.add_argument("--out", type=Path, default=Path("out/bench"))
+    bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    bench.add_argument("--speed", action="store_true", help="measure speed instead")
 
     path = sub.add_parser("path", help="shortest octile path on a MovingAI map (grid A*)")
     path.add_argument("map", type=Path, help="a MovingAI .map file")
@@ -251,7 +282,52 @@ def _cmd_path(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "path": _cmd_path}
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from pathfollow import bench
+
+    _check_writable_dir(args.out, "--out")
+    if args.speed:
+        rows = bench.speed(args.boids or bench.SPEED_BOIDS, args.out)
+        print(
+            json.dumps(rows) if args.json else bench.speed_markdown(rows),
+            end="\n" if args.json else "",
+        )
+        return EXIT_OK
+    controllers = args.controllers or list(bench.DEFAULT_CONTROLLERS)
+    for name in controllers:
+        make_controller(name)  # unknown names are bad input, before anything runs
+    scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
+    for name in scenarios:
+        load_scenario(name)  # validate every file first
+    jobs = bench.plan(
+        scenarios,
+        controllers,
+        args.boids or list(bench.DEFAULT_BOIDS),
+        args.runs or bench.DEFAULT_RUNS,
+        args.seed,
+        args.latency,
+    )
+    try:
+        summary = bench.run_bench(
+            jobs, args.out, args.jobs or bench.default_jobs(), args.executor, args.scheduler
+        )
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(bench.summary_markdown(summary), end="")
+        print(f"results: {args.out}/results.csv, summary.json, summary.md, plot.png")
+    return EXIT_OK
+
+
+COMMANDS = {
+    "run": _cmd_run,
+    "bench": _cmd_bench,
+    "check": _cmd_check,
+    "list": _cmd_list,
+    "path": _cmd_path,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

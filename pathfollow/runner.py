@@ -23,6 +23,7 @@ from pathfollow.scenario import Scenario
 from pathfollow.world import World
 
 FrameSink = Callable[[Frame], None]
+LATENCY_MODES = ("ideal", "charged")
 
 
 @dataclass(frozen=True)
@@ -96,8 +97,19 @@ def run_episode(
     stop_on_reach: bool = True,
     record_trace: bool = False,
     frames: FrameOptions | None = None,
+    latency: str = "ideal",
 ) -> tuple[EpisodeResult, Recorder]:
-    """Run to the time limit or until reached; return the result and its recorder."""
+    """Run to the time limit or until reached; return the result and its recorder.
+
+    `latency="charged"` spends each decision's measured wall time as simulated time
+    (design.md, "Measuring"): the wall time is owed, and for every whole `dt` owed one
+    step runs on the previous command without consulting the controller. Charged runs
+    depend on the machine's speed, so they are not bit-reproducible.
+    """
+    if latency not in LATENCY_MODES:
+        raise ValueError(f"latency must be one of {', '.join(LATENCY_MODES)}, got {latency!r}")
+    charged = latency == "charged"
+    owed = 0.0  # s of simulated time the controller's thinking still owes
     wall_start = time.perf_counter()
     ep = Episode.start(scenario, controller, seed)
     world = ep.world
@@ -113,10 +125,15 @@ def run_episode(
     reach = scenario.follower.reach_distance
     clock = time.perf_counter
     while world.steps < limit and not (reached and stop_on_reach):
-        obs = world.observe()
-        t0 = clock()
-        command = ep.controller.act(obs)
-        rec.decision_s.append(clock() - t0)
+        if charged and owed >= scenario.dt:
+            owed -= scenario.dt  # still thinking: the previous command runs on
+        else:
+            obs = world.observe()
+            t0 = clock()
+            command = ep.controller.act(obs)
+            spent = clock() - t0
+            rec.decision_s.append(spent)
+            owed += spent if charged else 0.0
         world.step(command)
         rec.record(world, command)
         follower = world.follower_position

@@ -8,7 +8,7 @@ from typing import Any
 from hypothesis import strategies as st
 
 from pathfollow.geometry import Piece, Vec
-from pathfollow.scenario import Scenario, parse_scenario
+from pathfollow.scenario import Scenario, ScenarioError, parse_scenario
 
 
 def solid_pieces(
@@ -81,3 +81,23 @@ box_wall = st.builds(
     st.floats(0.1, 6.0),
     st.floats(-180.0, 180.0),
 )
+
+
+def layout(
+    walls: list[dict[str, Any]], start: list[float], dt: float, **sections: dict[str, Any]
+) -> Scenario | None:
+    """A SIZE x SIZE scenario with these walls and the follower at `start`; None when the
+    loader rejects the layout (hypothesis then draws another). `sections` adds keys to
+    [follower] (`follower=...`) or whole tables such as [flock]."""
+    follower = {"position": start, **sections.pop("follower", {})}
+    raw = {
+        "scenario": {"name": "prop", "size": [SIZE, SIZE], "dt": dt},
+        "player": {"position": [SIZE - 1.0, SIZE - 1.0]},
+        "follower": follower,
+        "walls": walls,
+        **sections,
+    }
+    try:
+        return parse_scenario(raw, "prop.toml")
+    except ScenarioError:
+        return None

@@ -36,11 +36,10 @@ from pathfollow.scenario import (
     Scenario,
     ScenarioError,
     load_scenario,
-    parse_scenario,
 )
 from pathfollow.world import World
 
-from helpers import SIZE, box_wall, coord, polyline_wall, scenario_from
+from helpers import SIZE, box_wall, coord, layout, polyline_wall, scenario_from
 
 DT = 1.0 / 60.0
 NO_OBSTACLES = np.zeros((0, OBSTACLE_COLUMNS))
@@ -819,20 +818,6 @@ polygon_wall = st.builds(
 point = st.tuples(st.floats(-10.0, SIZE + 10.0), st.floats(-10.0, SIZE + 10.0))
 
 
-def build(walls: list[dict[str, Any]], start: list[float], dt: float) -> Scenario | None:
-    raw = {
-        "scenario": {"name": "prop", "size": [SIZE, SIZE], "dt": dt},
-        "player": {"position": [SIZE - 1.0, SIZE - 1.0]},
-        "follower": {"position": start},
-        "flock": {"count": 40},
-        "walls": walls,
-    }
-    try:
-        return parse_scenario(raw, "prop.toml")
-    except ScenarioError:
-        return None
-
-
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     walls=st.lists(st.one_of(polyline_wall, box_wall, polygon_wall), min_size=1, max_size=6),
@@ -850,7 +835,7 @@ def test_random_layouts_keep_boids_out_of_walls(
     dt: float,
     seed: int,
 ) -> None:
-    scenario = build(walls, start, dt)
+    scenario = layout(walls, start, dt, flock={"count": 40})
     assume(scenario is not None)
     assert scenario is not None
     flock = Flock(scenario, np.random.default_rng(seed))

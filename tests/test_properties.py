@@ -15,28 +15,14 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from pathfollow.scenario import ScenarioError, parse_scenario
 from pathfollow.world import CommandError, World
 
-from helpers import SIZE, box_wall, centre_hits, coord, overlap, polyline_wall
+from helpers import box_wall, centre_hits, coord, layout, overlap, polyline_wall
 
 magnitude = st.sampled_from([0.0, 1.0, 5.0, 1e3, 1e9, 1e300])
 command = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), magnitude).map(
     lambda c: (c[0] * c[2], c[1] * c[2])
 )
-
-
-def build(walls: list[dict[str, Any]], start: list[float], speed: float, dt: float) -> Any:
-    raw = {
-        "scenario": {"name": "prop", "size": [SIZE, SIZE], "dt": dt},
-        "player": {"position": [SIZE - 1.0, SIZE - 1.0]},
-        "follower": {"position": start, "max_speed": speed},
-        "walls": walls,
-    }
-    try:
-        return parse_scenario(raw, "prop.toml")
-    except ScenarioError:
-        return None
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -54,7 +40,7 @@ def test_random_layouts_never_tunnel(
     dt: float,
     commands: list[tuple[float, float]],
 ) -> None:
-    scenario = build(walls, start, speed, dt)
+    scenario = layout(walls, start, dt, follower={"max_speed": speed})
     assume(scenario is not None)
     world = World(scenario, np.random.default_rng(0))
     for k in range(120):
@@ -70,7 +56,7 @@ def test_random_layouts_never_tunnel(
 
 @given(bad=st.sampled_from([math.nan, math.inf, -math.inf]), other=st.floats(-10, 10))
 def test_non_finite_command_is_refused(bad: float, other: float) -> None:
-    scenario = build([], [5.0, 5.0], 5.0, 1.0 / 60.0)
+    scenario = layout([], [5.0, 5.0], 1.0 / 60.0)
     world = World(scenario, np.random.default_rng(0))
     for cmd in ((bad, other), (other, bad)):
         with pytest.raises(CommandError, match="finite"):

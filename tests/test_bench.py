@@ -1,0 +1,181 @@
+"""The benchmark: files and fields, paired seeds, serial = parallel = Dask, summaries."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from pathfollow import bench
+from pathfollow.cli import main
+from pathfollow.metrics import EpisodeResult
+from pathfollow.runner import Episode
+
+SMALL = dict(
+    scenarios=["moving", "complex"],
+    controllers=["pf", "dpc", "astar"],
+    boids=[70],
+    runs=2,
+    seed=0,
+    latency="ideal",
+)
+SUMMARY_FIELDS = {
+    "scenario",
+    "controller",
+    "boids",
+    "runs",
+    "reached_rate",
+    "time_mean",
+    "time_ci95",
+    "time_lb_ratio_mean",
+    "path_length_mean",
+    "decision_ms_median",
+    "max_penetration",
+}
+
+
+def deterministic(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [{k: v for k, v in r.items() if k not in bench.TIMING_FIELDS} for r in rows]
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[dict[str, Any]]]:
+    out = tmp_path_factory.mktemp("serial")
+    jobs = bench.plan(**SMALL)
+    summary = bench.run_bench(jobs, out, workers=1)
+    return out, summary
+
+
+def test_every_file_with_the_documented_columns(serial_run: tuple[Path, Any]) -> None:
+    out, summary = serial_run
+    assert len(summary) == 2 * 3
+    rows = read_csv(out / "results.csv")
+    assert len(rows) == 2 * 3 * 2  # scenarios x controllers x runs
+    assert set(EpisodeResult.__dataclass_fields__) | {"lower_bound", "latency"} <= set(rows[0])
+    moving = [r for r in rows if r["scenario"] == "moving"]
+    assert all(float(r["lower_bound"]) > 0 for r in moving)  # the player stands there
+    groups = json.loads((out / "summary.json").read_text())
+    assert len(groups) == 2 * 3 and all(set(g) >= SUMMARY_FIELDS for g in groups)
+    md = (out / "summary.md").read_text()
+    assert "Tables 2 and 3" in md and "9.91" in md and "| moving |" in md
+    assert (out / "plot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_summary_agrees_with_results_csv(serial_run: tuple[Path, Any]) -> None:
+    out, _ = serial_run
+    rows = read_csv(out / "results.csv")
+    for group in json.loads((out / "summary.json").read_text()):
+        mine = [
+            r
+            for r in rows
+            if (r["scenario"], r["controller"], int(r["boids"]))
+            == (group["scenario"], group["controller"], group["boids"])
+        ]
+        assert len(mine) == group["runs"]
+        reached = [float(r["time_to_target"]) for r in mine if r["reached"] == "True"]
+        assert group["reached_rate"] == len(reached) / len(mine)
+        assert group["time_mean"] == pytest.approx(sum(reached) / len(reached))
+        assert group["max_penetration"] == pytest.approx(
+            max(float(r["max_penetration"]) for r in mine)
+        )
+
+
+def test_paired_seeds_give_every_controller_the_same_world() -> None:
+    from pathfollow.scenario import load_scenario
+
+    scenario = load_scenario("moving")
+    starts = [Episode.start(scenario, name, 7).world for name in ("pf", "dpc", "astar")]
+    flocks = [w.flock.positions().tolist() for w in starts]
+    assert flocks[0] == flocks[1] == flocks[2]
+    for _ in range(30):
+        for w in starts:
+            w.step((0.0, 0.0))
+    assert starts[0].flock.positions().tolist() == starts[2].flock.positions().tolist()
+    assert starts[0].obstacle_positions() == starts[1].obstacle_positions()
+
+
+def test_serial_equals_parallel(serial_run: tuple[Path, Any], tmp_path: Path) -> None:
+    out, _ = serial_run
+    bench.run_bench(bench.plan(**SMALL), tmp_path, workers=2)
+    serial = read_csv(out / "results.csv")
+    parallel = read_csv(tmp_path / "results.csv")
+    assert deterministic(serial) == deterministic(parallel)  # type: ignore[arg-type]
+
+
+def test_dask_equals_local(serial_run: tuple[Path, Any], tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    out, _ = serial_run
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
+        bench.run_bench(
+            bench.plan(**SMALL),
+            tmp_path,
+            workers=2,
+            executor_kind="dask",
+            scheduler=cluster.scheduler_address,
+        )
+    assert deterministic(read_csv(out / "results.csv")) == deterministic(  # type: ignore[arg-type]
+        read_csv(tmp_path / "results.csv")  # type: ignore[arg-type]
+    )
+
+
+def test_cli_json_and_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(
+        [
+            "bench",
+            "--scenarios",
+            "moving",
+            "--controllers",
+            "pf",
+            "--boids",
+            "5",
+            "--runs",
+            "1",
+            "--jobs",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--json",
+        ]
+    )
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary[0]["controller"] == "pf" and summary[0]["runs"] == 1
+    assert main(["bench", "--controllers", "nope", "--out", str(tmp_path)]) == 2
+    assert "valid:" in capsys.readouterr().err
+
+
+def test_charged_latency_costs_time() -> None:
+    from pathfollow.runner import run_episode
+    from pathfollow.scenario import load_scenario
+
+    scenario = load_scenario("complex")
+    ideal, _ = run_episode(scenario, "dpc", 0, latency="ideal")
+    charged, _ = run_episode(scenario, "dpc", 0, latency="charged")
+    assert charged.reached and ideal.reached
+    assert charged.steps >= ideal.steps - 5  # thinking never makes it faster by much
+    with pytest.raises(ValueError, match="latency"):
+        run_episode(scenario, "dpc", 0, latency="sometimes")
+
+
+def test_speed_rows(tmp_path: Path) -> None:
+    rows = bench.speed([5], tmp_path)
+    (row,) = rows
+    assert row["boids"] == 5 and row["steps_per_second"] > 0 and row["overhead_ratio"] > 1
+    assert math.isfinite(row["realtime_factor"])
+    assert json.loads((tmp_path / "speed.json").read_text())[0]["boids"] == 5
+
+
+def test_t_interval() -> None:
+    assert bench.ci95([1.0, 2.0, 3.0]) == pytest.approx(4.303 / math.sqrt(3))  # t(2), sd 1
+    assert math.isnan(bench.ci95([1.0]))
