@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from pathfollow.controllers.base import agent_points, seek
 from pathfollow.geometry import Vec
 from pathfollow.navgrid import Grid, WorldGrid
 from pathfollow.scenario import Scenario
@@ -62,8 +63,7 @@ class AStarController:
 
     def act(self, obs: Observation) -> Vec:
         world = obs.world
-        f = (float(obs.follower[0]), float(obs.follower[1]))
-        p = (float(obs.player[0]), float(obs.player[1]))
+        f, p = agent_points(obs)
         if world.clear_path(f, p):
             self.waypoints = []
             return self._toward(f, p)
@@ -126,10 +126,5 @@ class AStarController:
         return wps[0]
 
     def _toward(self, f: Vec, target: Vec) -> Vec:
-        dx, dy = target[0] - f[0], target[1] - f[1]
-        d = math.hypot(dx, dy)
-        if d < 1e-12:
-            self.command = (0.0, 0.0)
-        else:
-            self.command = (dx / d * self.max_speed, dy / d * self.max_speed)
+        self.command = seek(f, target, self.max_speed)
         return self.command

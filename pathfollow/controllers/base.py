@@ -8,6 +8,7 @@ values before they reach the physics.
 
 from __future__ import annotations
 
+import math
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -31,3 +32,20 @@ class Controller(Protocol):
 
     def debug(self) -> dict[str, Vec | None]:
         """Optional drawing hints for the renderer, e.g. {"waypoint": (x, y)}."""
+
+
+def agent_points(obs: Observation) -> tuple[Vec, Vec]:
+    """The follower's and the player's positions as plain float pairs."""
+    return (float(obs.follower[0]), float(obs.follower[1])), (
+        float(obs.player[0]),
+        float(obs.player[1]),
+    )
+
+
+def seek(f: Vec, target: Vec, speed: float) -> Vec:
+    """Velocity of magnitude `speed` from f toward target (Reynolds' "seek"); zero on it."""
+    dx, dy = target[0] - f[0], target[1] - f[1]
+    d = math.hypot(dx, dy)
+    if d < 1e-12:
+        return (0.0, 0.0)
+    return (dx / d * speed, dy / d * speed)

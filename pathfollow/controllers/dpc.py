@@ -33,6 +33,7 @@ import math
 
 import numpy as np
 
+from pathfollow.controllers.base import agent_points, seek
 from pathfollow.controllers.recovery import StallWatch, visible_path_point
 from pathfollow.geometry import Vec
 from pathfollow.navfield import NavigationField
@@ -63,8 +64,7 @@ class DpcController:
 
     def act(self, obs: Observation) -> Vec:
         world = obs.world
-        f = (float(obs.follower[0]), float(obs.follower[1]))
-        p = (float(obs.player[0]), float(obs.player[1]))
+        f, p = agent_points(obs)
         t = obs.t
         if self.stall.update(t, math.dist(f, p)):
             self.chain = []
@@ -78,11 +78,7 @@ class DpcController:
         else:
             self.chain = build_chain(obs.boids, world, f, p, self.radius)
             target = self.chain[0] if self.chain else p
-        dx, dy = target[0] - f[0], target[1] - f[1]
-        d = math.hypot(dx, dy)
-        self.command = (
-            (0.0, 0.0) if d < 1e-12 else (dx / d * self.max_speed, dy / d * self.max_speed)
-        )
+        self.command = seek(f, target, self.max_speed)
         return self.command
 
 

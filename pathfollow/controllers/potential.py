@@ -49,6 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pathfollow.controllers.base import agent_points, seek
 from pathfollow.controllers.recovery import StallWatch, visible_path_point
 from pathfollow.geometry import Vec, cosine_law_angles
 from pathfollow.navfield import NavigationField
@@ -139,8 +140,7 @@ class PotentialFieldController:
 
     def act(self, obs: Observation) -> Vec:
         world = obs.world
-        f = (float(obs.follower[0]), float(obs.follower[1]))
-        p = (float(obs.player[0]), float(obs.player[1]))
+        f, p = agent_points(obs)
         t = obs.t
         if world.clear_path(f, p):
             self.waypoint, self.waypoint_boid = None, -1
@@ -152,7 +152,7 @@ class PotentialFieldController:
             else:
                 self._update_boid_waypoint(obs, world, f, p)
             target = self.waypoint if self.waypoint is not None else p
-        velocity = self._attraction(f, p, target)
+        velocity = self._attraction(f, target)
         if self.options.avoid_moving and obs.obstacles.shape[0]:
             velocity = self._avoid_moving(obs, world, f, velocity)
         if self.options.stall_recovery and self.stall.update(t, math.dist(f, p)):
@@ -161,16 +161,11 @@ class PotentialFieldController:
         self.command = velocity
         return velocity
 
-    def _attraction(self, f: Vec, p: Vec, target: Vec) -> Vec:
-        dx, dy = target[0] - f[0], target[1] - f[1]
-        rho = math.hypot(dx, dy)
-        if rho < 1e-12:
-            return (0.0, 0.0)
+    def _attraction(self, f: Vec, target: Vec) -> Vec:
         if self.options.full_speed:
-            magnitude = self.max_speed  # seek: full speed until the player is reached
-        else:
-            magnitude = min(self.k1 * rho, self.max_speed)  # the paper's F_att = k1 * rho
-        return (dx / rho * magnitude, dy / rho * magnitude)
+            return seek(f, target, self.max_speed)  # full speed until the player is reached
+        rho = math.dist(f, target)  # the paper's F_att = k1 * rho, capped at max speed
+        return seek(f, target, min(self.k1 * rho, self.max_speed))
 
     # pf-paper: chase the boid with the largest beta -----------------------------
 
