@@ -35,7 +35,7 @@ from pathfollow.atomic import atomic_write, atomic_write_text
 from pathfollow.lower_bound import lower_bound_time
 from pathfollow.metrics import EpisodeResult
 from pathfollow.runner import run_episode
-from pathfollow.scenario import load_scenario, resolve_scenario_path
+from pathfollow.scenario import Scenario, load_scenario, resolve_scenario_path
 
 DEFAULT_SCENARIOS = ("moving", "complex")
 DEFAULT_CONTROLLERS = ("pf", "dpc", "astar")
@@ -107,6 +107,38 @@ class Job:
     latency: str
 
 
+MAP_PROBLEM = "#"  # separates map, .scen file and index in a map-problem spec
+
+
+def expand(spec: str) -> list[str]:
+    """Scenario specs for one --scenarios entry: a scenario file or bundled name as it
+    is, and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
+    found beside the .scen file by its base name)."""
+    if not spec.endswith(".scen"):
+        return [str(resolve_scenario_path(spec))]
+    from pathfollow.movingai import load_scen
+
+    scen = Path(spec)
+    problems = load_scen(scen)
+    return [
+        f"{scen.parent / Path(p.map_name).name}{MAP_PROBLEM}{scen}{MAP_PROBLEM}{i}"
+        for i, p in enumerate(problems)
+    ]
+
+
+def load_spec(spec: str, overrides: Sequence[str] = ()) -> Scenario:
+    """The scenario a spec names (see `expand`), with overrides applied."""
+    if MAP_PROBLEM not in spec:
+        return load_scenario(spec, overrides)
+    from pathfollow.mapimport import import_map
+    from pathfollow.scenario import apply_overrides, parse_scenario
+
+    map_path, scen, index = spec.split(MAP_PROBLEM)
+    _, raw = import_map(map_path, scen, int(index))
+    apply_overrides(raw, overrides, spec)
+    return parse_scenario(raw, spec)
+
+
 def plan(
     scenarios: Sequence[str],
     controllers: Sequence[str],
@@ -116,7 +148,7 @@ def plan(
     latency: str,
 ) -> list[Job]:
     """Every episode of the experiment, in a fixed order."""
-    files = [str(resolve_scenario_path(s)) for s in scenarios]
+    files = [f for s in scenarios for f in expand(s)]
     return [
         Job(f, c, b, s, latency)
         for f in files
@@ -128,12 +160,12 @@ def plan(
 
 @lru_cache(maxsize=64)
 def _lower_bound(scenario_file: str) -> float | None:
-    return lower_bound_time(load_scenario(scenario_file))
+    return lower_bound_time(load_spec(scenario_file))
 
 
 def run_job(job: Job) -> dict[str, Any]:
     """One episode as a results.csv row (a plain dict, so it pickles to any worker)."""
-    scenario = load_scenario(job.scenario_file, [f"flock.count={job.boids}"])
+    scenario = load_spec(job.scenario_file, [f"flock.count={job.boids}"])
     result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
     row = result.to_json()
     row["lower_bound"] = _lower_bound(job.scenario_file)

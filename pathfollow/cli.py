@@ -15,7 +15,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from pathfollow.atomic import atomic_write_text
 from pathfollow.controllers import UnknownControllerError, controller_names, make_controller
@@ -69,6 +69,29 @@ def _seed(text: str) -> int:
     return value
 
 
+def _map_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scen", type=Path, help="MovingAI .scen file: its problem --index")
+    parser.add_argument("--index", type=_seed, default=0, help="problem index in --scen")
+    parser.add_argument(
+        "--cell", type=_positive_float, default=1.0, help="world units per map cell (default 1)"
+    )
+
+
+def load_any(spec: str, overrides: list[str], scen: Path | None, index: int, cell: float) -> Any:
+    """A scenario file, a bundled name, or a MovingAI .map (with --scen/--index)."""
+    from pathfollow.scenario import apply_overrides, parse_scenario
+
+    if spec.endswith(".map"):
+        from pathfollow.mapimport import import_map
+
+        _, raw = import_map(spec, scen, index, cell)
+        apply_overrides(raw, overrides, spec)
+        return parse_scenario(raw, spec)
+    if scen is not None:
+        raise BadInput("--scen and --index apply to a MovingAI .map, not a scenario file")
+    return load_scenario(spec, overrides)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pathfollow", description=__doc__.splitlines()[0] if __doc__ else None)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -111,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=OVERLAYS,
         help="switch off a drawing overlay (repeatable)",
     )
+    _map_options(run)
 
     check = sub.add_parser("check", help="validate scenario files")
     check.add_argument("scenarios", nargs="+")
@@ -135,6 +159,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path, default=Path("out/bench"))
     bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
     bench.add_argument("--speed", action="store_true", help="measure speed instead")
+
+    imp = sub.add_parser("import-map", help="write a scenario from a MovingAI map")
+    imp.add_argument("map", type=Path, help="a MovingAI .map file")
+    _map_options(imp)
+    imp.add_argument("-o", "--output", type=Path, required=True, help="scenario file to write")
 
     path = sub.add_parser("path", help="shortest octile path on a MovingAI map (grid A*)")
     path.add_argument("map", type=Path, help="a MovingAI .map file")
@@ -177,7 +206,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"flock.count={args.boids}")
     if args.time_limit is not None:
         overrides.append(f"scenario.time_limit={args.time_limit}")
-    scenario = load_scenario(args.scenario, overrides)
+    scenario = load_any(args.scenario, overrides, args.scen, args.index, args.cell)
     controller = controller_for(scenario, args.controller)
     for flag, path in (("--gif", args.gif), ("--trace", args.trace)):
         if path is not None:
@@ -263,6 +292,19 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_import_map(args: argparse.Namespace) -> int:
+    from pathfollow.mapimport import import_map, to_toml
+
+    _check_writable_file(args.output, "-o")
+    scenario, raw = import_map(args.map, args.scen, args.index, args.cell)
+    atomic_write_text(args.output, to_toml(raw))
+    print(
+        f"{args.output}: {scenario.name}, {len(scenario.walls)} walls, "
+        f"{scenario.size[0]:g} x {scenario.size[1]:g} units"
+    )
+    return EXIT_OK
+
+
 def _cmd_path(args: argparse.Namespace) -> int:
     from pathfollow.movingai import check_problems, load_map, load_scen
 
@@ -298,7 +340,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         make_controller(name)  # unknown names are bad input, before anything runs
     scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
     for name in scenarios:
-        load_scenario(name)  # validate every file first
+        for spec in bench.expand(name):
+            bench.load_spec(spec)  # validate every scenario before anything runs
     jobs = bench.plan(
         scenarios,
         controllers,
@@ -324,6 +367,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 COMMANDS = {
     "run": _cmd_run,
     "bench": _cmd_bench,
+    "import-map": _cmd_import_map,
     "check": _cmd_check,
     "list": _cmd_list,
     "path": _cmd_path,

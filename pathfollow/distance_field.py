@@ -25,6 +25,9 @@ from pathfollow.scenario import Scenario, Wall
 
 TARGET_CELL = 0.1  # units: grid spacing for worlds up to MAX_NODES a side
 MAX_NODES = 1024  # nodes per side at most: bounds memory on huge worlds
+FIELD_RANGE = 4.0  # units: distances beyond this are stored as this (no user looks
+# farther: flock repulsion acts within 2, clearances are a radius), so each wall piece
+# only touches the nodes near it and big maps with many walls build fast
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,11 @@ def _polygon_distance(px: np.ndarray, py: np.ndarray, verts: tuple[Vec, ...]) ->
     return result
 
 
+def _span(lo: float, hi: float, cell: float, n: int) -> tuple[int, int]:
+    """Node index range [i0, i1) covering world coordinates [lo, hi]."""
+    return max(0, math.floor(lo / cell)), min(n, math.ceil(hi / cell) + 1)
+
+
 @functools.lru_cache(maxsize=32)
 def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
     w, h = size
@@ -84,14 +92,22 @@ def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
     ys = np.arange(ny) * cell
     px, py = np.meshgrid(xs, ys)
     field = np.minimum(np.minimum(px, w - px), np.minimum(py, h - py))  # the boundary
+    np.minimum(field, FIELD_RANGE, out=field)
     for wall in walls:
         for piece in wall.pieces():
+            x0, y0, x1, y1 = piece.bounds()
+            i0, i1 = _span(x0 - FIELD_RANGE, x1 + FIELD_RANGE, cell, nx)
+            j0, j1 = _span(y0 - FIELD_RANGE, y1 + FIELD_RANGE, cell, ny)
+            if i0 >= i1 or j0 >= j1:
+                continue
+            wx, wy = px[j0:j1, i0:i1], py[j0:j1, i0:i1]
             if isinstance(piece, Capsule):
-                d = _segment_distance(px, py, piece.a, piece.b) - piece.radius
+                d = _segment_distance(wx, wy, piece.a, piece.b) - piece.radius
             else:
                 assert isinstance(piece, ConvexPolygon)
-                d = _polygon_distance(px, py, piece.vertices)
-            np.minimum(field, d, out=field)
+                d = _polygon_distance(wx, wy, piece.vertices)
+            window = field[j0:j1, i0:i1]
+            np.minimum(window, d, out=window)
     field.flags.writeable = False
     return DistanceField(field, (0.0, 0.0), cell)
 

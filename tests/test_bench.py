@@ -179,3 +179,19 @@ def test_speed_rows(tmp_path: Path) -> None:
 def test_t_interval() -> None:
     assert bench.ci95([1.0, 2.0, 3.0]) == pytest.approx(4.303 / math.sqrt(3))  # t(2), sd 1
     assert math.isnan(bench.ci95([1.0]))
+
+
+def test_a_whole_scen_file_is_benchmarked(tmp_path: Path) -> None:
+    (tmp_path / "t.map").write_text(
+        "type octile\nheight 3\nwidth 8\nmap\n....@...\n..@.@...\n..@.....\n"
+    )
+    scen = tmp_path / "t.scen"
+    scen.write_text(
+        "version 1\n0\tmaps/t.map\t8\t3\t0\t2\t7\t0\t9.41421356\n"
+        "0\tmaps/t.map\t8\t3\t7\t2\t0\t0\t7.41421356\n"
+    )
+    jobs = bench.plan([str(scen)], ["astar"], [5], 1, 0, "ideal")
+    assert len(jobs) == 2
+    summary = bench.run_bench(jobs, tmp_path / "out", workers=1)
+    assert {g["scenario"] for g in summary} == {"t-0", "t-1"}
+    assert all(g["reached_rate"] == 1.0 for g in summary)
