@@ -160,6 +160,21 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
     bench.add_argument("--speed", action="store_true", help="measure speed instead")
 
+    play = sub.add_parser("play", help="drive the player yourself in a window")
+    play.add_argument("scenario", help="scenario file, bundled name or MovingAI .map")
+    play.add_argument("--controller", help="controller name (see `pathfollow list`)")
+    play.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
+    play.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    play.add_argument("--scale", type=_positive_float, default=DEFAULT_SCALE)
+    play.add_argument("--fps", type=_positive_float, default=60.0, help="window frame rate")
+    play.add_argument(
+        "--screenshots",
+        type=Path,
+        default=Path("."),
+        help="directory for K screenshots (default: here)",
+    )
+    _map_options(play)
+
     imp = sub.add_parser("import-map", help="write a scenario from a MovingAI map")
     imp.add_argument("map", type=Path, help="a MovingAI .map file")
     _map_options(imp)
@@ -292,6 +307,29 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_play(args: argparse.Namespace) -> int:
+    from pathfollow import render
+    from pathfollow.runner import controller_for
+
+    if not render.display_available():
+        raise BadInput(
+            "play needs a display: none found (no DISPLAY or WAYLAND_DISPLAY); "
+            "set SDL_VIDEODRIVER to choose a video driver yourself"
+        )
+    scenario = load_any(args.scenario, list(args.set), args.scen, args.index, args.cell)
+    controller = controller_for(scenario, args.controller).name
+    _check_writable_dir(args.screenshots, "--screenshots")
+    print(render.PLAY_HELP)
+    session = render.play(
+        scenario, controller, args.seed, args.scale, args.fps, screenshot_dir=args.screenshots
+    )
+    print(
+        f"{session.frames} frames, {session.steps} steps; "
+        f"{'reached' if session.reached else 'not reached'} at the end"
+    )
+    return EXIT_OK
+
+
 def _cmd_import_map(args: argparse.Namespace) -> int:
     from pathfollow.mapimport import import_map, to_toml
 
@@ -368,6 +406,7 @@ COMMANDS = {
     "run": _cmd_run,
     "bench": _cmd_bench,
     "import-map": _cmd_import_map,
+    "play": _cmd_play,
     "check": _cmd_check,
     "list": _cmd_list,
     "path": _cmd_path,

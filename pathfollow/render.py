@@ -34,7 +34,9 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Final
@@ -94,13 +96,17 @@ _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
 PALETTE: Final[tuple[tuple[int, int, int], ...]] = tuple(_COLOURS[ink] for ink in Ink)
 _PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)
 
-OVERLAYS: Final[frozenset[str]] = frozenset({"trail", "boids", "rings", "waypoint", "force"})
+OVERLAYS: Final[frozenset[str]] = frozenset(
+    {"trail", "boids", "rings", "waypoint", "force", "grid"}
+)
+DEFAULT_OVERLAYS: Final[frozenset[str]] = OVERLAYS - {"grid"}  # the grid clutters GIFs
 
 MIN_AGENT_RADIUS_PX: Final = 3.0  # px: player and follower stay visible at small scale
 MAX_TRAIL_POINTS: Final = 2000  # longer trails are subsampled (first and last kept)
 FORCE_ARROW_S: Final = 0.5  # s: the arrow shows where the command would carry the follower
 MIN_RING_SPACING_PX: Final = 2.0  # px: closer rings would fill the disc; draw the outer one only
 MAX_PIXELS: Final = 50_000_000  # px: a canvas larger than this is a mistake in --scale
+GRID_CELL: Final = 0.5  # units: the cell of the grid overlay (astar's default cell)
 MIN_DELAY_CS: Final = 2  # cs: browsers show shorter GIF delays as 100 ms
 MAX_DELAY_CS: Final = 65535  # cs: the GIF delay field is 16 bits
 
@@ -143,7 +149,7 @@ class Renderer:
     ) -> None:
         if not (math.isfinite(scale) and scale > 0):
             raise ValueError(f"scale must be a positive number of pixels per unit, got {scale!r}")
-        chosen = OVERLAYS if overlays is None else frozenset(overlays)
+        chosen = DEFAULT_OVERLAYS if overlays is None else frozenset(overlays)
         unknown = chosen - OVERLAYS
         if unknown:
             raise ValueError(
@@ -167,8 +173,13 @@ class Renderer:
         self._surface.set_palette(PALETTE)
         self._font: pygame.font.Font | None = None
         self._text_cache: dict[tuple[str, int], pygame.Surface] = {}
-        self._background = self._draw_background()
-        self._surface.get_buffer().write(self._background)
+        self._backgrounds: dict[bool, bytes] = {}
+        self._surface.get_buffer().write(self._background())
+
+    @property
+    def surface(self) -> pygame.Surface:
+        """The current image (8-bit, palette `PALETTE`), e.g. to blit onto a window."""
+        return self._surface
 
     # -- coordinates
 
@@ -177,12 +188,26 @@ class Renderer:
 
     # -- static layer
 
-    def _draw_background(self) -> bytes:
-        """Background, walls and border, drawn once; each frame starts from a copy."""
+    def _background(self) -> bytes:
+        """Background, walls and border (and the grid overlay), drawn once per kind."""
+        grid = "grid" in self.overlays
+        if grid not in self._backgrounds:
+            self._backgrounds[grid] = self._draw_background(grid)
+        return self._backgrounds[grid]
+
+    def _draw_background(self, grid: bool) -> bytes:
         import pygame
 
         surf = self._surface
         surf.fill(Ink.BACKGROUND)
+        if grid:  # the grid controllers' blocked cells (walls inflated by the radius)
+            from pathfollow.navgrid import static_grid
+
+            cells = static_grid(self.scenario, GRID_CELL, self.scenario.follower.radius)
+            side = max(1, round(GRID_CELL * self.scale))
+            for index in np.flatnonzero(~cells.free):
+                cx, cy = self._px(cells.centre(int(index)))
+                surf.fill(Ink.RING, (round(cx - side / 2), round(cy - side / 2), side, side))
         pygame.draw.rect(surf, Ink.BORDER, (0, 0, *self.size), 1)  # the world's edge
         for wall in self.scenario.walls:
             for piece in wall.pieces():
@@ -221,7 +246,7 @@ class Renderer:
     def draw(self, frame: Frame) -> None:
         """Draw `frame` onto the internal surface (replacing the previous frame)."""
         surf = self._surface
-        surf.get_buffer().write(self._background)
+        surf.get_buffer().write(self._background())
         for ob, centre in zip(self.scenario.obstacles, frame.obstacles, strict=True):
             self._draw_piece(ob.shape.footprint(centre), Ink.OBSTACLE)
         overlays = self.overlays
@@ -536,3 +561,133 @@ class FrameDirWriter:
         """Save `renderer`'s current image as the next frame."""
         renderer.save_png(self.directory / f"frame_{self._count:05d}.png")
         self._count += 1
+
+
+# ----------------------------------------------------------------------------- play
+
+PLAY_HELP: Final = (
+    "arrows/WASD move the player | space pause | N one step | R restart | "
+    "B boids, O rings, V waypoint and force, T trail, G grid | K screenshot | Esc quit"
+)
+TRAIL_LIMIT: Final = 2000  # points kept in the interactive trail
+
+
+def display_available() -> bool:
+    """A window can open: a caller-chosen SDL driver, or a desktop session on Linux."""
+    if os.environ.get("SDL_VIDEODRIVER"):
+        return True
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+@dataclass
+class PlaySession:
+    """What an interactive session ended with (for the CLI's summary and for tests)."""
+
+    frames: int = 0
+    steps: int = 0
+    player: Vec = (0.0, 0.0)
+    follower: Vec = (0.0, 0.0)
+    reached: bool = False
+    paused: bool = False
+    screenshots: list[Path] = field(default_factory=list)
+
+
+def play(
+    scenario: Scenario,
+    controller: str | None,
+    seed: int | None,
+    scale: float,
+    fps: float = 60.0,
+    max_frames: int | None = None,
+    screenshot_dir: Path = Path("."),
+    on_frame: Callable[[int], None] | None = None,
+) -> PlaySession:
+    """Open a window, let the keyboard drive the player, and run the followers.
+
+    `on_frame(k)` is called before frame k handles its events (tests post key events
+    there); `max_frames` ends the session, as does closing the window or Esc. `fps` 0
+    runs as fast as possible.
+    """
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    from pathfollow.runner import Episode, frame_of
+
+    pygame.display.init()
+    renderer = Renderer(scenario, scale=scale)
+    screen = pygame.display.set_mode(renderer.size)
+    pygame.display.set_caption(f"pathfollow: {scenario.name} - {PLAY_HELP}")
+    toggles = {pygame.K_b: "boids", pygame.K_o: "rings", pygame.K_t: "trail", pygame.K_g: "grid"}
+    moves = {
+        pygame.K_RIGHT: (1, 0),
+        pygame.K_d: (1, 0),
+        pygame.K_LEFT: (-1, 0),
+        pygame.K_a: (-1, 0),
+        pygame.K_UP: (0, 1),
+        pygame.K_w: (0, 1),
+        pygame.K_DOWN: (0, -1),
+        pygame.K_s: (0, -1),
+    }
+    # Real time at `fps`; one physics step per frame when running flat out (fps 0).
+    steps_per_frame = max(1, round(1.0 / (fps * scenario.dt))) if fps > 0 else 1
+    session = PlaySession()
+    ep = Episode.start(scenario, controller, seed)
+    trail: list[Vec] = [ep.world.follower_position]
+    held: set[int] = set()
+    clock = pygame.time.Clock()
+    try:
+        while max_frames is None or session.frames < max_frames:
+            if on_frame is not None:
+                on_frame(session.frames)
+            single_step = False
+            for event in pygame.event.get():
+                if event.type == pygame.QUIT:
+                    return session
+                if event.type == pygame.KEYUP:
+                    held.discard(event.key)
+                if event.type != pygame.KEYDOWN:
+                    continue
+                held.add(event.key)
+                if event.key in (pygame.K_ESCAPE, pygame.K_q):
+                    return session
+                if event.key == pygame.K_SPACE:
+                    session.paused = not session.paused
+                elif event.key == pygame.K_n:
+                    single_step = True
+                elif event.key == pygame.K_r:
+                    ep = Episode.start(scenario, controller, seed)
+                    trail = [ep.world.follower_position]
+                elif event.key == pygame.K_k:
+                    shot = screenshot_dir / f"pathfollow_{len(session.screenshots):03d}.png"
+                    renderer.save_png(shot)
+                    session.screenshots.append(shot)
+                elif event.key in toggles:
+                    renderer.overlays ^= {toggles[event.key]}
+                elif event.key == pygame.K_v:
+                    renderer.overlays ^= {"waypoint", "force"}
+            dx = sum(moves[k][0] for k in held if k in moves)
+            dy = sum(moves[k][1] for k in held if k in moves)
+            norm = math.hypot(dx, dy)
+            speed = scenario.player.speed
+            world = ep.world
+            world.drive_player((dx / norm * speed, dy / norm * speed) if norm else (0.0, 0.0))
+            if not session.paused or single_step:
+                for _ in range(steps_per_frame):
+                    world.step(ep.controller.act(world.observe()))
+                    session.steps += 1
+                trail.append(world.follower_position)
+                del trail[:-TRAIL_LIMIT]
+            session.reached = ep.reached()
+            renderer.draw(frame_of(ep, trail, session.reached, finished=False))
+            screen.blit(renderer.surface, (0, 0))
+            pygame.display.flip()
+            session.frames += 1
+            session.player, session.follower = world.player_position, world.follower_position
+            if fps > 0:
+                clock.tick(fps)
+        return session
+    finally:
+        pygame.display.quit()

@@ -71,7 +71,8 @@ class Episode:
         return math.dist(self.world.follower_position, self.world.player_position) <= reach
 
 
-def _frame(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Frame:
+def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Frame:
+    """What the renderer needs of the episode's current state."""
     world = ep.world
     hints = ep.controller.debug()
     return Frame(
@@ -120,7 +121,7 @@ def run_episode(
     reached = ep.reached()
     time_to_target = 0.0 if reached else None
     if frames is not None:
-        frames.sink(_frame(ep, trail, reached, finished=reached))
+        frames.sink(frame_of(ep, trail, reached, finished=reached))
     limit = max_steps(scenario)
     reach = scenario.follower.reach_distance
     clock = time.perf_counter
@@ -143,10 +144,10 @@ def run_episode(
         if frames is not None and world.steps % frames.every == 0:
             trail.append(follower)
             done = world.steps >= limit or (reached and stop_on_reach)
-            frames.sink(_frame(ep, trail, reached, finished=done))
+            frames.sink(frame_of(ep, trail, reached, finished=done))
     if frames is not None and world.steps % frames.every != 0:
         trail.append(world.follower_position)
-        frames.sink(_frame(ep, trail, reached, finished=True))
+        frames.sink(frame_of(ep, trail, reached, finished=True))
     wall_s = time.perf_counter() - wall_start
     median_ms, p95_ms = rec.decision_ms()
     result = EpisodeResult(

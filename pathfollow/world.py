@@ -134,6 +134,7 @@ class World:
         self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
         self._player_sample = self.player_script.sample(0.0)
         self.flock = Flock(scenario, rng)
+        self.player_command: tuple[float, float] | None = None  # set by drive_player
         self._obstacle_rows = obstacle_rows(scenario, self.obstacle_positions())
         # Per-step measurements, refreshed by step().
         self.step_penetration = 0.0  # units, deepest overlap during the last step
@@ -254,6 +255,11 @@ class World:
         return self.steps * self.dt
 
     def _validated(self, command: Any) -> tuple[float, float]:
+        return self._validated_velocity(command, self.max_speed)
+
+    @staticmethod
+    def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
+        """Two finite numbers, scaled down to speed `limit`; CommandError otherwise."""
         try:
             vx, vy = (float(c) for c in command)
         except (TypeError, ValueError):
@@ -261,8 +267,8 @@ class World:
         if not (math.isfinite(vx) and math.isfinite(vy)):
             raise CommandError(f"command must be finite, got ({vx!r}, {vy!r})")
         speed = math.hypot(vx, vy)
-        if speed > self.max_speed:
-            k = self.max_speed / speed
+        if speed > limit:
+            k = limit / speed if speed > 0 else 0.0
             vx, vy = vx * k, vy * k
         return vx, vy
 
@@ -322,10 +328,34 @@ class World:
         for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
             ob_body.position = (x1, y1)
         self._obstacle_samples = samples
-        self._player_sample = self.player_script.sample(t1)
+        if self.player_command is None:
+            self._player_sample = self.player_script.sample(t1)
+        else:
+            self._player_sample = self._driven_player(*self.player_command)
         if samples:
             self._obstacle_rows[:, 1:3] = [sample[:2] for sample in samples]
         self.flock.step(self.dt, self.follower_position, self.player_position, self._obstacle_rows)
+
+    def drive_player(self, velocity: Vec | None) -> None:
+        """Drive the player by hand (units/s, capped at its speed) from the next step on,
+        instead of by its script; None hands it back to the script's clock."""
+        if velocity is None:
+            self.player_command = None
+            return
+        vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
+        self.player_command = (vx, vy)
+
+    def _driven_player(self, vx: float, vy: float) -> tuple[float, float, float, float, int]:
+        """The player's next sample when driven: it moves unless that would put its disc
+        into a wall or out of the world (it then stands)."""
+        x, y, _, _, _ = self._player_sample
+        nx, ny = x + vx * self.dt, y + vy * self.dt
+        radius = self.scenario.player.radius
+        field = self.flock.field
+        inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
+        if inside and (vx or vy):
+            return nx, ny, vx, vy, -1
+        return x, y, 0.0, 0.0, -1
 
     def _physics_step(self, h: float) -> None:
         self.space.step(h)  # the only call of space.step in the project
