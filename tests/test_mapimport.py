@@ -4,13 +4,11 @@ on a sample of real benchmark problems (success and time against the optimal len
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from test_movingai import MOVINGAI, PAIRS, needs_data, write_map
+from test_movingai import MOVINGAI, PAIRS, cli, needs_data, write_map
 
 from pathfollow.mapimport import import_map, merged_rectangles
 from pathfollow.movingai import load_map, load_scen
@@ -57,25 +55,8 @@ def test_cli_import_writes_a_valid_scenario(tmp_path: Path) -> None:
     scen = tmp_path / "t.scen"
     scen.write_text("version 1\n0\tt.map\t8\t3\t0\t2\t7\t0\t9.41421356\n")
     out = tmp_path / "t.toml"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pathfollow",
-            "import-map",
-            str(path),
-            "--scen",
-            str(scen),
-            "--index",
-            "0",
-            "--cell",
-            "2",
-            "-o",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
+    proc = cli(
+        "import-map", str(path), "--scen", str(scen), "--index", "0", "--cell", "2", "-o", str(out)
     )
     assert proc.returncode == 0, proc.stderr
     written = load_scenario(out)
@@ -83,47 +64,22 @@ def test_cli_import_writes_a_valid_scenario(tmp_path: Path) -> None:
     assert written.walls == memory.walls and written.size == (16.0, 6.0)
     assert written.follower.position == (1.0, 1.0)  # map (0, 2): bottom-left cell
     assert written.player.position == (15.0, 5.0)  # map (7, 0): top-right cell
-    bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pathfollow",
-            "import-map",
-            str(path),
-            "--scen",
-            str(scen),
-            "--index",
-            "3",
-            "-o",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    bad = cli("import-map", str(path), "--scen", str(scen), "--index", "3", "-o", str(out))
     assert bad.returncode == 2 and "out of range" in bad.stderr
 
 
 @needs_data
 def test_run_a_map_problem_from_the_cli() -> None:
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pathfollow",
-            "run",
-            str(MOVINGAI / "arena.map"),
-            "--scen",
-            str(MOVINGAI / "arena.map.scen"),
-            "--index",
-            "100",
-            "--controller",
-            "astar",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    proc = cli(
+        "run",
+        str(MOVINGAI / "arena.map"),
+        "--scen",
+        str(MOVINGAI / "arena.map.scen"),
+        "--index",
+        "100",
+        "--controller",
+        "astar",
+        "--json",
     )
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
