@@ -404,6 +404,13 @@ class Progress:
             sys.stderr.flush()
 
 
+def _cell(value: Any) -> Any:
+    """A CSV cell: empty for None, JSON for the per-follower list of a squad."""
+    if value is None:
+        return ""
+    return json.dumps(value) if isinstance(value, list | dict) else value
+
+
 class CsvAppender:
     """results.csv, one row per finished episode, flushed at once."""
 
@@ -414,7 +421,7 @@ class CsvAppender:
         self.fh.flush()
 
     def __call__(self, row: dict[str, Any]) -> None:
-        self.writer.writerow({k: "" if row.get(k) is None else row[k] for k in RESULT_FIELDS})
+        self.writer.writerow({k: _cell(row.get(k)) for k in RESULT_FIELDS})
         self.fh.flush()
 
     def close(self) -> None:

@@ -25,3 +25,4 @@ class Frame:
     waypoint: Vec | None = None  # the controller's current intermediate target, if any
     force: Vec | None = None  # the controller's command (units/s), drawn as an arrow
     finished: bool = False  # last frame of the episode: caption says reached / not reached
+    others: tuple[Vec, ...] = ()  # units: the squad's other followers, in order

@@ -11,7 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -59,48 +59,82 @@ class EpisodeResult:
     wall_contacts: int  # contact begin events with walls and the boundary
     dt: float  # s
     substeps: int  # physics substeps per dt
+    # Squads (v1.1): one entry per follower; top-level fields are the squad's (reached:
+    # all at once; path_length: summed; penetration and tunnelling: the worst).
+    followers: list[dict[str, Any]] = field(default_factory=list)
+    max_follower_overlap: float = 0.0  # units, deepest overlap between squad mates
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
 
 
+@dataclass
+class FollowerMeasures:
+    """Per-follower measurements of a squad (one entry for a lone follower)."""
+
+    path_length: float = 0.0  # units
+    max_penetration: float = 0.0  # units
+    tunnel_steps: int = 0
+    reached_at: float | None = None  # s: first time within reach of its target
+    last: Vec | None = None
+
+
 class Recorder:
     """Accumulates the per-step measurements of one episode."""
 
-    def __init__(self, record_trace: bool) -> None:
+    def __init__(self, record_trace: bool, squad_size: int = 1) -> None:
         self.record_trace = record_trace
+        self.columns = TRACE_COLUMNS + tuple(
+            f"follower{i}_{axis}" for i in range(1, squad_size) for axis in "xy"
+        )
         self.rows: list[tuple[float, ...]] = []
-        self.path_length = 0.0
         self.max_penetration = 0.0
         self.penetration_time: float | None = None
         self.penetration_into: str | None = None
         self.tunnel_steps = 0
+        self.max_follower_overlap = 0.0  # units, deepest overlap between squad mates
         self.decision_s: list[float] = []
-        self._last: Vec | None = None
+        self.followers = [FollowerMeasures() for _ in range(squad_size)]
 
-    def record(self, world: World, command: Vec) -> None:
-        """Take the measurements of the step `world` just made under `command`."""
-        follower = world.follower_position
-        if self._last is not None:
-            self.path_length += math.dist(self._last, follower)
-        self._last = follower
+    @property
+    def path_length(self) -> float:
+        """Distance the (first) follower travelled, units."""
+        return self.followers[0].path_length
+
+    def record(self, world: World, commands: list[Vec]) -> None:
+        """Take the measurements of the step `world` just made under `commands`."""
+        t = world.t
+        positions = world.follower_positions()
+        for i, (m, p) in enumerate(zip(self.followers, positions, strict=True)):
+            if m.last is not None:
+                m.path_length += math.dist(m.last, p)
+            m.last = p
+            m.max_penetration = max(m.max_penetration, world.step_penetrations[i])
+            m.tunnel_steps += world.step_tunnelled_each[i]
+            reach = world.scenario.squad[i].reach_distance
+            if m.reached_at is None and math.dist(p, world.target_of(i)) <= reach:
+                m.reached_at = t
         penetration = world.step_penetration
         if penetration > self.max_penetration:
             self.max_penetration = penetration
-            self.penetration_time = world.t
+            self.penetration_time = t
             self.penetration_into = world.step_penetration_label or None
         if world.step_tunnelled:
             self.tunnel_steps += 1
+        self.max_follower_overlap = max(self.max_follower_overlap, world.step_follower_overlap)
         if self.record_trace:
+            command = commands[0]
+            others = [c for p in positions[1:] for c in p]
             self.rows.append(
                 (
-                    world.t,
+                    t,
                     *world.player_position,
-                    *follower,
+                    *positions[0],
                     *world.follower_velocity,
                     float(command[0]),
                     float(command[1]),
                     penetration,
+                    *others,
                 )
             )
 
@@ -114,7 +148,7 @@ class Recorder:
         """The trace as CSV text; floats are written with repr so they round-trip exactly."""
         out = io.StringIO()
         writer = csv.writer(out, lineterminator="\n")
-        writer.writerow(TRACE_COLUMNS)
+        writer.writerow(self.columns)
         for row in self.rows:
             writer.writerow([repr(v) for v in row])
         return out.getvalue()

@@ -8,7 +8,7 @@ card is needed. `pygame.init()` is never called (it prints ALSA errors on machin
 without a sound card); only `pygame.font.init()` is, for the caption.
 
 Frames are drawn on an 8-bit palettised `pygame.Surface` with one fixed palette
-(`PALETTE`, 16 entries) and no anti-aliasing, so every pixel already *is* a palette
+(`PALETTE`, 19 entries) and no anti-aliasing, so every pixel already *is* a palette
 index: `pygame.image.tobytes(surface, "P")` hands the indices over in ~0.03 ms, and the
 GIF needs no colour quantisation at all. The design field notes ("Rendering") measured
 15.8 s for a 300-frame GIF with Pillow's default adaptive quantisation against 2.2 s with
@@ -72,6 +72,9 @@ class Ink(IntEnum):
     NOT_REACHED = 13
     CAPTION_BG = 14
     TRANSPARENT = 15  # never drawn: marks "unchanged" pixels in GIF delta frames
+    SQUAD_1 = 16  # the squad's second, third and fourth followers (then they repeat)
+    SQUAD_2 = 17
+    SQUAD_3 = 18
 
 
 _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
@@ -91,7 +94,11 @@ _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
     Ink.NOT_REACHED: (206, 30, 30),
     Ink.CAPTION_BG: (255, 255, 255),
     Ink.TRANSPARENT: (255, 0, 255),
+    Ink.SQUAD_1: (46, 160, 67),
+    Ink.SQUAD_2: (200, 40, 120),
+    Ink.SQUAD_3: (110, 80, 40),
 }
+SQUAD_INKS: Final = (Ink.SQUAD_1, Ink.SQUAD_2, Ink.SQUAD_3)
 
 PALETTE: Final[tuple[tuple[int, int, int], ...]] = tuple(_COLOURS[ink] for ink in Ink)
 _PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)
@@ -362,10 +369,13 @@ class Renderer:
         s = self.scale
         rp = max(MIN_AGENT_RADIUS_PX, self.scenario.player.radius * s)
         pygame.draw.circle(surf, Ink.PLAYER, self._px(frame.player), rp)
-        rf = max(MIN_AGENT_RADIUS_PX, self.scenario.follower.radius * s)
-        centre = self._px(frame.follower)
-        pygame.draw.circle(surf, Ink.FOLLOWER, centre, rf)
-        pygame.draw.circle(surf, Ink.OUTLINE, centre, rf, 1 if rf < 6 else 2)
+        squad = self.scenario.squad
+        inks = (Ink.FOLLOWER, *(SQUAD_INKS[k % len(SQUAD_INKS)] for k in range(len(frame.others))))
+        for f, position, ink in zip(squad, (frame.follower, *frame.others), inks, strict=False):
+            rf = max(MIN_AGENT_RADIUS_PX, f.radius * s)
+            centre = self._px(position)
+            pygame.draw.circle(surf, ink, centre, rf)
+            pygame.draw.circle(surf, Ink.OUTLINE, centre, rf, 1 if rf < 6 else 2)
 
     # -- caption
 
@@ -614,7 +624,7 @@ def play(
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from pathfollow.runner import Episode, frame_of
+    from pathfollow.runner import Episode, frame_of, keep_apart
 
     pygame.display.init()
     renderer = Renderer(scenario, scale=scale)
@@ -676,7 +686,8 @@ def play(
             world.drive_player((dx / norm * speed, dy / norm * speed) if norm else (0.0, 0.0))
             if not session.paused or single_step:
                 for _ in range(steps_per_frame):
-                    world.step(ep.controller.act(world.observe()))
+                    commands = [c.act(world.observe(i)) for i, c in enumerate(ep.controllers)]
+                    world.step_squad(keep_apart(commands, world) if len(commands) > 1 else commands)
                     session.steps += 1
                 trail.append(world.follower_position)
                 del trail[:-TRAIL_LIMIT]

@@ -47,28 +47,81 @@ class Episode:
 
     scenario: Scenario
     world: World
-    controller: Controller
+    controllers: list[Controller]  # one per follower
     seed: int
+
+    @property
+    def controller(self) -> Controller:
+        return self.controllers[0]
 
     @classmethod
     def start(
         cls, scenario: Scenario, controller: Controller | str | None, seed: int | None
     ) -> Episode:
+        """Build the world and the controllers. `controller` (a name) overrides every
+        follower's own; a Controller instance is only for a single follower."""
         seed = scenario.seed if seed is None else seed
+        squad = scenario.squad
         rng = np.random.default_rng(seed)
-        world_rng, controller_rng = rng.spawn(2)
-        ctrl = (
-            controller
-            if not isinstance(controller, str | None)
-            else controller_for(scenario, controller)
-        )
+        world_rng, *controller_rngs = rng.spawn(1 + len(squad))
+        if not isinstance(controller, str | None):
+            if len(squad) > 1:
+                raise ValueError("a squad needs a controller name, not an instance")
+            controllers = [controller]
+        else:
+            controllers = [
+                make_controller(
+                    controller or f.controller or scenario.follower.controller or DEFAULT_CONTROLLER
+                )
+                for f in squad
+            ]
         world = World(scenario, world_rng)
-        ctrl.reset(scenario, controller_rng)
-        return cls(scenario, world, ctrl, seed)
+        for ctrl, child in zip(controllers, controller_rngs, strict=True):
+            ctrl.reset(scenario, child)
+        return cls(scenario, world, controllers, seed)
+
+    def within_reach(self) -> list[bool]:
+        """Each follower within its reach distance of its target (player or slot)."""
+        world = self.world
+        return [
+            math.dist(p, world.target_of(i)) <= f.reach_distance
+            for i, (p, f) in enumerate(
+                zip(world.follower_positions(), self.scenario.squad, strict=True)
+            )
+        ]
 
     def reached(self) -> bool:
-        reach = self.scenario.follower.reach_distance
-        return math.dist(self.world.follower_position, self.world.player_position) <= reach
+        return all(self.within_reach())
+
+
+SPACING = 0.5  # units of gap squad mates keep by steering (beyond touching)
+
+
+def keep_apart(commands: list[Vec], world: World) -> list[Vec]:
+    """Reynolds' separation between squad mates (Reynolds 1999): each pair closer than
+    touching plus SPACING gets opposite pushes, growing linearly to half the max speed
+    at contact. Physics keeps them from overlapping; this keeps them from shoving."""
+    out = [list(c) for c in commands]
+    positions = world.follower_positions()
+    squad = world.scenario.squad
+    for i in range(len(positions)):
+        for j in range(i):
+            (xi, yi), (xj, yj) = positions[i], positions[j]
+            d = math.hypot(xi - xj, yi - yj)
+            touch = squad[i].radius + squad[j].radius
+            if d >= touch + SPACING or d < 1e-12:
+                continue
+            k = (
+                0.5
+                * min(squad[i].max_speed, squad[j].max_speed)
+                * min(1.0, (touch + SPACING - d) / SPACING)
+            )
+            ux, uy = (xi - xj) / d * k, (yi - yj) / d * k
+            out[i][0] += ux
+            out[i][1] += uy
+            out[j][0] -= ux
+            out[j][1] -= uy
+    return [(c[0], c[1]) for c in out]
 
 
 def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Frame:
@@ -84,6 +137,7 @@ def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fr
         reached=reached,
         controller=ep.controller.name,
         boids=world.flock.positions(),
+        others=tuple(world.follower_positions()[1:]),
         waypoint=hints.get("waypoint"),
         force=hints.get("force"),
         finished=finished,
@@ -114,35 +168,38 @@ def run_episode(
     wall_start = time.perf_counter()
     ep = Episode.start(scenario, controller, seed)
     world = ep.world
-    rec = Recorder(record_trace)
-    command: Vec = (0.0, 0.0)
-    rec.record(world, command)
+    n = len(ep.controllers)
+    rec = Recorder(record_trace, n)
+    commands: list[Vec] = [(0.0, 0.0)] * n
+    rec.record(world, commands)
     trail: list[Vec] = [world.follower_position]
     reached = ep.reached()
     time_to_target = 0.0 if reached else None
     if frames is not None:
         frames.sink(frame_of(ep, trail, reached, finished=reached))
     limit = max_steps(scenario)
-    reach = scenario.follower.reach_distance
     clock = time.perf_counter
     while world.steps < limit and not (reached and stop_on_reach):
         if charged and owed >= scenario.dt:
-            owed -= scenario.dt  # still thinking: the previous command runs on
+            owed -= scenario.dt  # still thinking: the previous commands run on
         else:
-            obs = world.observe()
-            t0 = clock()
-            command = ep.controller.act(obs)
-            spent = clock() - t0
-            rec.decision_s.append(spent)
-            owed += spent if charged else 0.0
-        world.step(command)
-        rec.record(world, command)
-        follower = world.follower_position
-        if not reached and math.dist(follower, world.player_position) <= reach:
+            decided = []
+            for i, ctrl in enumerate(ep.controllers):
+                obs = world.observe(i)
+                t0 = clock()
+                decided.append(ctrl.act(obs))
+                spent = clock() - t0
+                rec.decision_s.append(spent)
+                owed += spent if charged else 0.0
+            commands = keep_apart(decided, world) if n > 1 else decided
+        world.step_squad(commands)
+        rec.record(world, commands)
+        now = ep.within_reach()
+        if not reached and all(now):
             reached = True
             time_to_target = world.t
         if frames is not None and world.steps % frames.every == 0:
-            trail.append(follower)
+            trail.append(world.follower_position)
             done = world.steps >= limit or (reached and stop_on_reach)
             frames.sink(frame_of(ep, trail, reached, finished=done))
     if frames is not None and world.steps % frames.every != 0:
@@ -158,7 +215,7 @@ def run_episode(
         reached=reached,
         time_to_target=time_to_target,
         steps=world.steps,
-        path_length=rec.path_length,
+        path_length=sum(m.path_length for m in rec.followers),
         max_penetration=rec.max_penetration,
         tunnelled=rec.tunnel_steps > 0,
         decision_ms_median=median_ms,
@@ -166,7 +223,9 @@ def run_episode(
         wall_s=wall_s,
         realtime_factor=world.t / wall_s if wall_s > 0 else math.inf,
         sim_time=world.t,
-        final_distance=math.dist(world.follower_position, world.player_position),
+        final_distance=max(
+            math.dist(p, world.target_of(i)) for i, p in enumerate(world.follower_positions())
+        ),
         penetration_time=rec.penetration_time,
         penetration_into=rec.penetration_into,
         tunnel_steps=rec.tunnel_steps,
@@ -174,5 +233,20 @@ def run_episode(
         wall_contacts=world.wall_contacts,
         dt=scenario.dt,
         substeps=world.substeps,
+        followers=[
+            {
+                "controller": ctrl.name,
+                "reached": m.reached_at is not None,
+                "time_to_target": m.reached_at,
+                "path_length": m.path_length,
+                "max_penetration": m.max_penetration,
+                "tunnelled": m.tunnel_steps > 0,
+                "final_distance": math.dist(p, world.target_of(i)),
+            }
+            for i, (ctrl, m, p) in enumerate(
+                zip(ep.controllers, rec.followers, world.follower_positions(), strict=True)
+            )
+        ],
+        max_follower_overlap=rec.max_follower_overlap,
     )
     return result, rec

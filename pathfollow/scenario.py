@@ -124,6 +124,7 @@ class Follower:
     max_speed: float  # units/s
     reach_distance: float  # units, centre to centre
     controller: str | None
+    offset: Vec | None = None  # units: formation slot relative to the player (v1.1)
 
 
 @dataclass(frozen=True)
@@ -175,6 +176,12 @@ class Scenario:
     walls: tuple[Wall, ...] = ()
     obstacles: tuple[Obstacle, ...] = ()
     source: str = "<memory>"  # the file it came from, for messages
+    followers: tuple[Follower, ...] = ()  # v1.1 squads; () means the one `follower`
+
+    @property
+    def squad(self) -> tuple[Follower, ...]:
+        """Every follower: the [[followers]] of a v1.1 file, else the one [follower]."""
+        return self.followers or (self.follower,)
 
     def wall_pieces(self) -> tuple[tuple[int, Piece], ...]:
         """Every convex piece of every wall, with the index of its wall."""
@@ -368,7 +375,7 @@ class _Reader:
 
 # ----------------------------------------------------------------------------- sections
 
-_TOP = {"scenario", "player", "follower", "flock", "potential", "walls", "obstacles"}
+_TOP = {"scenario", "player", "follower", "followers", "flock", "potential", "walls", "obstacles"}
 _SCENARIO_KEYS = {"name", "description", "size", "dt", "time_limit", "seed"}
 _PLAYER_KEYS = {"position", "radius", "speed", "path", "loop"}
 _FOLLOWER_KEYS = {"position", "radius", "max_speed", "reach_distance", "controller"}
@@ -542,7 +549,12 @@ def _check_world_geometry(r: _Reader, s: Scenario) -> None:
 
     pieces = s.wall_pieces()
     starts = [(i, ob.shape.footprint(ob.path[0])) for i, ob in enumerate(s.obstacles)]
-    for who, agent in (("player", s.player), ("follower", s.follower)):
+    agents: list[tuple[str, Player | Follower]] = [("player", s.player)]
+    if s.followers:
+        agents += [(f"followers[{i}]", f) for i, f in enumerate(s.followers)]
+    else:
+        agents.append(("follower", s.follower))
+    for who, agent in agents:
         p, radius = agent.position, agent.radius
         if not _inside(p, size, radius):
             r.fail(
@@ -555,6 +567,11 @@ def _check_world_geometry(r: _Reader, s: Scenario) -> None:
         hit = next((i for i, piece in starts if piece.distance_to_segment(p, p) < radius), None)
         if hit is not None:
             r.fail(f"{who}.position", f"the {who} at {p} starts overlapping obstacles[{hit}]")
+
+    for i, first in enumerate(s.followers):
+        for j, second in enumerate(s.followers[:i]):
+            if math.dist(first.position, second.position) < first.radius + second.radius:
+                r.fail(f"followers[{i}].position", f"starts overlapping followers[{j}]")
 
     player = s.player
     if player.path:
@@ -575,23 +592,50 @@ def _check_world_geometry(r: _Reader, s: Scenario) -> None:
                 break
 
 
-def _check_controller(r: _Reader, name: str | None) -> None:
+def _check_controller(r: _Reader, name: str | None, key: str = "follower.controller") -> None:
     if name is None:
         return
     from pathfollow.controllers import controller_names  # lazy: controllers import scenario
 
     if name not in controller_names():
         r.fail(
-            "follower.controller",
+            key,
             f"unknown controller {name!r} (valid: {', '.join(controller_names())})",
         )
+
+
+def _read_follower(r: _Reader, raw: Any, key: str, with_offset: bool) -> Follower | None:
+    allowed = _FOLLOWER_KEYS | ({"offset"} if with_offset else set())
+    fo = r.table(raw, key, allowed, ("position",))
+    if fo is None or "position" not in fo:
+        return None
+    position = r.pair(fo["position"], f"{key}.position")
+    radius = r.number(fo, "radius", key, 0.5, low=0.0, low_open=True)
+    speed = r.number(fo, "max_speed", key, 5.0, low=0.0, low_open=True)
+    reach = r.number(fo, "reach_distance", key, 1.5, low=0.0, low_open=True)
+    controller = r.string(fo, "controller", key, None)
+    offset = r.pair(fo["offset"], f"{key}.offset") if "offset" in fo else None
+    if controller is not None:
+        _check_controller(r, controller, f"{key}.controller")
+    if None in (position, radius, speed, reach) or ("offset" in fo and offset is None):
+        return None
+    return Follower(position, radius, speed, reach, controller, offset)  # type: ignore[arg-type]
 
 
 def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     """Validate a raw TOML document (as from `tomllib`) and build the `Scenario`."""
     r = _Reader(source)
-    top = r.table(raw, "", _TOP, ("scenario", "player", "follower"))
-    if top is None or not {"scenario", "player", "follower"} <= top.keys():
+    top = r.table(raw, "", _TOP, ("scenario", "player"))
+    one_follower_table = top is not None and ("follower" in top) != ("followers" in top)
+    if top is not None and not one_follower_table:
+        both = "follower" in top
+        r.fail(
+            "follower",
+            "give [follower] or [[followers]], not both"
+            if both
+            else "required key is missing (or give [[followers]])",
+        )
+    if top is None or not {"scenario", "player"} <= top.keys() or not one_follower_table:
         raise ScenarioError(r.problems)
 
     meta = r.table(top["scenario"], "scenario", _SCENARIO_KEYS, ("name", "size")) or {}
@@ -617,13 +661,16 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     if p_loop and p_path == ():
         r.fail("player.loop", "loop = true needs a path")
 
-    fo = r.table(top["follower"], "follower", _FOLLOWER_KEYS, ("position",)) or {}
-    f_pos = r.pair(fo["position"], "follower.position") if "position" in fo else None
-    f_radius = r.number(fo, "radius", "follower", 0.5, low=0.0, low_open=True)
-    f_speed = r.number(fo, "max_speed", "follower", 5.0, low=0.0, low_open=True)
-    f_reach = r.number(fo, "reach_distance", "follower", 1.5, low=0.0, low_open=True)
-    f_ctrl = r.string(fo, "controller", "follower", None)
-    _check_controller(r, f_ctrl)
+    squad: list[Follower | None] = []
+    if "follower" in top:
+        squad.append(_read_follower(r, top["follower"], "follower", with_offset=False))
+    elif not isinstance(top["followers"], list) or not top["followers"]:
+        r.fail("followers", "expected a non-empty array of tables ([[followers]])")
+    else:
+        squad = [
+            _read_follower(r, f, f"followers[{i}]", with_offset=True)
+            for i, f in enumerate(top["followers"])
+        ]
 
     flock = _read_params(r, top.get("flock", {}), "flock", FlockParams, _FLOCK_KEYS)
     potential = _read_params(
@@ -649,9 +696,10 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
 
     if r.problems:
         raise ScenarioError(r.problems)
-    assert name is not None and size is not None and p_pos is not None and f_pos is not None
+    assert name is not None and size is not None and p_pos is not None
     assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop)
-    assert None not in (f_radius, f_speed, f_reach, flock, potential)
+    assert None not in (flock, potential) and squad and None not in squad
+    followers = tuple(f for f in squad if f is not None)
     scenario = Scenario(
         name=name,
         description=description or "",
@@ -660,7 +708,8 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         time_limit=float(time_limit),  # type: ignore[arg-type]
         seed=int(seed),  # type: ignore[arg-type]
         player=Player(p_pos, p_radius, p_speed, p_path, bool(p_loop)),  # type: ignore[arg-type]
-        follower=Follower(f_pos, f_radius, f_speed, f_reach, f_ctrl),  # type: ignore[arg-type]
+        follower=followers[0],
+        followers=followers if "followers" in top else (),
         flock=flock,  # type: ignore[arg-type]
         potential=potential,  # type: ignore[arg-type]
         walls=tuple(w for w in walls if w is not None),

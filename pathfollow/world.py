@@ -23,7 +23,7 @@ tunnelling.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -53,6 +53,18 @@ CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a f
 # in ordinary contact (depth <= 0.03) is still outside every inflated shape
 
 
+_NO_OTHERS = np.empty((0, 2))
+_NO_OTHERS.flags.writeable = False
+
+
+def _others(poses: list[tuple[Vec, Vec]], i: int) -> np.ndarray:
+    if len(poses) == 1:
+        return _NO_OTHERS
+    arr = np.array([pose[0] for k, pose in enumerate(poses) if k != i])
+    arr.flags.writeable = False
+    return arr
+
+
 class CommandError(ValueError):
     """A controller returned a command the physics must not see (NaN, inf, wrong shape)."""
 
@@ -70,6 +82,7 @@ class Observation:
     obstacle_velocities: np.ndarray  # (M, 2) units/s
     boids: np.ndarray  # (N, 2) units, the flock's positions
     world: World  # for line-of-sight queries; controllers must not step it
+    others: np.ndarray = field(default_factory=lambda: _NO_OTHERS)  # (K, 2) squad mates
 
 
 def _min_half_width(vertices: tuple[Vec, ...]) -> float:
@@ -125,7 +138,7 @@ class World:
         self.inflation = max(0.0, scenario.follower.radius - CLEARANCE_SLACK)  # units
         self._build_walls()
         self._build_obstacles()
-        self._build_follower()
+        self._build_followers()
         p = scenario.player
         self.player_script = ScriptedPath(
             (p.position, *p.path), p.speed, "loop" if p.loop else "once"
@@ -140,12 +153,17 @@ class World:
         self.step_penetration = 0.0  # units, deepest overlap during the last step
         self.step_penetration_label = ""
         self.step_tunnelled = False
+        n = len(self.follower_bodies)
+        self.step_penetrations = [0.0] * n  # per follower, walls and obstacles
+        self.step_tunnelled_each = [False] * n
+        self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
         self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
         self.space.on_collision(
             FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
         )
+        self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
 
     # ------------------------------------------------------------------ construction
 
@@ -210,30 +228,40 @@ class World:
             self.obstacle_scripts.append(script)
             self.obstacle_bodies.append(body)
 
-    def _build_follower(self) -> None:
-        f = self.scenario.follower
-        body = pymunk.Body(mass=1.0, moment=math.inf)
-        body.position = f.position
-        shape = pymunk.Circle(body, f.radius)
-        shape.collision_type = FOLLOWER
-        shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
-        shape.friction = 0.0
-        shape.elasticity = 0.0
-        self.space.add(body, shape)
-        self.follower_body = body
-        self.follower_shape = shape
-        self._follower_xy: Vec = (body.position.x, body.position.y)
-        self._follower_v: Vec = (0.0, 0.0)
-        self.max_speed = f.max_speed
+    def _build_followers(self) -> None:
+        """One dynamic circle per follower (a squad's followers collide with each other)."""
+        self.follower_bodies: list[pymunk.Body] = []
+        self.follower_shapes: list[pymunk.Shape] = []
+        self.follower_index: dict[pymunk.Shape, int] = {}
+        for i, f in enumerate(self.scenario.squad):
+            body = pymunk.Body(mass=1.0, moment=math.inf)
+            body.position = f.position
+            shape = pymunk.Circle(body, f.radius)
+            shape.collision_type = FOLLOWER
+            shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            self.space.add(body, shape)
+            self.follower_bodies.append(body)
+            self.follower_shapes.append(shape)
+            self.follower_index[shape] = i
+        self.follower_body = self.follower_bodies[0]
+        self.follower_shape = self.follower_shapes[0]
+        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in self.scenario.squad]
+        self.max_speeds = [f.max_speed for f in self.scenario.squad]
+        self.max_speed = self.max_speeds[0]
 
     # ------------------------------------------------------------------ collisions
 
-    def _other(self, arbiter: pymunk.Arbiter) -> pymunk.Shape:
+    def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
+        """The follower's index in a follower-vs-something contact, and the something."""
         a, b = arbiter.shapes
-        return b if a is self.follower_shape else a
+        if a in self.follower_index:
+            return self.follower_index[a], b
+        return self.follower_index[b], a
 
     def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        if self._other(arbiter).collision_type == OBSTACLE:
+        if self._split(arbiter)[1].collision_type == OBSTACLE:
             self.obstacle_contacts += 1
         else:
             self.wall_contacts += 1
@@ -243,9 +271,18 @@ class World:
         if not points:
             return
         depth = -min(p.distance for p in points)
+        i, other = self._split(arbiter)
+        if depth > self.step_penetrations[i]:
+            self.step_penetrations[i] = depth
         if depth > self.step_penetration:
             self.step_penetration = depth
-            self.step_penetration_label = self.shape_labels.get(self._other(arbiter), "?")
+            self.step_penetration_label = self.shape_labels.get(other, "?")
+
+    def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        points = arbiter.contact_point_set.points
+        if points:
+            depth = -min(p.distance for p in points)
+            self.step_follower_overlap = max(self.step_follower_overlap, depth)
 
     # ------------------------------------------------------------------ stepping
 
@@ -273,15 +310,30 @@ class World:
         return vx, vy
 
     def step(self, command: Any) -> None:
-        """Advance by one dt with the follower commanded to velocity `command` (units/s).
+        """Advance by one dt with the (first) follower commanded to velocity `command`
+        (units/s); other followers of a squad hold still. See `step_squad`."""
+        self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
 
-        The command is clipped to the follower's max_speed. A non-finite or malformed
+    def step_squad(self, commands: Any) -> None:
+        """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
+
+        Each command is clipped to its follower's max_speed. A non-finite or malformed
         command raises CommandError before anything moves.
         """
-        vx, vy = self._validated(command)
+        if len(commands) != len(self.follower_bodies):
+            raise CommandError(
+                f"expected {len(self.follower_bodies)} commands, got {len(commands)}"
+            )
+        velocities = [
+            self._validated_velocity(c, limit)
+            for c, limit in zip(commands, self.max_speeds, strict=True)
+        ]
         self.step_penetration = 0.0
         self.step_penetration_label = ""
         self.step_tunnelled = False
+        n = len(self.follower_bodies)
+        self.step_penetrations = [0.0] * n
+        self.step_follower_overlap = 0.0
         t0 = self.t
         t1 = (self.steps + 1) * self.dt
         h = self.h
@@ -302,9 +354,9 @@ class World:
                     ob_body.velocity = velocity
             else:
                 turning.append((script, ob_body))
-        body = self.follower_body
-        start = body.position
-        inv_h = body.mass / h  # kg/s: force per unit of velocity error
+        bodies = self.follower_bodies
+        starts = [body.position for body in bodies]
+        inv_h = 1.0 / h  # 1/s: force per unit of velocity error and of mass
         for k in range(self.substeps):
             for script, ob_body in turning:
                 ts = t0 + k * h
@@ -317,12 +369,18 @@ class World:
             # solver then removes any component into a wall. Setting body.velocity
             # directly would be applied before collision detection and push the body
             # into walls every substep.
-            v = body.velocity
-            body.force = ((vx - v.x) * inv_h, (vy - v.y) * inv_h)
+            for body, (vx, vy) in zip(bodies, velocities, strict=True):
+                v = body.velocity
+                gain = body.mass * inv_h
+                body.force = ((vx - v.x) * gain, (vy - v.y) * gain)
             self._physics_step(h)
-        end, v = body.position, body.velocity
-        self._follower_xy, self._follower_v = (end.x, end.y), (v.x, v.y)
-        self._check_tunnel(start, end)
+        poses = []
+        for i, (body, start) in enumerate(zip(bodies, starts, strict=True)):
+            end, v = body.position, body.velocity
+            poses.append(((end.x, end.y), (v.x, v.y)))
+            self.step_tunnelled_each[i] = self._tunnelled(start, end)
+        self._poses = poses
+        self.step_tunnelled = any(self.step_tunnelled_each)
         self.steps += 1
         # Snap to the script so obstacles sit exactly where it puts them at every step.
         for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
@@ -360,27 +418,36 @@ class World:
     def _physics_step(self, h: float) -> None:
         self.space.step(h)  # the only call of space.step in the project
 
-    def _check_tunnel(self, before: pymunk.Vec2d, after: pymunk.Vec2d) -> None:
+    def _tunnelled(self, before: pymunk.Vec2d, after: pymunk.Vec2d) -> bool:
+        """The centre moved from before to after across a wall, or ended inside a solid."""
         if not (math.isfinite(after.x) and math.isfinite(after.y)):
-            self.step_tunnelled = True
-            return
+            return True
         space = self.space
         if before != after and space.segment_query_first(before, after, 0.0, WALL_FILTER):
-            self.step_tunnelled = True
+            return True
         inside = space.point_query_nearest(after, 0.0, SOLID_FILTER)
-        if inside is not None and inside.distance < 0.0:
-            self.step_tunnelled = True
+        return inside is not None and inside.distance < 0.0
 
     # ------------------------------------------------------------------ reading
 
     @property
     def follower_position(self) -> Vec:
-        """Where the follower was at the end of the last step (cached: pymunk reads cost)."""
-        return self._follower_xy
+        """Where the (first) follower was at the end of the last step (cached: pymunk
+        reads cost)."""
+        return self._poses[0][0]
 
     @property
     def follower_velocity(self) -> Vec:
-        return self._follower_v
+        return self._poses[0][1]
+
+    def follower_positions(self) -> list[Vec]:
+        return [pose[0] for pose in self._poses]
+
+    def target_of(self, i: int) -> Vec:
+        """Follower i's target: the player, or its formation slot beside the player."""
+        px, py, _, _, _ = self._player_sample
+        offset = self.scenario.squad[i].offset
+        return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
     @property
     def player_position(self) -> Vec:
@@ -390,9 +457,11 @@ class World:
     def obstacle_positions(self) -> list[Vec]:
         return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
 
-    def observe(self) -> Observation:
-        (fx, fy), (fvx, fvy) = self._follower_xy, self._follower_v
-        px, py, pvx, pvy, _ = self._player_sample
+    def observe(self, i: int = 0) -> Observation:
+        """Follower i's view: itself as `follower`, its target as `player`, the rest of
+        the squad as `others`."""
+        (fx, fy), (fvx, fvy) = self._poses[i]
+        (px, py), (_, _, pvx, pvy, _) = self.target_of(i), self._player_sample
         agents = np.array((fx, fy, fvx, fvy, px, py, pvx, pvy))
         agents.flags.writeable = False
         samples = np.array(self._obstacle_samples, dtype=np.float64).reshape(-1, 5)
@@ -409,6 +478,7 @@ class World:
             obstacle_velocities=samples[:, 2:4],
             boids=boids,
             world=self,
+            others=_others(self._poses, i),
         )
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:

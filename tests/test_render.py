@@ -86,7 +86,7 @@ def rgb(indexed: bytes, size: tuple[int, int]) -> np.ndarray:
 
 
 def test_palette_is_small_and_unambiguous() -> None:
-    assert len(render.PALETTE) <= 16
+    assert len(render.PALETTE) <= 32  # a 5-bit GIF colour table
     assert len(set(render.PALETTE)) == len(render.PALETTE)  # RGB -> index is unique
     assert len(Ink) == len(render.PALETTE)
 

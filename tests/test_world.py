@@ -54,11 +54,10 @@ def test_reported_penetration_matches_geometry() -> None:
 def test_tunnel_detector_fires_on_a_crossing() -> None:
     scenario = scenario_from(walls=[{"polyline": [[20.0, 0.0], [20.0, 40.0]], "thickness": 0.2}])
     world = World(scenario, np.random.default_rng(0))
-    world._check_tunnel(
-        world.follower_body.position.__class__(19.0, 5.0),
-        world.follower_body.position.__class__(21.0, 5.0),
-    )
-    assert world.step_tunnelled
+    vec = world.follower_body.position.__class__
+    assert world._tunnelled(vec(19.0, 5.0), vec(21.0, 5.0))  # across the wall
+    assert world._tunnelled(vec(19.0, 5.0), vec(20.0, 5.0))  # into it
+    assert not world._tunnelled(vec(18.0, 5.0), vec(19.0, 5.0))
 
 
 def test_substep_rule_on_fast_follower_and_thin_walls() -> None:
