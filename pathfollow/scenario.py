@@ -8,7 +8,8 @@ inside a wall or an obstacle. Every problem names the file, the key path and the
 (`complex.toml: walls[3].box.size: expected 2 positive numbers, got [4.0]`), and the
 loader reports all the problems it finds, not only the first.
 
-Angles are degrees in files and radians in the dataclasses.
+Angles are degrees in files and radians in the dataclasses. Format v1.1 (squads) adds
+`[[followers]]`, an alternative to `[follower]` with an optional formation `offset`.
 """
 
 from __future__ import annotations
