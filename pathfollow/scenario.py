@@ -261,7 +261,8 @@ class _Reader:
         allowed = set(allowed)
         for name in raw:
             if name not in allowed:
-                where = f"{key}.{name}" if key else name
+                shown = name if name.strip() else repr(name)  # an empty key still shows
+                where = f"{key}.{shown}" if key else shown
                 self.fail(where, f"unknown key (allowed: {', '.join(sorted(allowed))})")
         for name in required:
             if name not in raw:
