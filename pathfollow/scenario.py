@@ -261,7 +261,7 @@ class _Reader:
         allowed = set(allowed)
         for name in raw:
             if name not in allowed:
-                shown = name if name.strip() else repr(name)  # an empty key still shows
+                shown = name if isinstance(name, str) and name.strip() else repr(name)
                 where = f"{key}.{shown}" if key else shown
                 self.fail(where, f"unknown key (allowed: {', '.join(sorted(allowed))})")
         for name in required:
