@@ -28,7 +28,8 @@ weird = st.one_of(
     st.text(max_size=20),
     st.text(alphabet="éß中😀\u0000\u202e", max_size=8),
     st.lists(st.floats(-1e3, 1e3), max_size=5),
-    st.just([[1.0, 2.0]] * 1000),  # a huge array
+    st.just([[1.0, 2.0] for _ in range(1000)]),  # a huge array (no aliased rows: a
+    # replace inside an aliased row would change all 1000 and nest exponentially)
     st.recursive(
         st.integers(0, 3),
         lambda inner: st.dictionaries(st.text(max_size=3), inner, max_size=2),
@@ -65,7 +66,11 @@ def mutate(doc: dict[str, Any], path: tuple[Any, ...], action: str, value: Any) 
 
 
 @settings(
-    max_examples=300, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=300,
+    deadline=None,
+    database=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 @given(
     base=st.sampled_from(range(len(BASES))),
