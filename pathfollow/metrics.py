@@ -96,11 +96,6 @@ class Recorder:
         self.decision_s: list[float] = []
         self.followers = [FollowerMeasures() for _ in range(squad_size)]
 
-    @property
-    def path_length(self) -> float:
-        """Distance the (first) follower travelled, units."""
-        return self.followers[0].path_length
-
     def record(self, world: World, commands: list[Vec]) -> None:
         """Take the measurements of the step `world` just made under `commands`."""
         t = world.t
