@@ -11,22 +11,32 @@ on a local process pool, or on a Dask cluster through `distributed`'s
 concurrent.futures executor, with identical results (wall-clock fields aside). Means
 carry a 95% confidence interval from Student's t over the reached runs.
 
-Outputs (in `out`): results.csv (one row per episode, appended and flushed as episodes
-finish), summary.json, summary.md (the paper-style table beside the published one) and
+Outputs (in `out`): bench.json (the experiment, written before the first episode),
+results.csv (one row per episode, appended and flushed as each episode finishes),
+summary.json, summary.md (the paper-style table beside the published one) and
 plot.png.
+
+Interruption and resumption: Ctrl-C (or SIGTERM) stops the run; every finished episode
+is already on disk, and a half-written last line, should the process die mid-write, is
+dropped when the run resumes. `resume(out)` reads bench.json, refuses if a scenario file
+changed since, runs only the jobs with no row in results.csv and summarizes all rows in
+the plan's order, so the summary equals an uninterrupted run's (wall-clock fields
+aside): CSV floats are written with repr and read back bit for bit.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import os
+import signal
 import statistics
 import sys
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
-from dataclasses import dataclass
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import astuple, dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -179,7 +189,7 @@ def make_executor(
 ) -> tuple[Executor, Callable[[], None]]:
     """An executor and its shutdown. `dask` needs `pathfollow[dask]` and a scheduler."""
     if kind == "local":
-        pool = ProcessPoolExecutor(max_workers=jobs)
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_interrupts)
         return pool, lambda: pool.shutdown(cancel_futures=True)
     if kind == "dask":
         try:
@@ -195,22 +205,31 @@ def make_executor(
     raise ValueError(f"unknown executor {kind!r} (valid: local, dask)")
 
 
+def _ignore_interrupts() -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group, and only the parent
+    should act on it (it cancels what is queued and keeps what has finished)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_jobs(
     jobs: Sequence[Job], executor: Executor | None, on_row: Callable[[dict[str, Any]], None]
 ) -> list[dict[str, Any]]:
-    """Run every job (serially when `executor` is None); rows come back in job order."""
+    """Run every job (serially when `executor` is None) and hand each row to `on_row` as
+    soon as its episode finishes; the returned rows are in job order."""
     if executor is None:
         rows = []
         for job in jobs:
             rows.append(run_job(job))
             on_row(rows[-1])
         return rows
-    futures = [executor.submit(run_job, job) for job in jobs]
-    out = []
-    for fut in futures:
-        out.append(fut.result())
-        on_row(out[-1])
-    return out
+    futures: dict[Future[dict[str, Any]], int] = {
+        executor.submit(run_job, job): i for i, job in enumerate(jobs)
+    }
+    done: dict[int, dict[str, Any]] = {}
+    for fut in as_completed(futures):
+        done[futures[fut]] = fut.result()
+        on_row(done[futures[fut]])
+    return [done[i] for i in range(len(jobs))]
 
 
 # ----------------------------------------------------------------------------- summary
@@ -394,7 +413,7 @@ class Progress:
         self.total, self.done = total, 0
         self.enabled = sys.stderr.isatty()
 
-    def __call__(self, row: dict[str, Any]) -> None:
+    def __call__(self, item: object) -> None:
         self.done += 1
         if self.enabled:
             filled = int(30 * self.done / max(1, self.total))
@@ -412,12 +431,14 @@ def _cell(value: Any) -> Any:
 
 
 class CsvAppender:
-    """results.csv, one row per finished episode, flushed at once."""
+    """results.csv, one row per finished episode, flushed at once. `append` continues
+    a file whose header and rows `read_results` has already checked."""
 
-    def __init__(self, path: Path) -> None:
-        self.fh = path.open("w", newline="", encoding="utf-8")
+    def __init__(self, path: Path, append: bool = False) -> None:
+        self.fh = path.open("a" if append else "w", newline="", encoding="utf-8")
         self.writer = csv.DictWriter(self.fh, fieldnames=RESULT_FIELDS)
-        self.writer.writeheader()
+        if not append:
+            self.writer.writeheader()
         self.fh.flush()
 
     def __call__(self, row: dict[str, Any]) -> None:
@@ -434,11 +455,22 @@ def run_bench(
     workers: int = 1,
     executor_kind: str = "local",
     scheduler: str | None = None,
+    experiment: dict[str, Any] | None = None,
+    kept: Sequence[dict[str, Any]] = (),
 ) -> list[dict[str, Any]]:
-    """Run `jobs`, write every output file into `out`, return the summary groups."""
+    """Run `jobs`, write every output file into `out`, return the summary groups.
+
+    A new run writes `experiment` to bench.json and starts results.csv afresh; a
+    resumed one (see `resume`) passes the rows already `kept`, which stay in the file,
+    and runs only the jobs they do not cover."""
     out.mkdir(parents=True, exist_ok=True)
-    appender = CsvAppender(out / "results.csv")
+    if experiment is not None:
+        atomic_write_text(out / MANIFEST, json.dumps(experiment, indent=2) + "\n")
+    rows_by_key = {row_key(row): row for row in kept}
+    todo = [job for job in jobs if job_key(job) not in rows_by_key]
+    appender = CsvAppender(out / "results.csv", append=bool(kept))
     progress = Progress(len(jobs))
+    progress.done = len(jobs) - len(todo)
 
     def on_row(row: dict[str, Any]) -> None:
         appender(row)
@@ -446,20 +478,159 @@ def run_bench(
 
     try:
         if executor_kind == "local" and workers <= 1:
-            rows = run_jobs(jobs, None, on_row)
+            fresh = run_jobs(todo, None, on_row)
         else:
             executor, shutdown = make_executor(executor_kind, workers, scheduler)
             try:
-                rows = run_jobs(jobs, executor, on_row)
+                fresh = run_jobs(todo, executor, on_row)
             finally:
                 shutdown()
     finally:
         appender.close()
-    summary = summarize(rows)
+    rows_by_key.update((job_key(job), row) for job, row in zip(todo, fresh, strict=True))
+    summary = summarize(rows_by_key[job_key(job)] for job in jobs)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     atomic_write_text(out / "summary.md", summary_markdown(summary))
     plot(summary, out / "plot.png")
     return summary
+
+
+# ----------------------------------------------------------------------------- resume
+
+MANIFEST = "bench.json"  # the experiment of an output directory
+MANIFEST_FORMAT = 1
+EXPERIMENT_KEYS = ("scenarios", "controllers", "boids", "runs", "seed", "latency")
+
+
+class ResumeError(ValueError):
+    """A directory that cannot be resumed; the message names the file and the reason."""
+
+
+def job_key(job: Job) -> tuple[Any, ...]:
+    return astuple(job)
+
+
+def row_key(row: dict[str, Any]) -> tuple[Any, ...]:
+    return (
+        row["scenario_file"],
+        row["controller"],
+        int(row["boids"]),
+        int(row["seed"]),
+        row["latency"],
+    )
+
+
+def fingerprint(spec: str) -> str:
+    """sha256 of the files behind a scenario spec (the map and .scen file of a problem)."""
+    digest = hashlib.sha256()
+    parts = spec.split(MAP_PROBLEM)[:2] if MAP_PROBLEM in spec else [spec]
+    for part in parts:
+        digest.update(Path(part).read_bytes())
+    return digest.hexdigest()
+
+
+def experiment_of(
+    scenarios: Sequence[str],
+    controllers: Sequence[str],
+    boids: Sequence[int],
+    runs: int,
+    seed: int,
+    latency: str,
+) -> dict[str, Any]:
+    """What bench.json records: the plan's inputs and a fingerprint of every file."""
+    files = [f for s in scenarios for f in expand(s)]
+    return {
+        "format": MANIFEST_FORMAT,
+        "scenarios": list(scenarios),
+        "controllers": list(controllers),
+        "boids": list(boids),
+        "runs": runs,
+        "seed": seed,
+        "latency": latency,
+        "fingerprints": {f: fingerprint(f) for f in dict.fromkeys(files)},
+    }
+
+
+def _cell_reader(annotation: str) -> Callable[[str], Any]:
+    optional = annotation.endswith("| None")
+    base = annotation.removesuffix("| None").strip()
+    converters: dict[str, Callable[[str], Any]] = {
+        "int": int,
+        "float": float,
+        "bool": lambda text: {"True": True, "False": False}[text],
+        "str": str,
+    }
+    convert = converters.get(base, json.loads)
+    return (lambda text: None if text == "" else convert(text)) if optional else convert
+
+
+_READERS: dict[str, Callable[[str], Any]] = {
+    **{name: _cell_reader(str(f.type)) for name, f in EpisodeResult.__dataclass_fields__.items()},
+    "lower_bound": _cell_reader("float | None"),
+    "latency": str,
+    "scenario_file": str,
+}
+
+
+def read_results(path: Path) -> list[dict[str, Any]]:
+    """The complete rows of a results.csv, typed as `run_job` returns them. A last line
+    cut off mid-write (no newline) is dropped from the file itself."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ResumeError(f"{path}: not found") from None
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+        atomic_write_text(path, text)
+    lines = list(csv.reader(text.splitlines()))
+    if not lines or lines[0] != RESULT_FIELDS:
+        raise ResumeError(f"{path}: header is not this version's results.csv columns")
+    rows = []
+    for number, cells in enumerate(lines[1:], start=2):
+        try:
+            row = {k: _READERS[k](v) for k, v in zip(RESULT_FIELDS, cells, strict=True)}
+        except (ValueError, KeyError, json.JSONDecodeError):
+            raise ResumeError(f"{path}: line {number}: not a complete result row") from None
+        rows.append(row)
+    return rows
+
+
+def load_experiment(out: Path) -> tuple[dict[str, Any], list[Job]]:
+    """bench.json of `out` and the jobs it plans; refuses a changed scenario file."""
+    path = out / MANIFEST
+    try:
+        experiment = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ResumeError(f"{path}: not found (is {out} a bench output directory?)") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ResumeError(f"{path}: unreadable: {exc}") from None
+    if not isinstance(experiment, dict) or experiment.get("format") != MANIFEST_FORMAT:
+        raise ResumeError(f"{path}: format: expected {MANIFEST_FORMAT}")
+    missing = [k for k in (*EXPERIMENT_KEYS, "fingerprints") if k not in experiment]
+    if missing:
+        raise ResumeError(f"{path}: {missing[0]}: missing")
+    for spec, digest in experiment["fingerprints"].items():
+        try:
+            same = fingerprint(spec) == digest
+        except OSError:
+            raise ResumeError(f"{path}: fingerprints: {spec} is gone") from None
+        if not same:
+            raise ResumeError(f"{path}: fingerprints: {spec} changed since the bench started")
+    jobs = plan(*(experiment[k] for k in EXPERIMENT_KEYS))
+    return experiment, jobs
+
+
+def resume(
+    out: Path, workers: int = 1, executor_kind: str = "local", scheduler: str | None = None
+) -> list[dict[str, Any]]:
+    """Finish the bench in `out`: run only the episodes results.csv lacks."""
+    _, jobs = load_experiment(out)
+    planned = {job_key(job) for job in jobs}
+    kept: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for row in read_results(out / "results.csv"):
+        if row_key(row) in planned:
+            kept.setdefault(row_key(row), row)
+    return run_bench(jobs, out, workers, executor_kind, scheduler, kept=list(kept.values()))
 
 
 def default_jobs() -> int:

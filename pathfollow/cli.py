@@ -12,7 +12,9 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -23,6 +25,7 @@ from pathfollow.movingai import MovingAIError
 from pathfollow.scenario import ScenarioError, bundled_scenarios, load_scenario
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell's convention
 DEFAULT_FPS = 20.0  # frames per simulated second in GIFs and frame dumps
 DEFAULT_SCALE = 20.0  # pixels per world unit: 800x800 for the 40x40 bundled worlds
 OVERLAYS = ("trail", "boids", "rings", "waypoint", "force")
@@ -146,8 +149,10 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
     bench.add_argument("--boids", nargs="+", type=_count, default=None, metavar="N")
     bench.add_argument("--runs", type=_count_positive, default=None)
-    bench.add_argument("--seed", type=_seed, default=0)
-    bench.add_argument("--latency", choices=("ideal", "charged"), default="ideal")
+    bench.add_argument("--seed", type=_seed, default=None, help="first seed (default 0)")
+    bench.add_argument(
+        "--latency", choices=("ideal", "charged"), default=None, help="default: ideal"
+    )
     bench.add_argument(
         "--jobs",
         type=_count_positive,
@@ -156,9 +161,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--executor", choices=("local", "dask"), default="local")
     bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
-    bench.add_argument("--out", type=Path, default=Path("out/bench"))
+    bench.add_argument("--out", type=Path, default=None, help="default: out/bench")
+    bench.add_argument(
+        "--resume",
+        type=Path,
+        metavar="DIR",
+        help="finish an interrupted bench: run only the episodes DIR/results.csv lacks",
+    )
     bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
     bench.add_argument("--speed", action="store_true", help="measure speed instead")
+
+    stress = sub.add_parser("stress", help="random worlds, every controller, failure counts")
+    stress.add_argument("--episodes", type=_count_positive, default=200)
+    stress.add_argument("--seed", type=_seed, default=0, help="world k is drawn from [S, k]")
+    stress.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
+    stress.add_argument("--out", type=Path, help="save each failing world here as a scenario")
+    stress.add_argument("--json", action="store_true", help="print the counts as one object")
 
     play = sub.add_parser("play", help="drive the player yourself in a window")
     play.add_argument("scenario", help="scenario file, bundled name or MovingAI .map")
@@ -362,12 +380,18 @@ def _cmd_path(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+RESUME_CONFLICTS = ("scenarios", "controllers", "boids", "runs", "seed", "latency", "out")
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from pathfollow import bench
 
-    _check_writable_dir(args.out, "--out")
+    if args.resume is not None:
+        return _bench_resume(args)
+    out = args.out or Path("out/bench")
+    _check_writable_dir(out, "--out")
     if args.speed:
-        rows = bench.speed(args.boids or bench.SPEED_BOIDS, args.out)
+        rows = bench.speed(args.boids or bench.SPEED_BOIDS, out)
         print(
             json.dumps(rows) if args.json else bench.speed_markdown(rows),
             end="\n" if args.json else "",
@@ -380,31 +404,99 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     for name in scenarios:
         for spec in bench.expand(name):
             bench.load_spec(spec)  # validate every scenario before anything runs
-    jobs = bench.plan(
+    experiment = (
         scenarios,
         controllers,
         args.boids or list(bench.DEFAULT_BOIDS),
         args.runs or bench.DEFAULT_RUNS,
-        args.seed,
-        args.latency,
+        0 if args.seed is None else args.seed,
+        args.latency or "ideal",
     )
-    try:
-        summary = bench.run_bench(
-            jobs, args.out, args.jobs or bench.default_jobs(), args.executor, args.scheduler
+    jobs = bench.plan(*experiment)
+    return _bench_finish(
+        args,
+        out,
+        lambda: bench.run_bench(
+            jobs,
+            out,
+            args.jobs or bench.default_jobs(),
+            args.executor,
+            args.scheduler,
+            experiment=bench.experiment_of(*experiment),
+        ),
+    )
+
+
+def _bench_resume(args: argparse.Namespace) -> int:
+    from pathfollow import bench
+
+    given = [k for k in RESUME_CONFLICTS if getattr(args, k) is not None] + (
+        ["speed"] if args.speed else []
+    )
+    if given:
+        raise BadInput(
+            f"--resume takes the experiment from {args.resume}/{bench.MANIFEST}; drop --{given[0]}"
         )
-    except ValueError as exc:
+    _check_writable_dir(args.resume, "--resume")
+    return _bench_finish(
+        args,
+        args.resume,
+        lambda: bench.resume(
+            args.resume, args.jobs or bench.default_jobs(), args.executor, args.scheduler
+        ),
+    )
+
+
+def _bench_finish(args: argparse.Namespace, out: Path, work: Any) -> int:
+    """Run the bench, turning an interruption into a one-line note on how to go on."""
+    from pathfollow import bench
+
+    try:
+        summary = work()
+    except KeyboardInterrupt:
+        print(
+            f"pathfollow: interrupted; finished episodes are in {out}/results.csv; "
+            f"continue with: pathfollow bench --resume {out}",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    except ValueError as exc:  # ResumeError included
         raise BadInput(str(exc)) from None
     if args.json:
         print(json.dumps(summary))
     else:
         print(bench.summary_markdown(summary), end="")
-        print(f"results: {args.out}/results.csv, summary.json, summary.md, plot.png")
+        print(f"results: {out}/results.csv, summary.json, summary.md, plot.png")
     return EXIT_OK
+
+
+def _cmd_stress(args: argparse.Namespace) -> int:
+    from pathfollow.bench import Progress
+    from pathfollow.stress import run_stress
+
+    controllers = args.controllers or controller_names()
+    for name in controllers:
+        make_controller(name)
+    if args.out is not None:
+        _check_writable_dir(args.out, "--out")
+        args.out.mkdir(parents=True, exist_ok=True)
+    progress = Progress(args.episodes)
+    report = run_stress(args.episodes, args.seed, controllers, args.out, progress)
+    if args.json:
+        print(json.dumps(report.to_json()))
+    else:
+        for key, value in report.to_json().items():
+            if key not in ("failures", "rss_samples_mb"):
+                print(f"{key}\t{value}")
+        for failure in report.failures:
+            print(f"failure\t{json.dumps(failure)}")
+    return EXIT_OK if report.clean else EXIT_INTERNAL
 
 
 COMMANDS = {
     "run": _cmd_run,
     "bench": _cmd_bench,
+    "stress": _cmd_stress,
     "import-map": _cmd_import_map,
     "play": _cmd_play,
     "check": _cmd_check,
@@ -413,8 +505,14 @@ COMMANDS = {
 }
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # SIGTERM (CI timeouts, `kill`) stops as cleanly as Ctrl-C
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         return COMMANDS[args.command](args)
     except ScenarioError as exc:
@@ -426,7 +524,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("pathfollow: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except Exception as exc:  # an internal error: one line, traceback only on request
         if os.environ.get("PATHFOLLOW_DEBUG"):
             raise

@@ -83,7 +83,7 @@ def _span(lo: float, hi: float, cell: float, n: int) -> tuple[int, int]:
     return max(0, math.floor(lo / cell)), min(n, math.ceil(hi / cell) + 1)
 
 
-@functools.lru_cache(maxsize=32)
+@functools.lru_cache(maxsize=8)  # a bench runs one world at a time; 8 fields <= 64 MB
 def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
     w, h = size
     cell = max(TARGET_CELL, max(w, h) / (MAX_NODES - 1))

@@ -186,6 +186,20 @@ class ConvexPolygon:
 Piece = Capsule | ConvexPolygon
 
 
+def piece_distance(p: Piece, q: Piece) -> float:
+    """Distance between two convex pieces (capsules or polygons); 0 when they overlap."""
+    if isinstance(p, Capsule):
+        return max(0.0, q.distance_to_segment(p.a, p.b) - p.radius)
+    if isinstance(q, Capsule):
+        return piece_distance(q, p)
+    if any(point_in_convex(v, q.vertices) for v in p.vertices) or any(
+        point_in_convex(v, p.vertices) for v in q.vertices
+    ):
+        return 0.0
+    n = len(p.vertices)
+    return min(q.distance_to_segment(p.vertices[i], p.vertices[(i + 1) % n]) for i in range(n))
+
+
 def cosine_law_angles(a: np.ndarray | float, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Vectorised `cosine_law_angle`: angles (radians) opposite sides b; 0 where a or c is 0."""
     a_arr = np.broadcast_to(np.asarray(a, dtype=np.float64), np.shape(b))

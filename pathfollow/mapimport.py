@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from pathfollow import toml_text
 from pathfollow.movingai import GridMap, MovingAIError, Problem, load_map, load_scen
 from pathfollow.scenario import Scenario, parse_scenario
 
@@ -139,24 +140,5 @@ def import_map(
 
 
 def to_toml(raw: dict[str, Any]) -> str:
-    """TOML text for a raw scenario of the shapes this module writes."""
-
-    def value(v: Any) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, int | float):
-            return repr(float(v))
-        if isinstance(v, str):
-            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        if isinstance(v, dict):
-            return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
-        raise TypeError(f"cannot write {v!r} as TOML")
-
-    lines = ["# Imported from a MovingAI map by `pathfollow import-map`."]
-    for section in ("scenario", "player", "follower", "flock"):
-        lines += ["", f"[{section}]"] + [f"{k} = {value(v)}" for k, v in raw[section].items()]
-    for wall in raw["walls"]:
-        lines += ["", "[[walls]]"] + [f"{k} = {value(v)}" for k, v in wall.items()]
-    return "\n".join(lines) + "\n"
+    """TOML text for an imported scenario."""
+    return toml_text.to_toml(raw, "Imported from a MovingAI map by `pathfollow import-map`.")

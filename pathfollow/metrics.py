@@ -79,6 +79,44 @@ class FollowerMeasures:
     last: Vec | None = None
 
 
+SAMPLE_CAPACITY = 65536  # decision times kept at most (0.5 MB of float64)
+
+
+class DecisionSample:
+    """Decision wall times in bounded memory, so a 10^6-step episode stays flat.
+
+    Every time is kept up to SAMPLE_CAPACITY decisions (a 60 s episode at 60 Hz makes
+    3600, so its median and p95 are exact). When the buffer fills, every other kept
+    time is dropped and from then on only every `stride`-th decision is kept (the
+    stride doubles each time): a deterministic, evenly spaced subsample of the whole
+    episode, like the decimation of a long oscilloscope record.
+    """
+
+    def __init__(self, capacity: int = SAMPLE_CAPACITY) -> None:
+        self.times = np.empty(capacity, dtype=np.float64)  # s
+        self.kept = 0
+        self.stride = 1  # keep every stride-th decision
+        self.seen = 0
+
+    def append(self, seconds: float) -> None:
+        if self.seen % self.stride == 0:
+            if self.kept == len(self.times):
+                half = self.times[::2].copy()
+                self.kept = len(half)
+                self.times[: self.kept] = half
+                self.stride *= 2
+            if self.seen % self.stride == 0:
+                self.times[self.kept] = seconds
+                self.kept += 1
+        self.seen += 1
+
+    def median_p95_ms(self) -> tuple[float, float]:
+        if self.kept == 0:
+            return 0.0, 0.0
+        ms = self.times[: self.kept] * 1000.0
+        return float(np.median(ms)), float(np.percentile(ms, 95))
+
+
 class Recorder:
     """Accumulates the per-step measurements of one episode."""
 
@@ -93,7 +131,7 @@ class Recorder:
         self.penetration_into: str | None = None
         self.tunnel_steps = 0
         self.max_follower_overlap = 0.0  # units, deepest overlap between squad mates
-        self.decision_s: list[float] = []
+        self.decisions = DecisionSample()
         self.followers = [FollowerMeasures() for _ in range(squad_size)]
 
     def record(self, world: World, commands: list[Vec]) -> None:
@@ -134,10 +172,7 @@ class Recorder:
             )
 
     def decision_ms(self) -> tuple[float, float]:
-        if not self.decision_s:
-            return 0.0, 0.0
-        ms = np.asarray(self.decision_s) * 1000.0
-        return float(np.median(ms)), float(np.percentile(ms, 95))
+        return self.decisions.median_p95_ms()
 
     def trace_csv(self) -> str:
         """The trace as CSV text; floats are written with repr so they round-trip exactly."""

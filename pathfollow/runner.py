@@ -189,7 +189,7 @@ def run_episode(
                 t0 = clock()
                 decided.append(ctrl.act(obs))
                 spent = clock() - t0
-                rec.decision_s.append(spent)
+                rec.decisions.append(spent)
                 owed += spent if charged else 0.0
             commands = keep_apart(decided, world) if n > 1 else decided
         world.step_squad(commands)

@@ -52,20 +52,6 @@ def scenario_from(**sections: Any) -> Scenario:
     return parse_scenario(raw, "test.toml")
 
 
-def piece_distance(p: Piece, q: Piece) -> float:
-    """Distance between two convex pieces (capsules or polygons); 0 when they overlap."""
-    from pathfollow.geometry import Capsule, point_in_convex
-
-    if isinstance(p, Capsule):
-        return max(0.0, q.distance_to_segment(p.a, p.b) - p.radius)
-    if isinstance(q, Capsule):
-        return piece_distance(q, p)
-    if any(point_in_convex(v, q.vertices) for v in p.vertices):
-        return 0.0
-    n = len(p.vertices)
-    return min(q.distance_to_segment(p.vertices[i], p.vertices[(i + 1) % n]) for i in range(n))
-
-
 # Hypothesis strategies for random wall layouts in a SIZE x SIZE world (raw TOML tables).
 SIZE = 30.0  # units
 coord = st.floats(1.0, SIZE - 1.0)

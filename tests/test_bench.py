@@ -106,9 +106,20 @@ def test_paired_seeds_give_every_controller_the_same_world() -> None:
 def test_serial_equals_parallel(serial_run: tuple[Path, Any], tmp_path: Path) -> None:
     out, _ = serial_run
     bench.run_bench(bench.plan(**SMALL), tmp_path, workers=2)
-    serial = read_csv(out / "results.csv")
-    parallel = read_csv(tmp_path / "results.csv")
-    assert deterministic(serial) == deterministic(parallel)  # type: ignore[arg-type]
+    serial = bench.read_results(out / "results.csv")
+    parallel = bench.read_results(tmp_path / "results.csv")  # in the order episodes finished
+    assert deterministic(serial) == deterministic(sorted(parallel, key=plan_order(SMALL)))
+    assert untimed(tmp_path / "summary.json") == untimed(out / "summary.json")
+
+
+def untimed(summary_json: Path) -> list[dict[str, Any]]:
+    groups: list[dict[str, Any]] = json.loads(summary_json.read_text())
+    return [{k: v for k, v in g.items() if k != "decision_ms_median"} for g in groups]
+
+
+def plan_order(experiment: dict[str, Any]) -> Any:
+    index = {bench.job_key(job): i for i, job in enumerate(bench.plan(**experiment))}
+    return lambda row: index[bench.row_key(row)]
 
 
 def test_dask_equals_local(serial_run: tuple[Path, Any], tmp_path: Path) -> None:
@@ -124,9 +135,11 @@ def test_dask_equals_local(serial_run: tuple[Path, Any], tmp_path: Path) -> None
             executor_kind="dask",
             scheduler=cluster.scheduler_address,
         )
-    assert deterministic(read_csv(out / "results.csv")) == deterministic(  # type: ignore[arg-type]
-        read_csv(tmp_path / "results.csv")  # type: ignore[arg-type]
+    dask_rows = bench.read_results(tmp_path / "results.csv")
+    assert deterministic(bench.read_results(out / "results.csv")) == deterministic(
+        sorted(dask_rows, key=plan_order(SMALL))
     )
+    assert untimed(tmp_path / "summary.json") == untimed(out / "summary.json")
 
 
 def test_cli_json_and_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
