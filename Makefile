@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test lint bench bench-core bench-pf bench-controllers ablation clean
+.PHONY: install demo test lint bench bench-core bench-pf bench-controllers ablation soak clean
 
 install: $(STAMP)
 
@@ -41,6 +41,9 @@ bench-controllers: install
 
 ablation: install
 	$(PY) tools/ablation.py
+
+soak: install
+	$(PY) tools/soak.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

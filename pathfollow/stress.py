@@ -6,7 +6,8 @@ generate many worlds nobody designed, at the edges of the legal parameter space,
 them, and count the failures that must never happen rather than checking one outcome.
 
 `random_world` draws a raw scenario from a generator: a world 8 to 60 units wide,
-dt from 1/15 to 1/240 s, follower radius 0.05 to 1.5 and max speed 0.5 to 30,
+dt from 0.1 (the largest legal) to 1/240 s, follower radius 0.05 to 1.5 and max speed
+0.5 to 30, one in five worlds a squad of 2 to 4 followers with formation offsets,
 walls as 0.05-unit polylines, rotated boxes and convex polygons, up to 3 moving
 obstacles at up to 12 units/s, a walking or looping player, flocks of 0 to 300 boids
 with any legal weights, and a potential field of any legal size. The loader is the
@@ -50,7 +51,8 @@ FINITE_CHECK_EVERY = 10  # steps between full finite-state checks
 MAX_DRAWS = 200  # attempts at drawing one legal, pinch-free world
 RSS_SAMPLES = 10  # resident-memory samples over a run
 FAILURES_KEPT = 50  # failure records kept in the report (all are counted)
-DT_CHOICES = (1 / 15, 1 / 30, 1 / 60, 1 / 120, 1 / 240)  # s
+DT_CHOICES = (0.1, 1 / 15, 1 / 30, 1 / 60, 1 / 120, 1 / 240)  # s; 0.1 is MAX_DT
+SQUAD_SHARE = 0.2  # of worlds with 2 to 4 followers ([[followers]], format v1.1)
 BOID_CHOICES = (0, 1, 2, 12, 90, 300)  # flock sizes
 
 
@@ -169,6 +171,16 @@ def random_world(rng: np.random.Generator, name: str = "stress") -> dict[str, An
         "walls": [_wall(rng, size) for _ in range(int(rng.integers(0, 3 + int(span // 4))))],
         "obstacles": [_obstacle(rng, size) for _ in range(int(rng.integers(0, 4)))],
     }
+    if rng.random() < SQUAD_SHARE:
+        leader = raw.pop("follower")
+        raw["followers"] = [leader] + [
+            {
+                **leader,
+                "position": _point(rng, size, follower_radius + 0.01),
+                "offset": [float(rng.uniform(-3.0, 3.0)), float(rng.uniform(-3.0, 3.0))],
+            }
+            for _ in range(int(rng.integers(1, 4)))
+        ]
     if rng.random() < 0.6:
         raw["player"]["path"] = [
             _point(rng, size, player_radius + 0.01) for _ in range(int(rng.integers(1, 4)))
@@ -224,6 +236,7 @@ class StressReport:
     controllers: list[str]
     episodes: int = 0
     worlds: int = 0
+    squad_worlds: int = 0  # worlds with more than one follower
     rejected_draws: int = 0  # draws the loader or the pinch check refused
     steps: int = 0  # physics steps (each dt long)
     tunnelling_events: int = 0  # steps in which a follower entered or crossed a wall
@@ -267,6 +280,7 @@ def run_stress(
             world = draw_world(seed, index)
             report.worlds += 1
             report.rejected_draws += world.rejected
+            report.squad_worlds += len(world.scenario.squad) > 1
         assert world is not None
         _run_one(report, world, index, names[name], out)
         if (i + 1) * RSS_SAMPLES // episodes != i * RSS_SAMPLES // episodes:

@@ -1,0 +1,120 @@
+"""Soak test (issue 7): a long stress run and one 10^6-step episode. `make soak`.
+
+1. `pathfollow stress` on STRESS_EPISODES random worlds x every controller (more than
+   10^6 physics steps in all), in this process so its memory is the one measured.
+2. One episode of LONG_STEPS steps: the bundled moving world with the player walking a
+   closed loop forever, its four moving obstacles, 90 boids and `pf`, never stopping at
+   the player. Resident memory and the finiteness of every state are sampled every
+   SAMPLE_EVERY steps (through the runner's frame sink, so the loop is the real one).
+
+Prints a Markdown report and writes out/soak/soak.json. docs/reliability.md quotes it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from pathfollow.atomic import atomic_write_text
+from pathfollow.frame import Frame
+from pathfollow.runner import FrameOptions, run_episode
+from pathfollow.scenario import load_scenario
+from pathfollow.stress import frame_is_finite, resident_bytes, run_stress
+
+STRESS_EPISODES = 5000
+STRESS_SEED = 1
+LONG_STEPS = 1_000_000
+SAMPLE_EVERY = 100_000  # steps between memory samples
+LOOP = "player.path=[[32.0, 8.0], [8.0, 32.0], [32.0, 32.0]]"  # clear of every lane
+
+
+def long_run(steps: int) -> dict[str, Any]:
+    scenario = load_scenario(
+        "moving",
+        [
+            LOOP,
+            "player.loop=true",
+            "flock.count=90",
+            f"scenario.time_limit={steps / 60.0!r}",
+        ],
+    )
+    samples: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+
+    def sample(frame: Frame) -> None:
+        samples.append(
+            {
+                "t": frame.t,
+                "rss_mb": resident_bytes() / 2**20,
+                "finite": frame_is_finite(frame),
+                "wall_s": time.perf_counter() - t0,
+            }
+        )
+
+    result, _ = run_episode(
+        scenario, "pf", 0, stop_on_reach=False, frames=FrameOptions(sample, SAMPLE_EVERY)
+    )
+    rss = [s["rss_mb"] for s in samples[1:]]  # after the first 10^5 steps
+    return {
+        "steps": result.steps,
+        "sim_time": result.sim_time,
+        "wall_s": result.wall_s,
+        "tunnel_steps": result.tunnel_steps,
+        "max_penetration": result.max_penetration,
+        "obstacle_contacts": result.obstacle_contacts,
+        "all_finite": all(s["finite"] for s in samples),
+        "rss_first_mb": samples[0]["rss_mb"],
+        "rss_last_mb": samples[-1]["rss_mb"],
+        "rss_growth_after_1e5_mb": (max(rss) - min(rss)) if rss else 0.0,
+        "samples": samples,
+    }
+
+
+def main() -> None:
+    episodes = int(sys.argv[1]) if len(sys.argv) > 1 else STRESS_EPISODES
+    steps = int(sys.argv[2]) if len(sys.argv) > 2 else LONG_STEPS
+    stress = run_stress(episodes, STRESS_SEED).to_json()
+    long = long_run(steps)
+    report = {
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, {platform.system()}",
+        "date": time.strftime("%Y-%m-%d"),
+        "stress": stress,
+        "long_run": long,
+    }
+    out = Path("out/soak")
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "soak.json", json.dumps(report, indent=2) + "\n")
+    print(f"machine: {report['machine']}, {report['date']}\n")
+    print("| stress | value |\n|---|---|")
+    for key in (
+        "episodes",
+        "worlds",
+        "steps",
+        "tunnelling_events",
+        "non_finite",
+        "exceptions",
+        "max_penetration",
+        "substeps_max",
+        "rss_before_mb",
+        "rss_after_mb",
+        "rss_growth_late_mb",
+        "wall_s",
+    ):
+        print(f"| {key} | {stress[key]} |")
+    print("\n| long run | value |\n|---|---|")
+    for key, value in long.items():
+        if key != "samples":
+            print(f"| {key} | {value} |")
+    print("\n| step | RSS MB | finite |\n|---|---|---|")
+    for s in long["samples"]:
+        print(f"| {round(s['t'] * 60):d} | {s['rss_mb']:.1f} | {s['finite']} |")
+
+
+if __name__ == "__main__":
+    main()
