@@ -130,6 +130,7 @@ class Recorder:
         self.penetration_time: float | None = None
         self.penetration_into: str | None = None
         self.tunnel_steps = 0
+        self.first_tunnel_time: float | None = None  # s
         self.max_follower_overlap = 0.0  # units, deepest overlap between squad mates
         self.decisions = DecisionSample()
         self.followers = [FollowerMeasures() for _ in range(squad_size)]
@@ -154,6 +155,8 @@ class Recorder:
             self.penetration_into = world.step_penetration_label or None
         if world.step_tunnelled:
             self.tunnel_steps += 1
+            if self.first_tunnel_time is None:
+                self.first_tunnel_time = t
         self.max_follower_overlap = max(self.max_follower_overlap, world.step_follower_overlap)
         if self.record_trace:
             command = commands[0]

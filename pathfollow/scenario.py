@@ -9,7 +9,8 @@ inside a wall or an obstacle. Every problem names the file, the key path and the
 loader reports all the problems it finds, not only the first.
 
 Angles are degrees in files and radians in the dataclasses. Format v1.1 (squads) adds
-`[[followers]]`, an alternative to `[follower]` with an optional formation `offset`.
+`[[followers]]`, an alternative to `[follower]` with an optional formation `offset`;
+v1.2 adds `[expect]`, what a regression test of the scenario checks (testing.py).
 """
 
 from __future__ import annotations
@@ -163,6 +164,19 @@ class PotentialParams:
 
 
 @dataclass(frozen=True)
+class Expect:
+    """Format v1.2 `[expect]`: what a regression test of this scenario checks
+    (pathfollow.testing, the pytest plugin). Empty tuples mean the scenario's own."""
+
+    controllers: tuple[str, ...] = ()  # () -> the scenario's controller, else the default
+    seeds: tuple[int, ...] = ()  # () -> (scenario.seed,)
+    reached: bool = True
+    max_time: float | None = None  # s of simulated time to reach the player
+    max_penetration: float = 0.1  # units
+    no_tunnelling: bool = True
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     size: Vec  # units: W, H
@@ -178,6 +192,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     source: str = "<memory>"  # the file it came from, for messages
     followers: tuple[Follower, ...] = ()  # v1.1 squads; () means the one `follower`
+    expect: Expect | None = None  # v1.2 regression expectations
 
     @property
     def squad(self) -> tuple[Follower, ...]:
@@ -377,7 +392,18 @@ class _Reader:
 
 # ----------------------------------------------------------------------------- sections
 
-_TOP = {"scenario", "player", "follower", "followers", "flock", "potential", "walls", "obstacles"}
+_TOP = {
+    "scenario",
+    "player",
+    "follower",
+    "followers",
+    "flock",
+    "potential",
+    "walls",
+    "obstacles",
+    "expect",
+}
+_EXPECT_KEYS = set(Expect.__dataclass_fields__)
 _SCENARIO_KEYS = {"name", "description", "size", "dt", "time_limit", "seed"}
 _PLAYER_KEYS = {"position", "radius", "speed", "path", "loop"}
 _FOLLOWER_KEYS = {"position", "radius", "max_speed", "reach_distance", "controller"}
@@ -624,6 +650,62 @@ def _read_follower(r: _Reader, raw: Any, key: str, with_offset: bool) -> Followe
     return Follower(position, radius, speed, reach, controller, offset)  # type: ignore[arg-type]
 
 
+def _read_expect(r: _Reader, raw: Any, time_limit: float | None) -> Expect | None:
+    ex = r.table(raw, "expect", _EXPECT_KEYS)
+    if ex is None:
+        return None
+    ok = True
+    controllers: tuple[str, ...] = ()
+    if "controllers" in ex:
+        names = ex["controllers"]
+        if (
+            not isinstance(names, list)
+            or not names
+            or not all(isinstance(n, str) for n in names)
+            or len(set(names)) != len(names)
+        ):
+            r.fail("expect.controllers", f"expected distinct controller names, got {_show(names)}")
+            ok = False
+        else:
+            for i, name in enumerate(names):
+                _check_controller(r, name, f"expect.controllers[{i}]")
+            controllers = tuple(names)
+    seeds: tuple[int, ...] = ()
+    if "seeds" in ex:
+        values = ex["seeds"]
+        if (
+            not isinstance(values, list)
+            or not values
+            or not all(isinstance(v, int) and not isinstance(v, bool) for v in values)
+            or not all(0 <= v < 2**63 for v in values)
+            or len(set(values)) != len(values)
+        ):
+            r.fail("expect.seeds", f"expected distinct integers >= 0, got {_show(values)}")
+            ok = False
+        else:
+            seeds = tuple(values)
+    reached = r.boolean(ex, "reached", "expect", True)
+    max_time = r.number(ex, "max_time", "expect", None, low=0.0, low_open=True)
+    if max_time is not None and time_limit is not None and max_time > time_limit:
+        r.fail("expect.max_time", f"{max_time:g} s exceeds scenario.time_limit ({time_limit:g} s)")
+        ok = False
+    if max_time is not None and reached is False:
+        r.fail("expect.max_time", "a time to reach needs reached = true")
+        ok = False
+    max_penetration = r.number(ex, "max_penetration", "expect", 0.1, low=0.0)
+    no_tunnelling = r.boolean(ex, "no_tunnelling", "expect", True)
+    if not ok or None in (reached, max_penetration, no_tunnelling):
+        return None
+    return Expect(
+        controllers,
+        seeds,
+        bool(reached),
+        max_time,
+        float(max_penetration),  # type: ignore[arg-type]
+        bool(no_tunnelling),
+    )
+
+
 def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     """Validate a raw TOML document (as from `tomllib`) and build the `Scenario`."""
     r = _Reader(source)
@@ -696,6 +778,8 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     else:
         obstacles = [_read_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs)]
 
+    expect = _read_expect(r, top["expect"], time_limit) if "expect" in top else None
+
     if r.problems:
         raise ScenarioError(r.problems)
     assert name is not None and size is not None and p_pos is not None
@@ -717,6 +801,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         walls=tuple(w for w in walls if w is not None),
         obstacles=tuple(o for o in obstacles if o is not None),
         source=source,
+        expect=expect,
     )
     _check_world_geometry(r, scenario)
     if r.problems:

@@ -1,5 +1,5 @@
-"""Test helpers: a tiny scenario builder and independent collision checks in plain
-geometry (no pymunk), so the physics is judged by code that does not share its bugs."""
+"""Test helpers: a tiny scenario builder and hypothesis strategies for wall layouts.
+The independent collision checks live in pathfollow.testing (users audit with them too)."""
 
 from __future__ import annotations
 
@@ -7,38 +7,7 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from pathfollow.geometry import Piece, Vec
 from pathfollow.scenario import Scenario, ScenarioError, parse_scenario
-
-
-def solid_pieces(
-    scenario: Scenario, obstacle_positions: list[Vec] | None
-) -> list[tuple[str, Piece]]:
-    """Wall pieces, plus obstacle footprints when their positions are given."""
-    pieces: list[tuple[str, Piece]] = [(f"walls[{i}]", p) for i, p in scenario.wall_pieces()]
-    if obstacle_positions is None:
-        return pieces
-    for i, (ob, at) in enumerate(zip(scenario.obstacles, obstacle_positions, strict=True)):
-        pieces.append((f"obstacles[{i}]", ob.shape.footprint(at)))
-    return pieces
-
-
-def centre_hits(scenario: Scenario, before: Vec, after: Vec) -> str | None:
-    """The wall whose solid the follower centre touched moving from before to after."""
-    for label, piece in solid_pieces(scenario, None):
-        if piece.distance_to_segment(before, after) <= 0.0:
-            return label
-    return None
-
-
-def overlap(scenario: Scenario, at: Vec, obstacle_positions: list[Vec]) -> float:
-    """Deepest overlap of the follower circle at `at` with any wall, obstacle or boundary."""
-    r = scenario.follower.radius
-    w, h = scenario.size
-    deepest = max(r - at[0], r - at[1], at[0] + r - w, at[1] + r - h, 0.0)
-    for _, piece in solid_pieces(scenario, obstacle_positions):
-        deepest = max(deepest, r - piece.distance_to_segment(at, at))
-    return deepest
 
 
 def scenario_from(**sections: Any) -> Scenario:

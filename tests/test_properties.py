@@ -15,9 +15,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from pathfollow.testing import centre_hits, overlap
 from pathfollow.world import CommandError, World
 
-from helpers import box_wall, centre_hits, coord, layout, overlap, polyline_wall
+from helpers import box_wall, coord, layout, polyline_wall
 
 magnitude = st.sampled_from([0.0, 1.0, 5.0, 1e3, 1e9, 1e300])
 command = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), magnitude).map(

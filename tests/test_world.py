@@ -10,9 +10,10 @@ import pytest
 
 from pathfollow.runner import Episode, max_steps
 from pathfollow.scenario import load_scenario
+from pathfollow.testing import centre_hits, overlap
 from pathfollow.world import SAFE_FRACTION, CommandError, World
 
-from helpers import centre_hits, overlap, scenario_from
+from helpers import scenario_from
 
 PENETRATION_BOUND = 0.1  # units (issue 2: contact depth in normal motion)
 
