@@ -650,7 +650,7 @@ def _read_follower(r: _Reader, raw: Any, key: str, with_offset: bool) -> Followe
     return Follower(position, radius, speed, reach, controller, offset)  # type: ignore[arg-type]
 
 
-def _read_expect(r: _Reader, raw: Any, time_limit: float | None) -> Expect | None:
+def _read_expect(r: _Reader, raw: Any) -> Expect | None:
     ex = r.table(raw, "expect", _EXPECT_KEYS)
     if ex is None:
         return None
@@ -686,9 +686,6 @@ def _read_expect(r: _Reader, raw: Any, time_limit: float | None) -> Expect | Non
             seeds = tuple(values)
     reached = r.boolean(ex, "reached", "expect", True)
     max_time = r.number(ex, "max_time", "expect", None, low=0.0, low_open=True)
-    if max_time is not None and time_limit is not None and max_time > time_limit:
-        r.fail("expect.max_time", f"{max_time:g} s exceeds scenario.time_limit ({time_limit:g} s)")
-        ok = False
     if max_time is not None and reached is False:
         r.fail("expect.max_time", "a time to reach needs reached = true")
         ok = False
@@ -778,7 +775,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     else:
         obstacles = [_read_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs)]
 
-    expect = _read_expect(r, top["expect"], time_limit) if "expect" in top else None
+    expect = _read_expect(r, top["expect"]) if "expect" in top else None
 
     if r.problems:
         raise ScenarioError(r.problems)

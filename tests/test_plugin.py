@@ -209,7 +209,6 @@ def test_trace_audit_agrees_with_the_physics_and_catches_tunnelling(tmp_path: Pa
         ("seeds = [-1]", "expect.seeds: expected distinct integers >= 0"),
         ("seeds = []", "expect.seeds"),
         ("max_time = 0", "expect.max_time: expected a number > 0"),
-        ("max_time = 100.0", "expect.max_time: 100 s exceeds scenario.time_limit"),
         ("reached = false\nmax_time = 5.0", "a time to reach needs reached = true"),
         ("max_penetration = nan", "expect.max_penetration: expected a finite number"),
         ('no_tunnelling = "yes"', "expect.no_tunnelling: expected true or false"),
