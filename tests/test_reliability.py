@@ -24,15 +24,16 @@ from pathfollow.metrics import DecisionSample
 from pathfollow.scenario import load_scenario, resolve_scenario_path
 from pathfollow.world import Observation
 
-STRESS_EPISODES = 250  # 50 random worlds x 5 controllers
+STRESS_WORLDS = 42  # random worlds, each run by every controller (252 episodes with 6)
 
 
 def test_short_stress_is_clean() -> None:
     """The suite's stress: zero tunnelling, zero non-finite states, zero exceptions."""
-    report = stress.run_stress(STRESS_EPISODES, seed=0)
-    assert report.episodes == STRESS_EPISODES
-    assert report.worlds == STRESS_EPISODES // len(controllers.controller_names())
-    assert report.steps > 100 * STRESS_EPISODES
+    episodes = STRESS_WORLDS * len(controllers.controller_names())
+    report = stress.run_stress(episodes, seed=0)
+    assert report.episodes == episodes
+    assert report.worlds == STRESS_WORLDS
+    assert report.steps > 100 * episodes
     assert report.failures == []
     assert (report.tunnelling_events, report.non_finite, report.exceptions) == (0, 0, 0)
     assert report.max_penetration < 0.1  # units: the substep rule's budget is 0.05

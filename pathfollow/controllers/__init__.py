@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Callable
 
 from pathfollow.controllers.astar import AStarController
 from pathfollow.controllers.base import Controller
 from pathfollow.controllers.direct import DirectController
 from pathfollow.controllers.dpc import DpcController
+from pathfollow.controllers.orca import OrcaController
 from pathfollow.controllers.potential import PAPER, PotentialFieldController
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
@@ -17,6 +19,10 @@ _REGISTRY: dict[str, Callable[[], Controller]] = {
     "pf": PotentialFieldController,
     "pf-paper": lambda: PotentialFieldController(PAPER, name="pf-paper"),
 }
+# The engine-style baseline needs the optional extra pathfollow[orca] (RVO2 via pyrvo).
+ORCA_AVAILABLE = importlib.util.find_spec("pyrvo") is not None
+if ORCA_AVAILABLE:
+    _REGISTRY["astar-orca"] = OrcaController
 
 # The best controller we have; `run` uses it when neither the file nor a flag names one.
 DEFAULT_CONTROLLER = "pf"
@@ -34,6 +40,10 @@ def make_controller(name: str) -> Controller:
     try:
         factory = _REGISTRY[name]
     except KeyError:
+        if name == "astar-orca":
+            raise UnknownControllerError(
+                "astar-orca needs the optional extra: pip install 'pathfollow[orca]'"
+            ) from None
         valid = ", ".join(controller_names())
         raise UnknownControllerError(f"unknown controller {name!r} (valid: {valid})") from None
     return factory()
