@@ -63,7 +63,7 @@ def test_not_reached_is_still_success(capsys: pytest.CaptureFixture[str]) -> Non
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (["run", "scenarios/moving.toml", "--controller", "nope"], "valid: astar, direct"),
+        (["run", "scenarios/moving.toml", "--controller", "nope"], "valid: astar, "),
         (["run", "scenarios/moving.toml", "--set", "flock.count=-3"], "flock.count"),
         (["run", "scenarios/moving.toml", "--set", "follower.max_sped=3"], "follower.max_sped"),
         (["run", "scenarios/moving.toml", "--boids", "many"], "flock.count"),

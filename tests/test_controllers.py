@@ -128,5 +128,5 @@ def test_dpc_chain_links_are_visible_within_radius_and_progress() -> None:
 
 
 def test_registry_rejects_unknown_names() -> None:
-    with pytest.raises(ValueError, match="valid: astar, direct, dpc, pf, pf-paper"):
+    with pytest.raises(ValueError, match=r"valid: astar, (astar-orca, )?direct, dpc, pf, pf-paper"):
         make_controller("nope")

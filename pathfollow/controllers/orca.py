@@ -135,6 +135,7 @@ class OrcaController:
             sim.add_obstacle([list(v) for v in polygon])
         sim.process_obstacles()
         self.sim = sim
+        self.max_speed = follower.max_speed  # units/s
         self.command = (0.0, 0.0)
 
     def debug(self) -> dict[str, Vec | None]:
@@ -156,5 +157,9 @@ class OrcaController:
             sim.set_agent_pref_velocity(i + 1, velocity)
         sim.do_step()
         chosen = sim.get_agent_velocity(0)
-        self.command = (float(chosen.x), float(chosen.y))
+        vx, vy = float(chosen.x), float(chosen.y)
+        speed = math.hypot(vx, vy)
+        if speed > self.max_speed:  # RVO2 computes in single precision: 5.00000003
+            vx, vy = vx * self.max_speed / speed, vy * self.max_speed / speed
+        self.command = (vx, vy)
         return self.command
