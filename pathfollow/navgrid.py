@@ -185,9 +185,7 @@ class WorldGrid:
         r = self.clearance
         for ob, (ox, oy) in zip(self.scenario.obstacles, obstacle_positions, strict=True):
             shape = ob.shape
-            extent = (
-                math.hypot(*shape.size) / 2 if isinstance(shape, BoxShape) else shape.radius
-            ) + r
+            extent = shape.bounding_radius + r
             i0 = max(0, int((ox - extent) / self.cell))
             i1 = min(self.nx, int((ox + extent) / self.cell) + 1)
             j0 = max(0, int((oy - extent) / self.cell))

@@ -22,8 +22,7 @@ import itertools
 import math
 
 from pathfollow.geometry import Capsule, Piece, piece_distance
-from pathfollow.motion import ScriptedPath
-from pathfollow.scenario import CircleShape, Obstacle, Scenario
+from pathfollow.scenario import Obstacle, Scenario
 
 SAMPLE = 0.05  # units of path between sampled obstacle positions
 PINCH_MARGIN = 0.1  # units a gap must exceed the follower's diameter by
@@ -32,7 +31,7 @@ PAIR_STRIDE = 10  # obstacle-vs-obstacle sweeps compare every 10th sample (0.5 u
 
 def swept(ob: Obstacle, sample: float = SAMPLE) -> list[Piece]:
     """The obstacle's footprint at evenly spaced points along one period of its path."""
-    path = ScriptedPath(ob.path, ob.speed, "loop" if ob.loop else "bounce")
+    path = ob.script()
     n = max(2, math.ceil(path.length / sample))
     period = path.length / ob.speed
     return [ob.shape.footprint(path.position(k * period / n)) for k in range(n + 1)]
@@ -43,15 +42,10 @@ def boundary_gap(piece: Piece, size: tuple[float, float]) -> float:
     return min(x0, y0, size[0] - x1, size[1] - y1)
 
 
-def bounding_radius(ob: Obstacle) -> float:
-    shape = ob.shape
-    return shape.radius if isinstance(shape, CircleShape) else math.hypot(*shape.size) / 2.0
-
-
 def capsule_sweep(ob: Obstacle) -> list[Piece]:
     """The obstacle's bounding disc swept along each leg of its path (conservative)."""
     points = [*ob.path, ob.path[0]] if ob.loop else list(ob.path)
-    r = bounding_radius(ob)
+    r = ob.shape.bounding_radius
     return [Capsule(a, b, r) for a, b in itertools.pairwise(points)]
 
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import pytest
 
-from pathfollow.scenario import ScenarioError, load_scenario
+from pathfollow.scenario import Scenario, ScenarioError, load_scenario
 
 DEFAULT_ARTIFACTS = ".pathfollow-failures"
 
@@ -131,18 +131,19 @@ class ScenarioFile(pytest.File):
         for controller, seed in cases(scenario):
             by_controller.setdefault(controller, []).append(seed)
         for controller, seeds in by_controller.items():
-            yield ControllerCases.from_parent(self, name=controller, seeds=seeds)
+            yield ControllerCases.from_parent(self, name=controller, scenario=scenario, seeds=seeds)
 
 
 class ControllerCases(pytest.Collector):
-    def __init__(self, *, seeds: list[int], **kwargs: Any) -> None:
+    def __init__(self, *, scenario: Scenario, seeds: list[int], **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self.scenario = scenario
         self.seeds = seeds
 
     def collect(self) -> Iterator[pytest.Item]:
         for seed in self.seeds:
             yield ScenarioCase.from_parent(
-                self, name=f"seed{seed}", controller=self.name, seed=seed
+                self, name=f"seed{seed}", scenario=self.scenario, controller=self.name, seed=seed
             )
 
 
@@ -151,16 +152,16 @@ class ScenarioCheckFailed(Exception):
 
 
 class ScenarioCase(pytest.Item):
-    def __init__(self, *, controller: str, seed: int, **kwargs: Any) -> None:
+    def __init__(self, *, scenario: Scenario, controller: str, seed: int, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self.scenario = scenario  # loaded once at collection
         self.controller = controller
         self.seed = seed
 
     def runtest(self) -> None:
         from pathfollow.testing import run_checked, write_artifacts
 
-        scenario = load_scenario(self.path)
-        checked = run_checked(scenario, self.controller, self.seed)
+        checked = run_checked(self.scenario, self.controller, self.seed)
         if not checked.failures:
             return
         lines = [checked.message()]

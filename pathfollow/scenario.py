@@ -33,6 +33,7 @@ from pathfollow.geometry import (
     counter_clockwise,
     is_convex,
 )
+from pathfollow.motion import ScriptedPath
 
 DEFAULT_DT = 1.0 / 60.0  # s: physics step (contracts.md section 1)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
@@ -91,6 +92,11 @@ class BoxShape:
     def footprint(self, at: Vec) -> Piece:
         return ConvexPolygon(box_vertices(at, self.size, self.angle))
 
+    @property
+    def bounding_radius(self) -> float:
+        """Radius of the smallest circle about the centre holding the box (units)."""
+        return math.hypot(*self.size) / 2.0
+
 
 @dataclass(frozen=True)
 class CircleShape:
@@ -98,6 +104,10 @@ class CircleShape:
 
     def footprint(self, at: Vec) -> Piece:
         return Capsule(at, at, self.radius)
+
+    @property
+    def bounding_radius(self) -> float:
+        return self.radius
 
 
 @dataclass(frozen=True)
@@ -108,6 +118,10 @@ class Obstacle:
     path: tuple[Vec, ...]
     speed: float  # units/s
     loop: bool  # False: back and forth; True: closed loop
+
+    def script(self) -> ScriptedPath:
+        """Its motion: where it is at every time (the world snaps it onto this)."""
+        return ScriptedPath(self.path, self.speed, "loop" if self.loop else "bounce")
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,6 @@ from typing import Any
 
 from pathfollow.geometry import Piece, Vec
 from pathfollow.metrics import EpisodeResult, Recorder
-from pathfollow.motion import ScriptedPath
 from pathfollow.runner import FrameOptions, controller_for, run_episode
 from pathfollow.scenario import Expect, Scenario, load_scenario
 
@@ -37,10 +36,7 @@ DEFAULT_EXPECT = Expect()
 
 def obstacle_positions_at(scenario: Scenario, t: float) -> list[Vec]:
     """Where each moving obstacle's script puts it at time t (the world snaps to these)."""
-    return [
-        ScriptedPath(ob.path, ob.speed, "loop" if ob.loop else "bounce").position(t)
-        for ob in scenario.obstacles
-    ]
+    return [ob.script().position(t) for ob in scenario.obstacles]
 
 
 def solid_pieces(
@@ -55,12 +51,26 @@ def solid_pieces(
     return pieces
 
 
+def _first_hit(pieces: Sequence[tuple[str, Piece]], before: Vec, after: Vec) -> str | None:
+    """The first piece whose solid the segment before-after touches."""
+    return next((k for k, piece in pieces if piece.distance_to_segment(before, after) <= 0.0), None)
+
+
 def centre_hits(scenario: Scenario, before: Vec, after: Vec) -> str | None:
     """The wall whose solid the follower centre touched moving from before to after."""
-    for label, piece in solid_pieces(scenario, None):
-        if piece.distance_to_segment(before, after) <= 0.0:
-            return label
-    return None
+    return _first_hit(solid_pieces(scenario, None), before, after)
+
+
+def _deepest(
+    pieces: Sequence[tuple[str, Piece]], size: Vec, at: Vec, r: float
+) -> tuple[float, str | None]:
+    w, h = size
+    deepest, label = max(r - at[0], r - at[1], at[0] + r - w, at[1] + r - h), "boundary"
+    for name, piece in pieces:
+        depth = r - piece.distance_to_segment(at, at)
+        if depth > deepest:
+            deepest, label = depth, name
+    return (deepest, label) if deepest > 0.0 else (0.0, None)
 
 
 def deepest_overlap(
@@ -69,13 +79,7 @@ def deepest_overlap(
     """Deepest overlap (units) of a follower disc at `at` with any wall, obstacle or the
     boundary, and what it overlaps."""
     r = scenario.follower.radius if radius is None else radius
-    w, h = scenario.size
-    deepest, label = max(r - at[0], r - at[1], at[0] + r - w, at[1] + r - h), "boundary"
-    for name, piece in solid_pieces(scenario, obstacle_positions):
-        depth = r - piece.distance_to_segment(at, at)
-        if depth > deepest:
-            deepest, label = depth, name
-    return (deepest, label) if deepest > 0.0 else (0.0, None)
+    return _deepest(solid_pieces(scenario, obstacle_positions), scenario.size, at, r)
 
 
 def overlap(scenario: Scenario, at: Vec, obstacle_positions: Sequence[Vec]) -> float:
@@ -116,23 +120,23 @@ def audit_trace(scenario: Scenario, trace: Recorder | str | Path) -> TraceAudit:
     xy = [(index["follower_x"], index["follower_y"])] + [
         (index[f"follower{i}_x"], index[f"follower{i}_y"]) for i in range(1, len(squad))
     ]
+    walls = solid_pieces(scenario, None)  # built once; obstacles move, so per row
+    scripts = [(f"obstacles[{i}]", ob, ob.script()) for i, ob in enumerate(scenario.obstacles)]
     deepest, when, into = 0.0, None, None
     tunnels, first_tunnel = 0, None
     previous: list[Vec] | None = None
     for row in rows:
         t = row[index["t"]]
-        positions = obstacle_positions_at(scenario, t)
-        footprints = [
-            ob.shape.footprint(at) for ob, at in zip(scenario.obstacles, positions, strict=True)
-        ]
+        footprints = [(k, ob.shape.footprint(s.position(t))) for k, ob, s in scripts]
+        solids = walls + footprints
         now = [(row[ix], row[iy]) for ix, iy in xy]
         tunnelled = False
         for k, (p, follower) in enumerate(zip(now, squad, strict=True)):
-            depth, label = deepest_overlap(scenario, p, positions, follower.radius)
+            depth, label = _deepest(solids, scenario.size, p, follower.radius)
             if depth > deepest:
                 deepest, when, into = depth, t, label
-            crossed = previous is not None and centre_hits(scenario, previous[k], p) is not None
-            inside = any(fp.distance_to_segment(p, p) <= 0.0 for fp in footprints)
+            crossed = previous is not None and _first_hit(walls, previous[k], p) is not None
+            inside = _first_hit(footprints, p, p) is not None
             tunnelled = tunnelled or crossed or inside
         if tunnelled:
             tunnels += 1
@@ -173,7 +177,7 @@ class CheckedEpisode:
 def expectations_of(scenario: Scenario, **overrides: Any) -> Expect:
     """The scenario's [expect] (or the defaults), with keyword overrides applied."""
     base = scenario.expect or DEFAULT_EXPECT
-    unknown = set(overrides) - set(Expect.__dataclass_fields__) - {"controllers", "seeds"}
+    unknown = set(overrides) - set(Expect.__dataclass_fields__)
     if unknown:
         raise TypeError(f"unknown expectation {sorted(unknown)[0]!r}")
     return Expect(**{**base.__dict__, **overrides})

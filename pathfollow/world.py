@@ -205,7 +205,7 @@ class World:
         self.obstacle_scripts: list[ScriptedPath] = []
         self.obstacle_bodies: list[pymunk.Body] = []
         for i, ob in enumerate(self.scenario.obstacles):
-            script = ScriptedPath(ob.path, ob.speed, "loop" if ob.loop else "bounce")
+            script = ob.script()
             body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             body.position = script.position(0.0)
             shape: pymunk.Shape

@@ -42,13 +42,12 @@ crowded centre of the Circle example). Squad mates are not ORCA agents.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from pathfollow.controllers.astar import AStarController
 from pathfollow.geometry import Capsule, Piece, Vec
-from pathfollow.scenario import BoxShape, Scenario
+from pathfollow.scenario import Scenario
 from pathfollow.world import BOUNDARY_RADIUS, Observation
 
 NEIGHBOUR_DIST = 5.0  # units
@@ -92,10 +91,6 @@ def boundary_polygons(size: Vec) -> list[list[Vec]]:
     ]
 
 
-def bounding_radius(shape: Any) -> float:
-    return math.hypot(*shape.size) / 2.0 if isinstance(shape, BoxShape) else float(shape.radius)
-
-
 class OrcaController:
     name = "astar-orca"
 
@@ -126,7 +121,7 @@ class OrcaController:
                 0,  # obstacle agents heed nobody: they follow their scripts
                 TIME_HORIZON,
                 TIME_HORIZON_OBST,
-                bounding_radius(ob.shape),
+                ob.shape.bounding_radius,
                 max(ob.speed, 1e-6),
             )
         for _, piece in scenario.wall_pieces():

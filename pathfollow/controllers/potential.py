@@ -53,7 +53,7 @@ from pathfollow.controllers.base import agent_points, seek
 from pathfollow.controllers.recovery import StallWatch, visible_path_point
 from pathfollow.geometry import Vec, cosine_law_angles
 from pathfollow.navfield import NavigationField
-from pathfollow.scenario import BoxShape, Scenario
+from pathfollow.scenario import Scenario
 from pathfollow.world import Observation, World
 
 REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
@@ -108,11 +108,7 @@ class PotentialFieldController:
             self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
         reach = []  # units: centre distance at which an obstacle touches our margin
         for ob in scenario.obstacles:
-            if isinstance(ob.shape, BoxShape):
-                extent = math.hypot(*ob.shape.size) / 2.0
-            else:
-                extent = ob.shape.radius
-            reach.append(extent + self.radius + AVOID_MARGIN)
+            reach.append(ob.shape.bounding_radius + self.radius + AVOID_MARGIN)
         self.obstacle_reach = reach
         speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
         angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
