@@ -35,12 +35,13 @@ import signal
 import statistics
 import sys
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import astuple, dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from pathfollow import interrupt
 from pathfollow.atomic import atomic_write, atomic_write_text
 from pathfollow.lower_bound import lower_bound_time
 from pathfollow.metrics import EpisodeResult
@@ -117,6 +118,7 @@ class Job:
     latency: str
 
 
+WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
 MAP_PROBLEM = "#"  # separates map, .scen file and index in a map-problem spec
 
 
@@ -226,9 +228,13 @@ def run_jobs(
         executor.submit(run_job, job): i for i, job in enumerate(jobs)
     }
     done: dict[int, dict[str, Any]] = {}
-    for fut in as_completed(futures):
-        done[futures[fut]] = fut.result()
-        on_row(done[futures[fut]])
+    pending = set(futures)
+    while pending:
+        finished, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)
+        for fut in sorted(finished, key=futures.__getitem__):
+            done[futures[fut]] = fut.result()
+            on_row(done[futures[fut]])
+        interrupt.check()
     return [done[i] for i in range(len(jobs))]
 
 

@@ -12,13 +12,12 @@ import argparse
 import json
 import math
 import os
-import signal
 import sys
-import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from pathfollow import interrupt
 from pathfollow.atomic import atomic_write_text
 from pathfollow.controllers import UnknownControllerError, controller_names, make_controller
 from pathfollow.movingai import MovingAIError
@@ -505,14 +504,9 @@ COMMANDS = {
 }
 
 
-def _terminate(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt  # SIGTERM (CI timeouts, `kill`) stops as cleanly as Ctrl-C
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _terminate)
+    interrupt.install()  # Ctrl-C and SIGTERM stop at the next step, never mid-callback
     try:
         return COMMANDS[args.command](args)
     except ScenarioError as exc:

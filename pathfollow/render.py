@@ -43,6 +43,7 @@ from typing import IO, TYPE_CHECKING, Any, Final
 
 import numpy as np
 
+from pathfollow import interrupt
 from pathfollow.atomic import atomic_write
 from pathfollow.frame import Frame
 from pathfollow.geometry import Capsule, ConvexPolygon, Piece, Vec
@@ -650,6 +651,7 @@ def play(
     clock = pygame.time.Clock()
     try:
         while max_frames is None or session.frames < max_frames:
+            interrupt.check()
             if on_frame is not None:
                 on_frame(session.frames)
             single_step = False

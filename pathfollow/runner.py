@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pathfollow import interrupt
 from pathfollow.controllers import DEFAULT_CONTROLLER, Controller, make_controller
 from pathfollow.frame import Frame
 from pathfollow.geometry import Vec
@@ -180,6 +181,7 @@ def run_episode(
     limit = max_steps(scenario)
     clock = time.perf_counter
     while world.steps < limit and not (reached and stop_on_reach):
+        interrupt.check()
         if charged and owed >= scenario.dt:
             owed -= scenario.dt  # still thinking: the previous commands run on
         else:

@@ -21,6 +21,7 @@ from pathfollow import bench, controllers, stress
 from pathfollow.controllers.direct import DirectController
 from pathfollow.frame import Frame
 from pathfollow.metrics import DecisionSample
+from pathfollow.runner import run_episode
 from pathfollow.scenario import load_scenario, resolve_scenario_path
 from pathfollow.world import Observation
 
@@ -226,3 +227,37 @@ def test_resume_refuses_what_it_cannot_trust(tmp_path: Path) -> None:
     scenario.write_text(scenario.read_text().removesuffix("\n# edited\n"))
     header = cli("bench", "--resume", str(out))
     assert header.returncode == 2 and "header" in header.stderr
+
+
+# ----------------------------------------------------------------------------- interrupt
+
+
+def test_a_signal_inside_a_physics_callback_still_stops_the_episode(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A Ctrl-C that lands while pymunk runs a collision callback (Python inside cffi)
+    used to be printed and swallowed by cffi, and the bench went on. The handler now
+    only records it; the runner raises at the next step."""
+    from pathfollow import interrupt
+    from pathfollow.world import World
+
+    original = World._on_contact
+    sent = []
+
+    def contact_then_sigint(self: World, *args: Any) -> None:
+        if not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)  # delivered while inside the callback
+        original(self, *args)
+
+    monkeypatch.setattr(World, "_on_contact", contact_then_sigint)
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    interrupt.install()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_episode(load_scenario("u_trap"), "direct", 0)  # pushes into the trap's wall
+    finally:
+        signal.signal(signal.SIGINT, saved[0])
+        signal.signal(signal.SIGTERM, saved[1])
+    assert sent
+    interrupt.check()  # the request was used up: no second interrupt
