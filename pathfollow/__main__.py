@@ -2,6 +2,6 @@
 
 import sys
 
-from pathfollow.cli import main
+from pathfollow.cli.main import main
 
 sys.exit(main())

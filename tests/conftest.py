@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow.scenario import bundled_scenarios
+from pathfollow.model.scenario import bundled_scenarios
 
 BUNDLED = bundled_scenarios()
 BUNDLED_IDS = [p.stem for p in BUNDLED]

@@ -1,5 +1,5 @@
 """Test helpers: a tiny scenario builder and hypothesis strategies for wall layouts.
-The independent collision checks live in pathfollow.testing (users audit with them too)."""
+The independent collision checks live in pathfollow.testing.checks (users audit with them too)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from pathfollow.scenario import Scenario, ScenarioError, parse_scenario
+from pathfollow.model.scenario import Scenario, ScenarioError, parse_scenario
 
 
 def scenario_from(**sections: Any) -> Scenario:

@@ -10,10 +10,10 @@ from typing import Any
 
 import pytest
 
-from pathfollow import bench
-from pathfollow.cli import main
-from pathfollow.metrics import EpisodeResult
-from pathfollow.runner import Episode
+from pathfollow.cli.main import main
+from pathfollow.episode.metrics import EpisodeResult
+from pathfollow.episode.runner import Episode
+from pathfollow.experiments import bench
 
 SMALL = dict(
     scenarios=["moving", "complex"],
@@ -90,7 +90,7 @@ def test_summary_agrees_with_results_csv(serial_run: tuple[Path, Any]) -> None:
 
 
 def test_paired_seeds_give_every_controller_the_same_world() -> None:
-    from pathfollow.scenario import load_scenario
+    from pathfollow.model.scenario import load_scenario
 
     scenario = load_scenario("moving")
     starts = [Episode.start(scenario, name, 7).world for name in ("pf", "dpc", "astar")]
@@ -169,8 +169,8 @@ def test_cli_json_and_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[st
 
 
 def test_charged_latency_costs_time() -> None:
-    from pathfollow.runner import run_episode
-    from pathfollow.scenario import load_scenario
+    from pathfollow.episode.runner import run_episode
+    from pathfollow.model.scenario import load_scenario
 
     scenario = load_scenario("complex")
     ideal, _ = run_episode(scenario, "dpc", 0, latency="ideal")

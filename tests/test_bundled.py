@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from pathfollow.pinch import pinch_points
-from pathfollow.scenario import load_scenario, parse_scenario
+from pathfollow.model.scenario import load_scenario, parse_scenario
+from pathfollow.sim.pinch import pinch_points
 
 
 def test_no_pinch_points(bundled_path: Path) -> None:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow.cli import main
+from pathfollow.cli.main import main
 
 CONTRACT_FIELDS = {
     "scenario",

@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pathfollow.controllers import controller_names, make_controller
-from pathfollow.controllers.astar import AStarController
-from pathfollow.controllers.dpc import LINK_RADIUS, build_chain
-from pathfollow.runner import Episode, run_episode
-from pathfollow.scenario import load_scenario
-from pathfollow.world import World
+from pathfollow.agents.controllers import controller_names, make_controller
+from pathfollow.agents.controllers.astar import AStarController
+from pathfollow.agents.controllers.dpc import LINK_RADIUS, build_chain
+from pathfollow.episode.runner import Episode, run_episode
+from pathfollow.model.scenario import load_scenario
+from pathfollow.sim.world import World
 
 from helpers import scenario_from
 

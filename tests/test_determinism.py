@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pathfollow.runner import run_episode
-from pathfollow.scenario import load_scenario
+from pathfollow.episode.runner import run_episode
+from pathfollow.model.scenario import load_scenario
 
 
 def first_difference(a: list[tuple[float, ...]], b: list[tuple[float, ...]]) -> int | None:

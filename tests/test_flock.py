@@ -20,9 +20,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from pathfollow.cli import main
-from pathfollow.distance_field import DistanceField, wall_distance_field
-from pathfollow.flock import (
+from pathfollow.agents.flock import (
     OBSTACLE_COLUMNS,
     SPAWN_TRIES,
     WALL_MARGIN,
@@ -30,14 +28,16 @@ from pathfollow.flock import (
     _flock_step,
     obstacle_rows,
 )
-from pathfollow.geometry import Capsule, ConvexPolygon, Piece
-from pathfollow.scenario import (
+from pathfollow.base.geometry import Capsule, ConvexPolygon, Piece
+from pathfollow.cli.main import main
+from pathfollow.model.scenario import (
     BUNDLED_DIR,
     Scenario,
     ScenarioError,
     load_scenario,
 )
-from pathfollow.world import World
+from pathfollow.nav.distance_field import DistanceField, wall_distance_field
+from pathfollow.sim.world import World
 
 from helpers import SIZE, box_wall, coord, layout, polyline_wall, scenario_from
 

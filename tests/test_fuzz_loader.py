@@ -15,7 +15,7 @@ from typing import Any
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pathfollow.scenario import Scenario, ScenarioError, bundled_scenarios, parse_scenario
+from pathfollow.model.scenario import Scenario, ScenarioError, bundled_scenarios, parse_scenario
 
 BASES = [tomllib.loads(p.read_text()) for p in bundled_scenarios()]
 

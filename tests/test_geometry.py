@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from pathfollow.geometry import (
+from pathfollow.base.geometry import (
     box_vertices,
     cosine_law_angle,
     is_convex,
@@ -53,3 +53,17 @@ def test_box_vertices_rotate_about_the_centre() -> None:
     xs, ys = [p[0] for p in v], [p[1] for p in v]
     assert (min(xs), max(xs)) == pytest.approx((-1.0, 3.0))
     assert (min(ys), max(ys)) == pytest.approx((0.0, 2.0))
+
+
+def test_detour_bound_tells_a_cut_corner_from_a_pass_through() -> None:
+    from pathfollow.base.geometry import Capsule, ConvexPolygon, box_vertices, detour_lower_bound
+
+    thin = Capsule((5.0, 0.0), (5.0, 10.0), 0.05)
+    # Through a thin wall: going round its end at y = 10 is 5x the chord.
+    assert detour_lower_bound((4.0, 5.0), (6.0, 5.0), thin, 0.0) > 10.0
+    box = ConvexPolygon(box_vertices((7.0, 5.0), (3.0, 2.0), 0.0))
+    # A follower of radius 0.5 that slid round the box's corner in one 4-unit step
+    # (found by hypothesis): its chord cuts the corner, a legal path is barely longer.
+    a, b = (7.417043586302533, 3.5157748616687536), (10.298890395065683, 5.093994131319369)
+    assert math.dist(a, b) < detour_lower_bound(a, b, box, 0.4) < 1.1 * math.dist(a, b)
+    assert detour_lower_bound((0.0, 0.0), (1.0, 0.0), box, 0.4) == 1.0  # chord misses

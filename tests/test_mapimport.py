@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from test_movingai import MOVINGAI, PAIRS, cli, needs_data, write_map
 
-from pathfollow.mapimport import import_map, merged_rectangles
-from pathfollow.movingai import load_map, load_scen
-from pathfollow.runner import run_episode
-from pathfollow.scenario import load_scenario
+from pathfollow.episode.runner import run_episode
+from pathfollow.io.mapimport import import_map, merged_rectangles
+from pathfollow.io.movingai import load_map, load_scen
+from pathfollow.model.scenario import load_scenario
 
 
 def cover(rects: list[tuple[int, int, int, int]], shape: tuple[int, int]) -> np.ndarray:

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from pathfollow.motion import ScriptedPath
+from pathfollow.base.motion import ScriptedPath
 
 
 def test_once_walks_then_stands() -> None:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow.movingai import MovingAIError, check_problems, load_map, load_scen
+from pathfollow.io.movingai import MovingAIError, check_problems, load_map, load_scen
 
 ROOT = Path(__file__).resolve().parent.parent
 MOVINGAI = Path(os.environ.get("PATHFOLLOW_MOVINGAI", ROOT.parent / "shared" / "movingai"))

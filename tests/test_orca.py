@@ -9,10 +9,10 @@ import pytest
 
 pyrvo = pytest.importorskip("pyrvo")
 
-from pathfollow.controllers.orca import boundary_polygons, capsule_polygon  # noqa: E402
-from pathfollow.geometry import Capsule, is_convex, point_segment_distance, signed_area  # noqa: E402
-from pathfollow.runner import run_episode  # noqa: E402
-from pathfollow.scenario import load_scenario  # noqa: E402
+from pathfollow.agents.controllers.orca import boundary_polygons, capsule_polygon  # noqa: E402
+from pathfollow.base.geometry import Capsule, is_convex, point_segment_distance, signed_area  # noqa: E402
+from pathfollow.episode.runner import run_episode  # noqa: E402
+from pathfollow.model.scenario import load_scenario  # noqa: E402
 
 
 def test_pyrvo_does_what_rvo2_documents() -> None:

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pathfollow.controllers import make_controller
-from pathfollow.controllers.potential import PAPER, PfOptions, PotentialFieldController
-from pathfollow.lower_bound import lower_bound_time
-from pathfollow.runner import Episode, run_episode
-from pathfollow.scenario import bundled_scenarios, load_scenario
+from pathfollow.agents.controllers import make_controller
+from pathfollow.agents.controllers.potential import PAPER, PfOptions, PotentialFieldController
+from pathfollow.episode.runner import Episode, run_episode
+from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.model.scenario import bundled_scenarios, load_scenario
 
 from helpers import scenario_from
 

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow.scenario import load_scenario
+from pathfollow.model.scenario import load_scenario
 
 pygame = pytest.importorskip("pygame")
 
 
 def test_keys_drive_the_player(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # set by the caller: a "display"
-    from pathfollow import render
+    from pathfollow.viz import render
 
     scenario = load_scenario("complex", ["player.speed=3"])
     start = scenario.player.position  # (34, 34), open space to its left and below

@@ -1,4 +1,4 @@
-"""The pytest plugin and pathfollow.testing (issue 8), tested with pytest's pytester."""
+"""The pytest plugin and pathfollow.testing.checks (issue 8), tested with pytest's pytester."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow import testing
-from pathfollow.runner import run_episode
-from pathfollow.scenario import ScenarioError, load_scenario, parse_scenario
+from pathfollow.episode.runner import run_episode
+from pathfollow.model.scenario import ScenarioError, load_scenario, parse_scenario
+from pathfollow.testing import checks as testing
 
 OPEN = """
 [scenario]

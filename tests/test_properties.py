@@ -15,8 +15,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from pathfollow.testing import centre_hits, overlap
-from pathfollow.world import CommandError, World
+from pathfollow.sim.world import CommandError, World
+from pathfollow.testing.checks import centre_hits, overlap
 
 from helpers import box_wall, coord, layout, polyline_wall
 

@@ -17,13 +17,14 @@ import pytest
 from test_bench import deterministic
 from test_cli import cli
 
-from pathfollow import bench, controllers, stress
-from pathfollow.controllers.direct import DirectController
-from pathfollow.frame import Frame
-from pathfollow.metrics import DecisionSample
-from pathfollow.runner import run_episode
-from pathfollow.scenario import load_scenario, resolve_scenario_path
-from pathfollow.world import Observation
+from pathfollow.agents import controllers
+from pathfollow.agents.controllers.direct import DirectController
+from pathfollow.episode.frame import Frame
+from pathfollow.episode.metrics import DecisionSample
+from pathfollow.episode.runner import run_episode
+from pathfollow.experiments import bench, stress
+from pathfollow.model.scenario import load_scenario, resolve_scenario_path
+from pathfollow.sim.world import Observation
 
 STRESS_WORLDS = 42  # random worlds, each run by every controller (252 episodes with 6)
 
@@ -238,8 +239,8 @@ def test_a_signal_inside_a_physics_callback_still_stops_the_episode(
     """A Ctrl-C that lands while pymunk runs a collision callback (Python inside cffi)
     used to be printed and swallowed by cffi, and the bench went on. The handler now
     only records it; the runner raises at the next step."""
-    from pathfollow import interrupt
-    from pathfollow.world import World
+    from pathfollow.base import interrupt
+    from pathfollow.sim.world import World
 
     original = World._on_contact
     sent = []

@@ -1,4 +1,4 @@
-"""Tests for pathfollow.render: geometry of the image, pixels, GIF timing, atomic files."""
+"""Tests for pathfollow.viz.render: geometry of the image, pixels, GIF timing, atomic files."""
 
 from __future__ import annotations
 
@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 from PIL import GifImagePlugin, Image
 
-from pathfollow import render
-from pathfollow.frame import Frame
-from pathfollow.render import Ink
-from pathfollow.scenario import Scenario, parse_scenario
+from pathfollow.episode.frame import Frame
+from pathfollow.model.scenario import Scenario, parse_scenario
+from pathfollow.viz import render
+from pathfollow.viz.render import Ink
 
 RAW: dict[str, Any] = {
     "scenario": {"name": "t", "size": [40.0, 40.0]},
@@ -491,9 +491,9 @@ def test_png_save_is_atomic(
 
 _LAZY_CHECK = """
 import os, sys
-import pathfollow.render as render
-from pathfollow.scenario import parse_scenario
-assert "pygame" not in sys.modules, "pygame imported by `import pathfollow.render`"
+import pathfollow.viz.render as render
+from pathfollow.model.scenario import parse_scenario
+assert "pygame" not in sys.modules, "pygame imported by `import pathfollow.viz.render`"
 raw = {"scenario": {"name": "t", "size": [10.0, 10.0]},
        "player": {"position": [8.0, 8.0]}, "follower": {"position": [2.0, 2.0]}}
 render.Renderer(parse_scenario(raw, "t.toml"), 4.0)

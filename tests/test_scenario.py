@@ -15,8 +15,8 @@ from typing import Any
 
 import pytest
 
-from pathfollow.geometry import ConvexPolygon
-from pathfollow.scenario import (
+from pathfollow.base.geometry import ConvexPolygon
+from pathfollow.model.scenario import (
     BoxShape,
     BoxWall,
     CircleShape,

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pathfollow.runner import run_episode
-from pathfollow.scenario import Scenario, ScenarioError, bundled_scenarios, parse_scenario
+from pathfollow.episode.runner import run_episode
+from pathfollow.model.scenario import Scenario, ScenarioError, bundled_scenarios, parse_scenario
 
 CONTACT_BOUND = 0.1  # units: deepest allowed overlap, follower with follower
 OFFSETS = [(0.0, 0.0), (1.3, 0.0), (0.0, 1.3), (1.3, 1.3)]  # units, a 2 x 2 block
@@ -114,8 +114,8 @@ def test_squads_are_deterministic() -> None:
 
 
 def test_each_follower_has_its_own_colour() -> None:
-    from pathfollow import render
-    from pathfollow.frame import Frame
+    from pathfollow.episode.frame import Frame
+    from pathfollow.viz import render
 
     scenario = squad(Path("scenarios/moving.toml"))
     r = render.Renderer(scenario, 10.0, overlays=frozenset())

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pathfollow.runner import Episode, max_steps
-from pathfollow.scenario import load_scenario
-from pathfollow.testing import centre_hits, overlap
-from pathfollow.world import SAFE_FRACTION, CommandError, World
+from pathfollow.episode.runner import Episode, max_steps
+from pathfollow.model.scenario import load_scenario
+from pathfollow.sim.world import SAFE_FRACTION, CommandError, World
+from pathfollow.testing.checks import centre_hits, overlap
 
 from helpers import scenario_from
 
@@ -56,9 +56,9 @@ def test_tunnel_detector_fires_on_a_crossing() -> None:
     scenario = scenario_from(walls=[{"polyline": [[20.0, 0.0], [20.0, 40.0]], "thickness": 0.2}])
     world = World(scenario, np.random.default_rng(0))
     vec = world.follower_body.position.__class__
-    assert world._tunnelled(vec(19.0, 5.0), vec(21.0, 5.0))  # across the wall
-    assert world._tunnelled(vec(19.0, 5.0), vec(20.0, 5.0))  # into it
-    assert not world._tunnelled(vec(18.0, 5.0), vec(19.0, 5.0))
+    assert world._tunnelled([vec(19.0, 5.0), vec(21.0, 5.0)])  # across the wall
+    assert world._tunnelled([vec(19.0, 5.0), vec(20.0, 5.0)])  # into it
+    assert not world._tunnelled([vec(18.0, 5.0), vec(19.0, 5.0)])
 
 
 def test_substep_rule_on_fast_follower_and_thin_walls() -> None:

@@ -13,10 +13,10 @@ import statistics
 import sys
 import time
 
-from pathfollow.controllers.potential import PAPER, PfOptions, PotentialFieldController
-from pathfollow.lower_bound import lower_bound_time
-from pathfollow.runner import run_episode
-from pathfollow.scenario import bundled_scenarios, load_scenario
+from pathfollow.agents.controllers.potential import PAPER, PfOptions, PotentialFieldController
+from pathfollow.episode.runner import run_episode
+from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.model.scenario import bundled_scenarios, load_scenario
 
 RUNS = 10  # seeds per scenario and boid count
 BOIDS = (70, 90)

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from pathfollow.controllers import controller_names, make_controller
-from pathfollow.controllers.astar import AStarController
-from pathfollow.runner import Episode, run_episode
-from pathfollow.scenario import load_scenario
+from pathfollow.agents.controllers import controller_names, make_controller
+from pathfollow.agents.controllers.astar import AStarController
+from pathfollow.episode.runner import Episode, run_episode
+from pathfollow.model.scenario import load_scenario
 
 SEEDS = range(5)
 SCENARIOS = ("moving", "complex")

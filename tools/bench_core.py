@@ -14,8 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from pathfollow.runner import FrameOptions, run_episode
-from pathfollow.scenario import load_scenario
+from pathfollow.episode.runner import FrameOptions, run_episode
+from pathfollow.model.scenario import load_scenario
 
 REPEATS = 5  # episodes per timing
 FRAMES = 300  # frames drawn and encoded
@@ -36,7 +36,7 @@ def episode_seconds() -> tuple[float, float, int]:
 
 def render_figures() -> tuple[float, float, float, int]:
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-    from pathfollow import render
+    from pathfollow.viz import render
 
     scenario = load_scenario("moving")
     renderer = render.Renderer(scenario, scale=20.0)

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from pathfollow.lower_bound import lower_bound_time
-from pathfollow.runner import run_episode
-from pathfollow.scenario import bundled_scenarios, load_scenario
-from pathfollow.world import World
+from pathfollow.episode.runner import run_episode
+from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.model.scenario import bundled_scenarios, load_scenario
+from pathfollow.sim.world import World
 
 FLOCK_SIZES = (70, 90, 1000, 5000)
 EPISODE_SIZES = (90, 1000)

@@ -17,9 +17,9 @@ import sys
 import time
 from pathlib import Path
 
-from pathfollow import bench
-from pathfollow.atomic import atomic_write_text
-from pathfollow.controllers import ORCA_AVAILABLE
+from pathfollow.agents.controllers import ORCA_AVAILABLE
+from pathfollow.experiments import bench
+from pathfollow.io.atomic import atomic_write_text
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"

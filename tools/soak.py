@@ -20,11 +20,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from pathfollow.atomic import atomic_write_text
-from pathfollow.frame import Frame
-from pathfollow.runner import FrameOptions, run_episode
-from pathfollow.scenario import load_scenario
-from pathfollow.stress import frame_is_finite, resident_bytes, run_stress
+from pathfollow.episode.frame import Frame
+from pathfollow.episode.runner import FrameOptions, run_episode
+from pathfollow.experiments.stress import frame_is_finite, resident_bytes, run_stress
+from pathfollow.io.atomic import atomic_write_text
+from pathfollow.model.scenario import load_scenario
 
 STRESS_EPISODES = 5000
 STRESS_SEED = 1

@@ -1,0 +1,51 @@
+"""The controller protocol: `reset` once per episode, then `act` once per control tick.
+
+One algorithm per file behind one small base class, as in python-pathfinding and
+PythonRobotics (design.md, "Style"). A controller returns the follower's desired
+velocity in units/s; the world clips it to `follower.max_speed` and rejects non-finite
+values before they reach the physics.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from pathfollow.base.geometry import Vec
+from pathfollow.model.scenario import Scenario
+from pathfollow.sim.world import Observation
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the episode runner drives. `name` is the registry name."""
+
+    name: str
+
+    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        """Prepare for a new episode. `rng` is the episode's generator (or a child of it)."""
+
+    def act(self, obs: Observation) -> Vec:
+        """Return the desired follower velocity (vx, vy) in units/s."""
+
+    def debug(self) -> dict[str, Vec | None]:
+        """Optional drawing hints for the renderer, e.g. {"waypoint": (x, y)}."""
+
+
+def agent_points(obs: Observation) -> tuple[Vec, Vec]:
+    """The follower's and the player's positions as plain float pairs."""
+    return (float(obs.follower[0]), float(obs.follower[1])), (
+        float(obs.player[0]),
+        float(obs.player[1]),
+    )
+
+
+def seek(f: Vec, target: Vec, speed: float) -> Vec:
+    """Velocity of magnitude `speed` from f toward target (Reynolds' "seek"); zero on it."""
+    dx, dy = target[0] - f[0], target[1] - f[1]
+    d = math.hypot(dx, dy)
+    if d < 1e-12:
+        return (0.0, 0.0)
+    return (dx / d * speed, dy / d * speed)

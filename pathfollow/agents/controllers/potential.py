@@ -1,0 +1,330 @@
+"""`pf` and `pf-paper`: the paper's attractive potential field with boid waypoints.
+
+Harsadi, Asmiatun and Putri (2021), sections 2.6, 2.7 and 3.1. The follower is pulled
+toward its target by the attractive force of Khatib's potential field, F_att = k1 * rho
+(eq. 2). The player carries a field of radius 30 split into areas (rings) 5 wide; boids
+and the follower are classified by ring. When an obstacle lies on the way (a swept
+line-of-sight test of the follower's disc against walls and moving obstacles,
+`World.clear_path`), the follower considers the boids in its ring or closer; for boid A,
+follower B and player C the angle beta at B comes from the law of cosines (eq. 3),
+cos(beta) = (a^2 + c^2 - b^2) / (2 a c) with a = |BC|, b = |CA|, c = |AB|; the boids are
+sorted by beta and one becomes the tentative target. Attraction toward the player
+resumes when the player is in sight again.
+
+`pf-paper` is that text as literally as it allows: candidates are the boids in the
+follower's ring or closer that the follower can see (a boid it cannot reach is no
+"leap"), the largest beta wins ("if angle beta is bigger, boid position gets further
+with the obstacles"), the follower chases that boid itself with F_att = k1 * rho toward
+it, and keeps it until it reaches it, sees the player, or loses sight of it. Nothing
+else: no stall recovery, no avoidance of moving obstacles beyond what the boids do.
+
+`pf` is the improved default. Its departures, each switchable (`PfOptions`) for the
+ablation in docs/pf.md:
+1. `cost_to_go`: waypoints are fixed points, ranked by |B - A| + D(A), where D is the
+   geodesic cost-to-go to the player over the static walls (a navigation function,
+   navfield.py; Barraquand and Latombe 1991), with beta as the tie-break, instead of
+   the moving boid with the largest beta. The ring filter is dropped: it forbids the
+   detours away from the player that U-traps and long walls need. The candidates are
+   the visible boids and the visible part of the navigation field's downhill path, so
+   a waypoint exists even where no boid is visible. A held waypoint is reviewed every
+   `REVIEW_S` for a better one. This removes APF's local minima.
+2. `boids`: boids are candidates at all (off: the navigation path only). Kept
+   switchable because the ablation shows what the boids add on each map.
+3. `full_speed`: the follower runs at max_speed toward its target (Reynolds' "seek")
+   instead of at k1 * rho: the paper's law slows it at every intermediate waypoint and
+   over the last 5 units to the player (k1 = 1), which costs about half a second per
+   episode and lets a walking player keep ahead of it.
+4. `avoid_moving`: a velocity-obstacle check over sampled velocities (Fiorini and
+   Shiller, IJRR 17(7), 1998) steers around moving obstacles predicted to come within
+   reach in the next `HORIZON_S`, so the follower is not struck or pinched.
+5. `stall_recovery`: if the distance to the player has not shrunk by 0.5 units in
+   1.5 s (recovery.py), the follower drops its waypoint and follows the navigation
+   field's path alone for 1 s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathfollow.agents.controllers.base import agent_points, seek
+from pathfollow.agents.controllers.recovery import StallWatch, visible_path_point
+from pathfollow.base.geometry import Vec, cosine_law_angles
+from pathfollow.model.scenario import Scenario
+from pathfollow.nav.navfield import NavigationField
+from pathfollow.sim.world import Observation, World
+
+REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
+MAX_VISIBILITY_CHECKS = 48  # boid line-of-sight tests per waypoint choice
+HORIZON_S = 1.0  # s: how far ahead moving obstacles are predicted
+AVOID_MARGIN = 0.3  # units of extra clearance kept from moving obstacles
+SENSE_RANGE = 6.0  # units beyond an obstacle's extent at which it is considered
+HEADINGS = 24  # sampled directions for the velocity-obstacle check
+
+
+@dataclass(frozen=True)
+class PfOptions:
+    """Which departures from the paper are on (all on: `pf`; all off: `pf-paper`)."""
+
+    cost_to_go: bool = True  # rank fixed waypoints by cost-to-go (else: chase largest beta)
+    boids: bool = True  # boids are waypoint candidates (off: navigation path only)
+    full_speed: bool = True
+    avoid_moving: bool = True
+    stall_recovery: bool = True
+
+
+PAPER = PfOptions(
+    cost_to_go=False, boids=True, full_speed=False, avoid_moving=False, stall_recovery=False
+)
+
+
+class PotentialFieldController:
+    def __init__(self, options: PfOptions = PfOptions(), name: str = "pf") -> None:
+        self.options = options
+        self.name = name
+        self.waypoint: Vec | None = None
+        self.command: Vec = (0.0, 0.0)
+
+    # ------------------------------------------------------------------ episode
+
+    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        pot = scenario.potential
+        self.k1 = pot.k_attract  # 1/s
+        self.field_radius = pot.radius  # units
+        self.ring_width = pot.range  # units
+        self.radius = scenario.follower.radius
+        self.max_speed = scenario.follower.max_speed
+        self.reach_waypoint = scenario.follower.radius  # units
+        self.waypoint = None
+        self.waypoint_boid = -1  # index of the chased boid (pf-paper)
+        self.next_review = 0.0
+        self.stall = StallWatch(near=2.0 * self.reach_waypoint)
+        self.command = (0.0, 0.0)
+        self.rng = rng
+        self.nav: NavigationField | None = None
+        if self.options.cost_to_go or self.options.stall_recovery:
+            self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
+        reach = []  # units: centre distance at which an obstacle touches our margin
+        for ob in scenario.obstacles:
+            reach.append(ob.shape.bounding_radius + self.radius + AVOID_MARGIN)
+        self.obstacle_reach = reach
+        speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
+        angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
+        self.velocity_samples = np.concatenate(
+            [np.column_stack((s * np.cos(angles), s * np.sin(angles))) for s in speeds]
+            + [np.zeros((1, 2))]
+        )
+        self.obstacle_reach_array = np.array(reach, dtype=np.float64)
+
+    def debug(self) -> dict[str, Vec | None]:
+        return {"waypoint": self.waypoint, "force": self.command}
+
+    # ------------------------------------------------------------------ rings
+
+    def ring(self, distance: np.ndarray | float) -> np.ndarray:
+        """Area index around the player: 0 for [0, range), ...; outside the field -> last+1."""
+        outside = math.ceil(self.field_radius / self.ring_width)
+        d = np.asarray(distance, dtype=np.float64)
+        rings: np.ndarray = np.where(
+            d < self.field_radius, np.floor(d / self.ring_width), outside
+        ).astype(np.int64)
+        return rings
+
+    # ------------------------------------------------------------------ decisions
+
+    def act(self, obs: Observation) -> Vec:
+        world = obs.world
+        f, p = agent_points(obs)
+        t = obs.t
+        if world.clear_path(f, p):
+            self.waypoint, self.waypoint_boid = None, -1
+            target = p
+        else:
+            recovering = self.stall.recovering(t)
+            if self.options.cost_to_go or recovering:
+                self._update_fixed_waypoint(obs, world, f, p, t, recovering)
+            else:
+                self._update_boid_waypoint(obs, world, f, p)
+            target = self.waypoint if self.waypoint is not None else p
+        velocity = self._attraction(f, target)
+        if self.options.avoid_moving and obs.obstacles.shape[0]:
+            velocity = self._avoid_moving(obs, world, f, velocity)
+        if self.options.stall_recovery and self.stall.update(t, math.dist(f, p)):
+            self.waypoint = None
+            self.next_review = t
+        self.command = velocity
+        return velocity
+
+    def _attraction(self, f: Vec, target: Vec) -> Vec:
+        if self.options.full_speed:
+            return seek(f, target, self.max_speed)  # full speed until the player is reached
+        rho = math.dist(f, target)  # the paper's F_att = k1 * rho, capped at max speed
+        return seek(f, target, min(self.k1 * rho, self.max_speed))
+
+    # pf-paper: chase the boid with the largest beta -----------------------------
+
+    def _update_boid_waypoint(self, obs: Observation, world: World, f: Vec, p: Vec) -> None:
+        boids = obs.boids
+        i = self.waypoint_boid
+        if 0 <= i < boids.shape[0]:
+            wp = (float(boids[i, 0]), float(boids[i, 1]))
+            if math.dist(f, wp) > self.reach_waypoint and world.clear_path(f, wp):
+                self.waypoint = wp
+                return
+        self.waypoint_boid = self._largest_beta_boid(boids, world, f, p)
+        if self.waypoint_boid >= 0:
+            b = boids[self.waypoint_boid]
+            self.waypoint = (float(b[0]), float(b[1]))
+        else:
+            self.waypoint = None
+
+    def _largest_beta_boid(self, boids: np.ndarray, world: World, f: Vec, p: Vec) -> int:
+        if boids.shape[0] == 0:
+            return -1
+        to_player = np.hypot(boids[:, 0] - p[0], boids[:, 1] - p[1])  # b = |CA|
+        to_follower = np.hypot(boids[:, 0] - f[0], boids[:, 1] - f[1])  # c = |AB|
+        a = math.dist(f, p)  # a = |BC|
+        eligible = (self.ring(to_player) <= self.ring(a)) & (to_follower > self.reach_waypoint)
+        beta = cosine_law_angles(a, to_player, to_follower)
+        order = np.flatnonzero(eligible)[np.argsort(-beta[eligible], kind="stable")]
+        for i in order[:MAX_VISIBILITY_CHECKS]:
+            if world.clear_path(f, (float(boids[i, 0]), float(boids[i, 1]))):
+                return int(i)
+        return -1
+
+    # pf: fixed waypoints ranked by cost-to-go -----------------------------------
+
+    def _update_fixed_waypoint(
+        self, obs: Observation, world: World, f: Vec, p: Vec, t: float, recovering: bool
+    ) -> None:
+        wp = self.waypoint
+        keep = (
+            wp is not None
+            and t < self.next_review
+            and math.dist(f, wp) > self.reach_waypoint
+            and world.clear_path(f, wp)
+        )
+        if keep:
+            return
+        self.next_review = t + REVIEW_S
+        use_boids = self.options.boids and not recovering
+        self.waypoint = self._best_point(obs, world, f, p, boids=use_boids)
+
+    def _best_point(
+        self, obs: Observation, world: World, f: Vec, p: Vec, boids: bool
+    ) -> Vec | None:
+        """The visible point with the lowest estimated cost |F - A| + cost(A).
+
+        First the navigation field's downhill path is scanned from the follower until
+        it goes out of sight (a farther visible point on it is never worse, by the
+        triangle inequality); then only boids that could beat that are checked for
+        visibility, best first.
+        """
+        best: Vec | None = None
+        best_score = math.inf
+        if self.nav is not None:
+            best = visible_path_point(self.nav, world, f, p)
+            if best is not None:
+                best_score = self._scores(np.array([best]), f, p)[0]
+        if boids and obs.boids.shape[0]:
+            points = obs.boids
+            score = self._scores(points, f, p)
+            to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
+            better = (score < best_score) & (to_follower > self.reach_waypoint)
+            order = np.flatnonzero(better)[np.argsort(score[better], kind="stable")]
+            for i in order[:MAX_VISIBILITY_CHECKS]:
+                q = (float(points[i, 0]), float(points[i, 1]))
+                if world.clear_path(f, q):
+                    return q
+        return best
+
+    def _scores(self, points: np.ndarray, f: Vec, p: Vec) -> np.ndarray:
+        to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
+        to_player = np.hypot(points[:, 0] - p[0], points[:, 1] - p[1])
+        beta = cosine_law_angles(math.dist(f, p), to_player, to_follower)
+        if self.nav is not None:
+            score = to_follower + self.nav.cost(points)
+        else:
+            score = to_follower + to_player
+        result: np.ndarray = score + 1e-3 * beta  # the paper's angle breaks ties
+        return result
+
+    # moving obstacles -----------------------------------------------------------
+
+    def _avoid_moving(self, obs: Observation, world: World, f: Vec, desired: Vec) -> Vec:
+        # Cheap scalar check of the desired velocity first: most ticks end here.
+        reach_all = self.obstacle_reach
+        near: list[int] = []
+        threatened = False
+        for i, ((ox, oy), (ovx, ovy)) in enumerate(
+            zip(obs.obstacles.tolist(), obs.obstacle_velocities.tolist(), strict=True)
+        ):
+            dx, dy = ox - f[0], oy - f[1]
+            reach = reach_all[i]
+            if dx * dx + dy * dy >= (reach + SENSE_RANGE) ** 2:
+                continue
+            near.append(i)
+            if not threatened:
+                threatened = (
+                    _contact_time(desired[0] - ovx, desired[1] - ovy, dx, dy, reach) < HORIZON_S
+                )
+        if not threatened:
+            return desired
+        rel = obs.obstacles[near] - obs.follower
+        ob_v = obs.obstacle_velocities[near]
+        reach_near = self.obstacle_reach_array[near]
+        want = np.array(desired)
+        cand = self.velocity_samples
+        contact = _first_contact(cand, rel, ob_v, reach_near)
+        # Prefer safe velocities close to the desired one; unsafe ones by later contact.
+        cost = np.hypot(*(cand - want).T) + 3.0 * self.max_speed * np.maximum(
+            0.0, 1.0 - contact / HORIZON_S
+        )
+        for i in np.argsort(cost, kind="stable")[:8]:
+            v = (float(cand[i, 0]), float(cand[i, 1]))
+            ahead = (f[0] + v[0] * 0.2, f[1] + v[1] * 0.2)
+            if (v[0] == 0.0 and v[1] == 0.0) or world.clear_path(f, ahead):
+                return v
+        return desired
+
+
+def _contact_time(ux: float, uy: float, dx: float, dy: float, reach: float) -> float:
+    """First time (s) at which a point at offset (dx, dy), approached at relative
+    velocity (ux, uy), comes within `reach`; inf if never (scalar `_first_contact`)."""
+    dd = dx * dx + dy * dy
+    r2 = reach * reach
+    if dd < r2:
+        return 0.0
+    uu = ux * ux + uy * uy
+    ud = ux * dx + uy * dy
+    if uu <= 1e-12 or ud <= 0.0:
+        return math.inf
+    disc = ud * ud - uu * (dd - r2)
+    if disc < 0.0:
+        return math.inf
+    return (ud - math.sqrt(disc)) / uu
+
+
+def _first_contact(
+    velocities: np.ndarray, rel: np.ndarray, ob_v: np.ndarray, reach: np.ndarray
+) -> np.ndarray:
+    """For each candidate velocity (K, 2), the first time (s, capped at HORIZON_S) at
+    which any obstacle (relative centre rel (M, 2), velocity ob_v, contact distance
+    reach) comes within reach, moving in straight lines."""
+    u = velocities[:, None, :] - ob_v[None, :, :]  # (K, M, 2) our velocity relative to it
+    d = rel[None, :, :]  # (1, M, 2)
+    uu = np.sum(u * u, axis=2)
+    ud = np.sum(u * d, axis=2)
+    dd = np.sum(d * d, axis=2)
+    r2 = reach[None, :] ** 2
+    # |d - u t|^2 = r^2  ->  uu t^2 - 2 ud t + (dd - r2) = 0 ; earliest root in [0, H]
+    disc = ud * ud - uu * (dd - r2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_hit = np.where(uu > 1e-12, (ud - np.sqrt(np.maximum(disc, 0.0))) / uu, np.inf)
+    t_hit = np.where(disc < 0.0, np.inf, t_hit)
+    inside = dd < r2
+    t_hit = np.where(inside, 0.0, np.where(t_hit < 0.0, np.inf, t_hit))
+    first: np.ndarray = np.minimum(t_hit.min(axis=1), HORIZON_S)
+    return first

@@ -1,0 +1,77 @@
+"""Scripted waypoint motion at constant speed, for the player and moving obstacles.
+
+Position is a pure function of simulated time (arc length s = speed * t mapped onto
+the polyline), so scripted bodies never drift: the world sets them from the script at
+every substep instead of integrating a velocity. Modes follow contracts.md section 2:
+"once" walks the waypoints and stands at the last (the player), "bounce" goes back and
+forth (an obstacle with loop = false), "loop" walks the closed polygon forever.
+"""
+
+from __future__ import annotations
+
+import bisect
+import itertools
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+from pathfollow.base.geometry import Vec
+
+Mode = Literal["once", "bounce", "loop"]
+
+
+class ScriptedPath:
+    def __init__(self, points: Sequence[Vec], speed: float, mode: Mode) -> None:
+        pts = list(points)
+        if mode == "loop" and len(pts) > 1:
+            pts.append(pts[0])
+        self.points: tuple[Vec, ...] = tuple(pts)
+        self.speed = speed  # units/s
+        self.mode = mode
+        cumulative = [0.0]
+        for a, b in itertools.pairwise(pts):
+            cumulative.append(cumulative[-1] + math.dist(a, b))
+        self._cumulative = cumulative
+        self.length = cumulative[-1]  # units
+
+    def sample(self, t: float) -> tuple[float, float, float, float, int]:
+        """Position, velocity and leg id at time t.
+
+        The leg id is the same for two times on one straight, constant-velocity stretch
+        of the motion (one segment, one direction), so the caller can tell whether the
+        motion between them is exactly linear.
+        """
+        points = self.points
+        length = self.length
+        if len(points) == 1 or length <= 0.0 or self.speed <= 0.0:
+            return points[0][0], points[0][1], 0.0, 0.0, -1
+        s = self.speed * t
+        direction = 1.0
+        if self.mode == "once":
+            if s >= length:
+                end = points[-1]
+                return end[0], end[1], 0.0, 0.0, -1
+        elif self.mode == "loop":
+            s = math.fmod(s, length)
+        else:
+            s = math.fmod(s, 2.0 * length)
+            if s > length:
+                s, direction = 2.0 * length - s, -1.0
+        cumulative = self._cumulative
+        i = max(0, min(bisect.bisect_right(cumulative, s) - 1, len(points) - 2))
+        (ax, ay), (bx, by) = points[i], points[i + 1]
+        seg = cumulative[i + 1] - cumulative[i]
+        if seg <= 0.0:
+            return ax, ay, 0.0, 0.0, -1
+        u = (s - cumulative[i]) / seg
+        k = direction * self.speed / seg
+        leg = 2 * i + (1 if direction < 0 else 0)
+        return ax + (bx - ax) * u, ay + (by - ay) * u, (bx - ax) * k, (by - ay) * k, leg
+
+    def position(self, t: float) -> Vec:
+        x, y, _, _, _ = self.sample(t)
+        return (x, y)
+
+    def velocity(self, t: float) -> Vec:
+        _, _, vx, vy, _ = self.sample(t)
+        return (vx, vy)

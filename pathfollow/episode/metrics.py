@@ -1,0 +1,187 @@
+"""Episode measurements: the `Recorder` that watches each step and the `EpisodeResult`.
+
+Every field of contracts.md section 3 (`run --json`) is an attribute of EpisodeResult;
+the extra fields (where the deepest penetration happened, contact counts, substeps)
+extend the contract without renaming anything. The trace keeps one row per physics
+step, row 0 being the start state, so that two runs can be compared bit for bit.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pathfollow.base.geometry import Vec
+from pathfollow.sim.world import World
+
+TRACE_COLUMNS = (
+    "t",
+    "player_x",
+    "player_y",
+    "follower_x",
+    "follower_y",
+    "follower_vx",
+    "follower_vy",
+    "command_x",
+    "command_y",
+    "penetration",
+)
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    scenario: str
+    controller: str
+    seed: int
+    boids: int
+    reached: bool
+    time_to_target: float | None  # s of simulated time; None when not reached
+    steps: int  # physics steps (each dt long)
+    path_length: float  # units travelled by the follower
+    max_penetration: float  # units: deepest overlap with any wall or obstacle
+    tunnelled: bool  # the follower centre entered or crossed a wall in some step
+    decision_ms_median: float  # wall-clock ms per controller decision
+    decision_ms_p95: float
+    wall_s: float  # wall-clock seconds of the whole episode
+    realtime_factor: float  # simulated seconds / wall seconds
+    # Extensions beyond contracts section 3.
+    sim_time: float  # s simulated
+    final_distance: float  # units, follower centre to player centre at the end
+    penetration_time: float | None  # s: when the deepest overlap happened
+    penetration_into: str | None  # "walls[2]", "obstacles[0]", "boundary"
+    tunnel_steps: int  # steps in which tunnelling was detected
+    obstacle_contacts: int  # contact begin events with moving obstacles
+    wall_contacts: int  # contact begin events with walls and the boundary
+    dt: float  # s
+    substeps: int  # physics substeps per dt
+    # Squads (v1.1): one entry per follower; top-level fields are the squad's (reached:
+    # all at once; path_length: summed; penetration and tunnelling: the worst).
+    followers: list[dict[str, Any]] = field(default_factory=list)
+    max_follower_overlap: float = 0.0  # units, deepest overlap between squad mates
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class FollowerMeasures:
+    """Per-follower measurements of a squad (one entry for a lone follower)."""
+
+    path_length: float = 0.0  # units
+    max_penetration: float = 0.0  # units
+    tunnel_steps: int = 0
+    reached_at: float | None = None  # s: first time within reach of its target
+    last: Vec | None = None
+
+
+SAMPLE_CAPACITY = 65536  # decision times kept at most (0.5 MB of float64)
+
+
+class DecisionSample:
+    """Decision wall times in bounded memory, so a 10^6-step episode stays flat.
+
+    Every time is kept up to SAMPLE_CAPACITY decisions (a 60 s episode at 60 Hz makes
+    3600, so its median and p95 are exact). When the buffer fills, every other kept
+    time is dropped and from then on only every `stride`-th decision is kept (the
+    stride doubles each time): a deterministic, evenly spaced subsample of the whole
+    episode, like the decimation of a long oscilloscope record.
+    """
+
+    def __init__(self, capacity: int = SAMPLE_CAPACITY) -> None:
+        self.times = np.empty(capacity, dtype=np.float64)  # s
+        self.kept = 0
+        self.stride = 1  # keep every stride-th decision
+        self.seen = 0
+
+    def append(self, seconds: float) -> None:
+        if self.seen % self.stride == 0:
+            if self.kept == len(self.times):
+                half = self.times[::2].copy()
+                self.kept = len(half)
+                self.times[: self.kept] = half
+                self.stride *= 2
+            if self.seen % self.stride == 0:
+                self.times[self.kept] = seconds
+                self.kept += 1
+        self.seen += 1
+
+    def median_p95_ms(self) -> tuple[float, float]:
+        if self.kept == 0:
+            return 0.0, 0.0
+        ms = self.times[: self.kept] * 1000.0
+        return float(np.median(ms)), float(np.percentile(ms, 95))
+
+
+class Recorder:
+    """Accumulates the per-step measurements of one episode."""
+
+    def __init__(self, record_trace: bool, squad_size: int = 1) -> None:
+        self.record_trace = record_trace
+        self.columns = TRACE_COLUMNS + tuple(
+            f"follower{i}_{axis}" for i in range(1, squad_size) for axis in "xy"
+        )
+        self.rows: list[tuple[float, ...]] = []
+        self.max_penetration = 0.0
+        self.penetration_time: float | None = None
+        self.penetration_into: str | None = None
+        self.tunnel_steps = 0
+        self.first_tunnel_time: float | None = None  # s
+        self.max_follower_overlap = 0.0  # units, deepest overlap between squad mates
+        self.decisions = DecisionSample()
+        self.followers = [FollowerMeasures() for _ in range(squad_size)]
+
+    def record(self, world: World, commands: list[Vec]) -> None:
+        """Take the measurements of the step `world` just made under `commands`."""
+        t = world.t
+        positions = world.follower_positions()
+        for i, (m, p) in enumerate(zip(self.followers, positions, strict=True)):
+            if m.last is not None:
+                m.path_length += math.dist(m.last, p)
+            m.last = p
+            m.max_penetration = max(m.max_penetration, world.step_penetrations[i])
+            m.tunnel_steps += world.step_tunnelled_each[i]
+            reach = world.scenario.squad[i].reach_distance
+            if m.reached_at is None and math.dist(p, world.target_of(i)) <= reach:
+                m.reached_at = t
+        penetration = world.step_penetration
+        if penetration > self.max_penetration:
+            self.max_penetration = penetration
+            self.penetration_time = t
+            self.penetration_into = world.step_penetration_label or None
+        if world.step_tunnelled:
+            self.tunnel_steps += 1
+            if self.first_tunnel_time is None:
+                self.first_tunnel_time = t
+        self.max_follower_overlap = max(self.max_follower_overlap, world.step_follower_overlap)
+        if self.record_trace:
+            command = commands[0]
+            others = [c for p in positions[1:] for c in p]
+            self.rows.append(
+                (
+                    t,
+                    *world.player_position,
+                    *positions[0],
+                    *world.follower_velocity,
+                    float(command[0]),
+                    float(command[1]),
+                    penetration,
+                    *others,
+                )
+            )
+
+    def decision_ms(self) -> tuple[float, float]:
+        return self.decisions.median_p95_ms()
+
+    def trace_csv(self) -> str:
+        """The trace as CSV text; floats are written with repr so they round-trip exactly."""
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(self.columns)
+        for row in self.rows:
+            writer.writerow([repr(v) for v in row])
+        return out.getvalue()

@@ -1,0 +1,532 @@
+"""The simulated world: one pymunk 7 Space per episode, stepped at a fixed dt.
+
+Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
+for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
+their script exactly, the scripted player (not a physical body: the follower never
+pushes it), and the follower, a dynamic circle driven by the controller's velocity
+command and by collision response only.
+
+`World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
+and the design notes: fixed step, one call site). Collision handling uses pymunk 7's
+`Space.on_collision`. Each substep measures the follower's contact depth, and each step
+checks that its centre neither entered nor crossed a wall ("tunnelling"; the
+segment-query test recommended in field-notes.md).
+
+Substep rule (documented in docs/physics.md): no body may move, relative to another,
+more than SAFE_FRACTION of the thinnest feature (follower radius, wall half-thickness,
+obstacle half-extent) nor more than PENETRATION_BUDGET in one substep. pymunk moves
+bodies before it resolves contacts, so first-contact overlap is about the relative
+speed times the substep; bounding that motion bounds penetration and rules out
+tunnelling.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from pathfollow.agents.flock import Flock, obstacle_rows
+from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
+from pathfollow.base.motion import ScriptedPath
+from pathfollow.model.scenario import BoxShape, Scenario
+
+# Collision types and query categories.
+WALL, OBSTACLE, FOLLOWER = 1, 2, 3
+CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
+CAT_CLEARANCE, CAT_QUERY = 0b1000, 0b10000  # inflated query-only copies, and their queries
+SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
+WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
+OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
+CLEARANCE_FILTER = pymunk.ShapeFilter(categories=CAT_QUERY, mask=CAT_CLEARANCE)
+_CLEARANCE_SHAPE_FILTER = pymunk.ShapeFilter(categories=CAT_CLEARANCE, mask=CAT_QUERY)
+
+SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
+PENETRATION_BUDGET = 0.05  # units: max relative motion per substep (first-contact overlap)
+COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
+BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
+MAX_SUBSTEPS = 4096  # per dt: guard against absurd speed / thickness ratios
+CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a follower
+# in ordinary contact (depth <= 0.03) is still outside every inflated shape
+
+
+_NO_OTHERS = np.empty((0, 2))
+_NO_OTHERS.flags.writeable = False
+
+
+def _others(poses: list[tuple[Vec, Vec]], i: int) -> np.ndarray:
+    if len(poses) == 1:
+        return _NO_OTHERS
+    arr = np.array([pose[0] for k, pose in enumerate(poses) if k != i])
+    arr.flags.writeable = False
+    return arr
+
+
+class CommandError(ValueError):
+    """A controller returned a command the physics must not see (NaN, inf, wrong shape)."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Read-only snapshot a controller decides from. Arrays are not writeable."""
+
+    t: float  # s
+    follower: np.ndarray  # (2,) units
+    follower_velocity: np.ndarray  # (2,) units/s
+    player: np.ndarray  # (2,) units
+    player_velocity: np.ndarray  # (2,) units/s
+    obstacles: np.ndarray  # (M, 2) units, centres
+    obstacle_velocities: np.ndarray  # (M, 2) units/s
+    boids: np.ndarray  # (N, 2) units, the flock's positions
+    world: World  # for line-of-sight queries; controllers must not step it
+    others: np.ndarray = field(default_factory=lambda: _NO_OTHERS)  # (K, 2) squad mates
+
+
+def _min_half_width(vertices: tuple[Vec, ...]) -> float:
+    """Half the minimum width of a convex polygon (min over edges of the vertex spread)."""
+    best = math.inf
+    n = len(vertices)
+    for i in range(n):
+        (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
+        length = math.hypot(bx - ax, by - ay)
+        if length <= 0.0:
+            continue
+        spread = max(
+            abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
+        )
+        best = min(best, spread)
+    return best / 2.0
+
+
+def substeps_for(scenario: Scenario) -> int:
+    """Substeps per dt so no body moves more than a safe fraction of the thinnest feature."""
+    thin = [scenario.follower.radius, BOUNDARY_RADIUS]
+    for _, piece in scenario.wall_pieces():
+        if isinstance(piece, Capsule):
+            thin.append(piece.radius)
+        else:
+            thin.append(_min_half_width(piece.vertices))
+    fastest_obstacle = 0.0
+    for ob in scenario.obstacles:
+        fastest_obstacle = max(fastest_obstacle, ob.speed)
+        if isinstance(ob.shape, BoxShape):
+            thin.append(min(ob.shape.size) / 2.0)
+        else:
+            thin.append(ob.shape.radius)
+    closing_speed = scenario.follower.max_speed + fastest_obstacle  # units/s
+    limit = min(SAFE_FRACTION * min(thin), PENETRATION_BUDGET)  # units per substep
+    return max(1, min(MAX_SUBSTEPS, math.ceil(closing_speed * scenario.dt / limit - 1e-9)))
+
+
+class World:
+    """One episode's physics. `step(command)` advances by exactly `scenario.dt`."""
+
+    def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        self.scenario = scenario
+        self.rng = rng
+        self.dt = scenario.dt
+        self.substeps = substeps_for(scenario)
+        self.h = scenario.dt / self.substeps  # s per substep
+        self.steps = 0
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.collision_slop = COLLISION_SLOP
+        self.shape_labels: dict[pymunk.Shape, str] = {}
+        self.inflation = max(0.0, scenario.follower.radius - CLEARANCE_SLACK)  # units
+        self._build_walls()
+        self._build_obstacles()
+        self._build_followers()
+        p = scenario.player
+        self.player_script = ScriptedPath(
+            (p.position, *p.path), p.speed, "loop" if p.loop else "once"
+        )
+        # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
+        self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
+        self._player_sample = self.player_script.sample(0.0)
+        self.flock = Flock(scenario, rng)
+        self.player_command: tuple[float, float] | None = None  # set by drive_player
+        self._obstacle_rows = obstacle_rows(scenario, self.obstacle_positions())
+        # Per-step measurements, refreshed by step().
+        self.step_penetration = 0.0  # units, deepest overlap during the last step
+        self.step_penetration_label = ""
+        self.step_tunnelled = False
+        n = len(self.follower_bodies)
+        self.step_penetrations = [0.0] * n  # per follower, walls and obstacles
+        self.step_tunnelled_each = [False] * n
+        self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
+        self.obstacle_contacts = 0  # contact begin events with moving obstacles
+        self.wall_contacts = 0  # contact begin events with walls and the boundary
+        self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
+        self.space.on_collision(
+            FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
+        )
+        self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
+
+    # ------------------------------------------------------------------ construction
+
+    def _add_static(self, shape: pymunk.Shape, label: str) -> None:
+        shape.collision_type = WALL
+        shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self.shape_labels[shape] = label
+        self.space.add(shape)
+
+    def _add_clearance(self, shape: pymunk.Shape) -> None:
+        """A query-only copy grown by the follower radius: a ray against these is a
+        swept-disc test (Minkowski sum), one cheap `segment_query_first`."""
+        shape.sensor = True
+        shape.filter = _CLEARANCE_SHAPE_FILTER
+        self.space.add(shape)
+
+    def _build_walls(self) -> None:
+        static = self.space.static_body
+        grow = self.inflation
+        for index, piece in self.scenario.wall_pieces():
+            label = f"walls[{index}]"
+            if isinstance(piece, Capsule):
+                self._add_static(pymunk.Segment(static, piece.a, piece.b, piece.radius), label)
+                self._add_clearance(pymunk.Segment(static, piece.a, piece.b, piece.radius + grow))
+            elif isinstance(piece, ConvexPolygon):
+                self._add_static(pymunk.Poly(static, list(piece.vertices)), label)
+                self._add_clearance(pymunk.Poly(static, list(piece.vertices), radius=grow))
+        w, h = self.scenario.size
+        r = BOUNDARY_RADIUS
+        corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
+        for i in range(4):
+            a, b = corners[i], corners[(i + 1) % 4]
+            self._add_static(pymunk.Segment(static, a, b, r), "boundary")
+            self._add_clearance(pymunk.Segment(static, a, b, r + grow))
+
+    def _build_obstacles(self) -> None:
+        self.obstacle_scripts: list[ScriptedPath] = []
+        self.obstacle_bodies: list[pymunk.Body] = []
+        for i, ob in enumerate(self.scenario.obstacles):
+            script = ob.script()
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = script.position(0.0)
+            shape: pymunk.Shape
+            if isinstance(ob.shape, BoxShape):
+                body.angle = ob.shape.angle
+                shape = pymunk.Poly.create_box(body, ob.shape.size)
+                grown: pymunk.Shape = pymunk.Poly.create_box(
+                    body, ob.shape.size, radius=self.inflation
+                )
+            else:
+                shape = pymunk.Circle(body, ob.shape.radius)
+                grown = pymunk.Circle(body, ob.shape.radius + self.inflation)
+            shape.collision_type = OBSTACLE
+            shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            self.shape_labels[shape] = f"obstacles[{i}]"
+            self.space.add(body, shape)
+            self._add_clearance(grown)
+            self.obstacle_scripts.append(script)
+            self.obstacle_bodies.append(body)
+
+    def _build_followers(self) -> None:
+        """One dynamic circle per follower (a squad's followers collide with each other)."""
+        self.follower_bodies: list[pymunk.Body] = []
+        self.follower_shapes: list[pymunk.Shape] = []
+        self.follower_index: dict[pymunk.Shape, int] = {}
+        for i, f in enumerate(self.scenario.squad):
+            body = pymunk.Body(mass=1.0, moment=math.inf)
+            body.position = f.position
+            shape = pymunk.Circle(body, f.radius)
+            shape.collision_type = FOLLOWER
+            shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            self.space.add(body, shape)
+            self.follower_bodies.append(body)
+            self.follower_shapes.append(shape)
+            self.follower_index[shape] = i
+        self.follower_body = self.follower_bodies[0]
+        self.follower_shape = self.follower_shapes[0]
+        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in self.scenario.squad]
+        self.max_speeds = [f.max_speed for f in self.scenario.squad]
+        self.max_speed = self.max_speeds[0]
+
+    # ------------------------------------------------------------------ collisions
+
+    def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
+        """The follower's index in a follower-vs-something contact, and the something."""
+        a, b = arbiter.shapes
+        if a in self.follower_index:
+            return self.follower_index[a], b
+        return self.follower_index[b], a
+
+    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        if self._split(arbiter)[1].collision_type == OBSTACLE:
+            self.obstacle_contacts += 1
+        else:
+            self.wall_contacts += 1
+
+    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        points = arbiter.contact_point_set.points
+        if not points:
+            return
+        depth = -min(p.distance for p in points)
+        i, other = self._split(arbiter)
+        if depth > self.step_penetrations[i]:
+            self.step_penetrations[i] = depth
+        if depth > self.step_penetration:
+            self.step_penetration = depth
+            self.step_penetration_label = self.shape_labels.get(other, "?")
+
+    def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        points = arbiter.contact_point_set.points
+        if points:
+            depth = -min(p.distance for p in points)
+            self.step_follower_overlap = max(self.step_follower_overlap, depth)
+
+    # ------------------------------------------------------------------ stepping
+
+    @property
+    def t(self) -> float:
+        """Simulated time, s. Computed from the step count so it never drifts."""
+        return self.steps * self.dt
+
+    def _validated(self, command: Any) -> tuple[float, float]:
+        return self._validated_velocity(command, self.max_speed)
+
+    @staticmethod
+    def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
+        """Two finite numbers, scaled down to speed `limit`; CommandError otherwise."""
+        try:
+            vx, vy = (float(c) for c in command)
+        except (TypeError, ValueError):
+            raise CommandError(f"command must be 2 numbers (vx, vy), got {command!r}") from None
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise CommandError(f"command must be finite, got ({vx!r}, {vy!r})")
+        speed = math.hypot(vx, vy)
+        if speed > limit:
+            k = limit / speed if speed > 0 else 0.0
+            vx, vy = vx * k, vy * k
+        return vx, vy
+
+    def step(self, command: Any) -> None:
+        """Advance by one dt with the (first) follower commanded to velocity `command`
+        (units/s); other followers of a squad hold still. See `step_squad`."""
+        self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
+
+    def step_squad(self, commands: Any) -> None:
+        """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
+
+        Each command is clipped to its follower's max_speed. A non-finite or malformed
+        command raises CommandError before anything moves.
+        """
+        if len(commands) != len(self.follower_bodies):
+            raise CommandError(
+                f"expected {len(self.follower_bodies)} commands, got {len(commands)}"
+            )
+        velocities = [
+            self._validated_velocity(c, limit)
+            for c, limit in zip(commands, self.max_speeds, strict=True)
+        ]
+        self.step_penetration = 0.0
+        self.step_penetration_label = ""
+        self.step_tunnelled = False
+        n = len(self.follower_bodies)
+        self.step_penetrations = [0.0] * n
+        self.step_follower_overlap = 0.0
+        t0 = self.t
+        t1 = (self.steps + 1) * self.dt
+        h = self.h
+        # Obstacles on one straight leg for the whole step move linearly: one velocity
+        # does it. Those that turn within the step are set from the script per substep.
+        turning: list[tuple[ScriptedPath, pymunk.Body]] = []
+        samples = [script.sample(t1) for script in self.obstacle_scripts]
+        for script, ob_body, (x0, y0, _, _, leg0), (x1, y1, _, _, leg1) in zip(
+            self.obstacle_scripts,
+            self.obstacle_bodies,
+            self._obstacle_samples,
+            samples,
+            strict=True,
+        ):
+            if leg0 == leg1:
+                velocity = ((x1 - x0) / self.dt, (y1 - y0) / self.dt)
+                if ob_body.velocity != velocity:  # pymunk setters are slow: skip repeats
+                    ob_body.velocity = velocity
+            else:
+                turning.append((script, ob_body))
+        bodies = self.follower_bodies
+        starts = [body.position for body in bodies]
+        # Every follower's position after each substep: tunnelling is judged on these
+        # short hops, not on the step's chord (which cuts corners a fast follower slid
+        # round within the step).
+        hops: list[list[pymunk.Vec2d]] = [[start] for start in starts]
+        inv_h = 1.0 / h  # 1/s: force per unit of velocity error and of mass
+        for k in range(self.substeps):
+            for script, ob_body in turning:
+                ts = t0 + k * h
+                xa, ya, _, _, _ = script.sample(ts)
+                xb, yb, _, _, _ = script.sample(ts + h)
+                ob_body.position = (xa, ya)
+                ob_body.velocity = ((xb - xa) / h, (yb - ya) / h)
+            # A force that brings the velocity to the command during this substep's
+            # velocity integration, which pymunk runs before the contact solver: the
+            # solver then removes any component into a wall. Setting body.velocity
+            # directly would be applied before collision detection and push the body
+            # into walls every substep.
+            for body, (vx, vy) in zip(bodies, velocities, strict=True):
+                v = body.velocity
+                gain = body.mass * inv_h
+                body.force = ((vx - v.x) * gain, (vy - v.y) * gain)
+            self._physics_step(h)
+            for body, trail in zip(bodies, hops, strict=True):
+                trail.append(body.position)
+        poses = []
+        for i, (body, trail) in enumerate(zip(bodies, hops, strict=True)):
+            end, v = body.position, body.velocity
+            poses.append(((end.x, end.y), (v.x, v.y)))
+            self.step_tunnelled_each[i] = self._tunnelled(trail)
+        self._poses = poses
+        self.step_tunnelled = any(self.step_tunnelled_each)
+        self.steps += 1
+        # Snap to the script so obstacles sit exactly where it puts them at every step.
+        for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
+            ob_body.position = (x1, y1)
+        self._obstacle_samples = samples
+        if self.player_command is None:
+            self._player_sample = self.player_script.sample(t1)
+        else:
+            self._player_sample = self._driven_player(*self.player_command)
+        if samples:
+            self._obstacle_rows[:, 1:3] = [sample[:2] for sample in samples]
+        self.flock.step(self.dt, self.follower_position, self.player_position, self._obstacle_rows)
+
+    def drive_player(self, velocity: Vec | None) -> None:
+        """Drive the player by hand (units/s, capped at its speed) from the next step on,
+        instead of by its script; None hands it back to the script's clock."""
+        if velocity is None:
+            self.player_command = None
+            return
+        vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
+        self.player_command = (vx, vy)
+
+    def _driven_player(self, vx: float, vy: float) -> tuple[float, float, float, float, int]:
+        """The player's next sample when driven: it moves unless that would put its disc
+        into a wall or out of the world (it then stands)."""
+        x, y, _, _, _ = self._player_sample
+        nx, ny = x + vx * self.dt, y + vy * self.dt
+        radius = self.scenario.player.radius
+        field = self.flock.field
+        inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
+        if inside and (vx or vy):
+            return nx, ny, vx, vy, -1
+        return x, y, 0.0, 0.0, -1
+
+    def _physics_step(self, h: float) -> None:
+        self.space.step(h)  # the only call of space.step in the project
+
+    def _tunnelled(self, trail: list[pymunk.Vec2d]) -> bool:
+        """The centre crossed a wall on one of the step's substep hops, or ended inside
+        a solid. The whole step's chord is tried first: when it meets no wall, no hop
+        can have (the common case, one query)."""
+        before, after = trail[0], trail[-1]
+        if not (math.isfinite(after.x) and math.isfinite(after.y)):
+            return True
+        space = self.space
+        if before != after and space.segment_query_first(before, after, 0.0, WALL_FILTER):
+            for a, b in itertools.pairwise(trail):
+                if a != b and space.segment_query_first(a, b, 0.0, WALL_FILTER):
+                    return True
+        inside = space.point_query_nearest(after, 0.0, SOLID_FILTER)
+        return inside is not None and inside.distance < 0.0
+
+    # ------------------------------------------------------------------ reading
+
+    @property
+    def follower_position(self) -> Vec:
+        """Where the (first) follower was at the end of the last step (cached: pymunk
+        reads cost)."""
+        return self._poses[0][0]
+
+    @property
+    def follower_velocity(self) -> Vec:
+        return self._poses[0][1]
+
+    def follower_positions(self) -> list[Vec]:
+        return [pose[0] for pose in self._poses]
+
+    def target_of(self, i: int) -> Vec:
+        """Follower i's target: the player, or its formation slot beside the player."""
+        px, py, _, _, _ = self._player_sample
+        offset = self.scenario.squad[i].offset
+        return (px, py) if offset is None else (px + offset[0], py + offset[1])
+
+    @property
+    def player_position(self) -> Vec:
+        x, y, _, _, _ = self._player_sample
+        return (x, y)
+
+    def obstacle_positions(self) -> list[Vec]:
+        return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
+
+    def observe(self, i: int = 0) -> Observation:
+        """Follower i's view: itself as `follower`, its target as `player`, the rest of
+        the squad as `others`."""
+        (fx, fy), (fvx, fvy) = self._poses[i]
+        (px, py), (_, _, pvx, pvy, _) = self.target_of(i), self._player_sample
+        agents = np.array((fx, fy, fvx, fvy, px, py, pvx, pvy))
+        agents.flags.writeable = False
+        samples = np.array(self._obstacle_samples, dtype=np.float64).reshape(-1, 5)
+        samples.flags.writeable = False
+        boids = self.flock.positions()
+        boids.flags.writeable = False
+        return Observation(
+            t=self.t,
+            follower=agents[0:2],
+            follower_velocity=agents[2:4],
+            player=agents[4:6],
+            player_velocity=agents[6:8],
+            obstacles=samples[:, 0:2],
+            obstacle_velocities=samples[:, 2:4],
+            boids=boids,
+            world=self,
+            others=_others(self._poses, i),
+        )
+
+    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
+        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle).
+
+        `Space.segment_query_first` with a radius misses shapes whose bounding box the
+        bare segment does not cross (Chipmunk's BB-tree walk ignores the radius; see
+        docs/physics.md), so candidates come from a bounding-box query inflated by the
+        radius and each is tested on its own.
+        """
+        flt = SOLID_FILTER if obstacles else WALL_FILTER
+        if radius <= 0.0:
+            return self.space.segment_query_first(a, b, 0.0, flt) is None
+        box = pymunk.BB(
+            min(a[0], b[0]) - radius,
+            min(a[1], b[1]) - radius,
+            max(a[0], b[0]) + radius,
+            max(a[1], b[1]) + radius,
+        )
+        for shape in self.space.bb_query(box, flt):
+            hit = shape.segment_query(a, b, radius)
+            if hit is not None and hit.shape is not None:
+                return False
+        return True
+
+    def clear_path(self, a: Vec, b: Vec) -> bool:
+        """True when the follower's disc can move straight from a to b without touching a
+        wall or a moving obstacle (as they are now). One ray against the inflated copies.
+
+        A start already inside an inflated shape (the follower pressed deeper than
+        CLEARANCE_SLACK into something) counts as blocked.
+        """
+        return self.space.segment_query_first(a, b, 0.0, CLEARANCE_FILTER) is None
+
+    def clearance(self, p: Vec) -> float:
+        """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
+        reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
+        info = self.space.point_query_nearest(p, reach, SOLID_FILTER)
+        return math.inf if info is None else float(info.distance)
