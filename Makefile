@@ -26,6 +26,7 @@ lint: install
 	$(VENV)/bin/ruff check pathfollow tests tools
 	$(VENV)/bin/ruff format --check pathfollow tests tools
 	$(VENV)/bin/mypy
+	$(VENV)/bin/lint-imports
 
 bench: install
 	$(PY) tools/results.py

@@ -19,7 +19,7 @@ _EXPORTS = {
     "Controller": "pathfollow.agents.controllers",
     "Episode": "pathfollow.episode.runner",
     "EpisodeResult": "pathfollow.episode.metrics",
-    "Observation": "pathfollow.sim.world",
+    "Observation": "pathfollow.agents.observation",
     "Scenario": "pathfollow.model.scenario",
     "ScenarioError": "pathfollow.model.scenario",
     "World": "pathfollow.sim.world",
@@ -48,7 +48,8 @@ __all__ = [
 
 if TYPE_CHECKING:
     from pathfollow.agents.controllers import Controller, controller_names, make_controller
+    from pathfollow.agents.observation import Observation
     from pathfollow.episode.metrics import EpisodeResult
     from pathfollow.episode.runner import Episode, run_episode
     from pathfollow.model.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
-    from pathfollow.sim.world import CommandError, Observation, World
+    from pathfollow.sim.world import CommandError, World

@@ -3,10 +3,12 @@ The independent collision checks live in pathfollow.testing.checks (users audit 
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from hypothesis import strategies as st
 
+from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario, ScenarioError, parse_scenario
 
 
@@ -56,3 +58,23 @@ def layout(
         return parse_scenario(raw, "prop.toml")
     except ScenarioError:
         return None
+
+
+class GeometrySensing:
+    """A `Sensing` from plain geometry (the wall pieces of a scenario), no pymunk space:
+    controllers can be tested against it alone. Obstacles are ignored (none move here)."""
+
+    def __init__(self, scenario: Scenario, follower: int = 0, slack: float = 0.05) -> None:
+        self.pieces = [piece for _, piece in scenario.wall_pieces()]
+        self.radius = max(0.0, scenario.followers[follower].radius - slack)
+        self.queries = 0  # how often a controller asked
+
+    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
+        self.queries += 1
+        return all(piece.distance_to_segment(a, b) > radius for piece in self.pieces)
+
+    def clear_path(self, a: Vec, b: Vec) -> bool:
+        return self.line_of_sight(a, b, self.radius)
+
+    def clearance(self, p: Vec) -> float:
+        return min((piece.distance_to_segment(p, p) for piece in self.pieces), default=math.inf)

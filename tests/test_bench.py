@@ -93,14 +93,14 @@ def test_paired_seeds_give_every_controller_the_same_world() -> None:
     from pathfollow.model.scenario import load_scenario
 
     scenario = load_scenario("moving")
-    starts = [Episode.start(scenario, name, 7).world for name in ("pf", "dpc", "astar")]
-    flocks = [w.flock.positions().tolist() for w in starts]
+    starts = [Episode.start(scenario, name, 7) for name in ("pf", "dpc", "astar")]
+    flocks = [ep.flock.positions().tolist() for ep in starts]
     assert flocks[0] == flocks[1] == flocks[2]
     for _ in range(30):
-        for w in starts:
-            w.step((0.0, 0.0))
+        for ep in starts:
+            ep.advance([(0.0, 0.0)])
     assert starts[0].flock.positions().tolist() == starts[2].flock.positions().tolist()
-    assert starts[0].obstacle_positions() == starts[1].obstacle_positions()
+    assert starts[0].world.obstacle_positions() == starts[1].world.obstacle_positions()
 
 
 def test_serial_equals_parallel(serial_run: tuple[Path, Any], tmp_path: Path) -> None:
@@ -168,15 +168,43 @@ def test_cli_json_and_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert "valid:" in capsys.readouterr().err
 
 
+class SlowPlanner:
+    """Stands still while it plans its first move (a real 0.1 s of wall time), then
+    seeks the player at full speed; later decisions are instant."""
+
+    name = "slow-planner"
+
+    def reset(self, scenario: Any, follower: int, rng: Any) -> None:
+        self.speed = scenario.followers[follower].max_speed
+        self.planned = False
+
+    def act(self, obs: Any) -> tuple[float, float]:
+        import time
+
+        from pathfollow.agents.controllers.base import agent_points, seek
+
+        if not self.planned:
+            time.sleep(0.1)  # s: six steps of 1/60 s
+            self.planned = True
+            return (0.0, 0.0)
+        f, p = agent_points(obs)
+        return seek(f, p, self.speed)
+
+    def debug(self) -> dict[str, Any]:
+        return {}
+
+
 def test_charged_latency_costs_time() -> None:
+    """Charged, the 0.1 s of planning is simulated time the follower spends standing:
+    at least five more steps than ideal, where thinking is free."""
     from pathfollow.episode.runner import run_episode
     from pathfollow.model.scenario import load_scenario
 
-    scenario = load_scenario("complex")
-    ideal, _ = run_episode(scenario, "dpc", 0, latency="ideal")
-    charged, _ = run_episode(scenario, "dpc", 0, latency="charged")
-    assert charged.reached and ideal.reached
-    assert charged.steps >= ideal.steps - 5  # thinking never makes it faster by much
+    scenario = load_scenario("moving", ["flock.count=0"])
+    ideal, _ = run_episode(scenario, SlowPlanner(), 0, latency="ideal")
+    charged, _ = run_episode(scenario, SlowPlanner(), 0, latency="charged")
+    assert ideal.reached and charged.reached
+    assert charged.steps >= ideal.steps + 5, (ideal.steps, charged.steps)
     with pytest.raises(ValueError, match="latency"):
         run_episode(scenario, "dpc", 0, latency="sometimes")
 

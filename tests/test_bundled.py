@@ -46,5 +46,5 @@ def test_paper_environments_carry_table_1() -> None:
         assert (f.swarm_radius, f.bounds) == (15.0, (35.0, 35.0))
         assert (s.potential.radius, s.potential.range) == (30.0, 5.0)
         assert s.size == (40.0, 40.0)
-        straight = math.dist(s.follower.position, s.player.position)
+        straight = math.dist(s.followers[0].position, s.player.position)
         assert 30.0 <= straight <= 50.0  # the paper's scale: 7-10 s at max speed 5

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -126,3 +128,104 @@ def test_failed_run_keeps_the_old_trace(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert trace.read_text() == "precious"
     assert list(tmp_path.iterdir()) == [trace]
+
+
+# ----------------------------------------------------------------------------- whose fault
+
+
+@pytest.mark.parametrize(
+    "act",
+    [
+        lambda self, obs: (math.nan, 0.0),  # the world refuses it: CommandError
+        lambda self, obs: float("x"),  # a ValueError from inside the run is ours too
+    ],
+    ids=["nan-command", "value-error"],
+)
+def test_a_failing_controller_is_an_internal_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], act: Any
+) -> None:
+    from pathfollow.agents.controllers.direct import DirectController
+
+    monkeypatch.delenv("PATHFOLLOW_DEBUG", raising=False)
+    monkeypatch.setattr(DirectController, "act", act)
+    assert main(["run", "moving", "--controller", "direct", "--time-limit", "1"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("pathfollow: internal error: "), err
+
+
+def test_every_input_problem_on_its_own_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "moving", "--set", "flock.count=-1", "--set", "player.speed=-2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert sorted(line.split(": ")[:2] for line in err) == [
+        ["moving", "flock.count"],
+        ["moving", "player.speed"],
+    ]
+
+
+def test_nothing_subclasses_input_error() -> None:
+    """InputError is the only bad-input type (exit 2): every other exception is ours."""
+    import importlib
+    import pkgutil
+
+    import pathfollow
+    from pathfollow.base.errors import InputError
+
+    for module in pkgutil.walk_packages(pathfollow.__path__, "pathfollow."):
+        if module.name != "pathfollow.__main__":  # that one runs the command line
+            importlib.import_module(module.name)
+    assert InputError.__subclasses__() == []
+    assert not issubclass(InputError, ValueError)
+
+
+# ----------------------------------------------------------------------------- start-up
+
+HEAVY = "{'numba', 'pymunk', 'pygame'}"
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import pathfollow.cli.main as m; m.main(['list'])",
+        "import pathfollow.cli.main as m; m.main(['check', 'moving'])",
+        "import pathfollow.cli.main as m\n"
+        "for argv in (['--help'], ['run', '--help'], ['bench', '--help'], ['path', '--help']):\n"
+        "    try:\n        m.main(argv)\n    except SystemExit as e:\n        assert e.code == 0\n",
+        "import pathfollow.testing.plugin",
+        "import pytest\n"
+        "assert pytest.main(['--co', '-q', '-p', 'no:cacheprovider', 'pathfollow/scenarios']) == 0",
+    ],
+    ids=["list", "check", "help", "plugin", "plugin-collect"],
+)
+def test_fast_commands_import_no_simulation(code: str) -> None:
+    """The import set, not the time (that is measured in docs/cli.md, "Start-up time")."""
+    check = f"\nimport sys\nheavy = {HEAVY} & set(sys.modules)\nassert not heavy, heavy\n"
+    proc = subprocess.run(
+        [sys.executable, "-c", code + check],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=Path(__file__).resolve().parent.parent,
+    )
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_list_is_what_the_registry_can_make(capsys: pytest.CaptureFixture[str]) -> None:
+    """`list` reads names without importing the controllers; they must agree."""
+    from pathfollow.agents.controllers import controller_names, make_controller
+    from pathfollow.model.scenario import bundled_scenarios
+
+    assert main(["list"]) == 0
+    rows = [line.split("\t") for line in capsys.readouterr().out.splitlines()]
+    listed = [r[1] for r in rows if r[0] == "controller"]
+    assert listed == controller_names()
+    for name in listed:
+        assert make_controller(name).name == name  # every listed name constructs
+    assert [Path(r[2]) for r in rows if r[0] == "scenario"] == bundled_scenarios()
+
+
+def test_hide_choices_are_the_renderers_default_overlays() -> None:
+    """The parser keeps its own copy (it must not import the renderer)."""
+    from pathfollow.cli.parser import OVERLAYS
+    from pathfollow.viz.raster import DEFAULT_OVERLAYS
+
+    assert set(OVERLAYS) == DEFAULT_OVERLAYS

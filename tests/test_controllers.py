@@ -12,11 +12,11 @@ import pytest
 from pathfollow.agents.controllers import controller_names, make_controller
 from pathfollow.agents.controllers.astar import AStarController
 from pathfollow.agents.controllers.dpc import LINK_RADIUS, build_chain
+from pathfollow.base.errors import InputError
 from pathfollow.episode.runner import Episode, run_episode
 from pathfollow.model.scenario import load_scenario
-from pathfollow.sim.world import World
 
-from helpers import scenario_from
+from helpers import GeometrySensing, scenario_from
 
 
 @pytest.mark.parametrize("name", controller_names())
@@ -24,14 +24,14 @@ def test_common_contract(name: str) -> None:
     """reset, then act gives a finite 2-vector within the speed limit, on every map kind."""
     for scenario_name in ("moving", "complex", "walking_player"):
         ep = Episode.start(load_scenario(scenario_name), name, 0)
-        limit = ep.scenario.follower.max_speed
+        limit = ep.scenario.followers[0].max_speed
         assert ep.controller.name == name
         for _ in range(90):
-            command = ep.controller.act(ep.world.observe())
+            command = ep.controller.act(ep.observe(0))
             vx, vy = (float(c) for c in command)
             assert math.isfinite(vx) and math.isfinite(vy)
             assert math.hypot(vx, vy) <= limit * (1 + 1e-9) + 1e-9 or name == "direct"
-            ep.world.step(command)
+            ep.advance([command])
         hints = ep.controller.debug()
         assert set(hints) <= {"waypoint", "force"}
 
@@ -45,17 +45,27 @@ def test_deterministic_per_seed(name: str) -> None:
     assert step is None and len(a.rows) == len(b.rows), f"{name}: traces differ at step {step}"
 
 
-@pytest.mark.parametrize("name", ["astar", "dpc"])
 @pytest.mark.parametrize("boids", [70, 90])
-def test_comparators_reach_every_bundled_scenario(
-    bundled_path: Path, name: str, boids: int
-) -> None:
+def test_dpc_reaches_every_bundled_scenario(bundled_path: Path, boids: int) -> None:
+    """dpc chains boids, so each seed is another run: ten of them per flock size."""
     scenario = load_scenario(bundled_path, [f"flock.count={boids}"])
     for seed in range(10):
-        result, _ = run_episode(scenario, name, seed)
-        where = f"{name} {scenario.name} seed {seed} boids {boids}"
+        result, _ = run_episode(scenario, "dpc", seed)
+        where = f"dpc {scenario.name} seed {seed} boids {boids}"
         assert result.reached, f"{where}: {result.final_distance:.2f} away at the end"
         assert not result.tunnelled, where
+
+
+def test_astar_reaches_every_bundled_scenario(bundled_path: Path) -> None:
+    """astar never reads the boids, so the seed (which only moves them) changes nothing:
+    one run per world, and a second seed to show it is the same run."""
+    scenario = load_scenario(bundled_path)
+    result, rec = run_episode(scenario, "astar", 0, record_trace=True)
+    assert result.reached, f"astar {scenario.name}: {result.final_distance:.2f} away at the end"
+    assert not result.tunnelled
+    if scenario.name == "moving":
+        _, other = run_episode(scenario, "astar", 1, record_trace=True)
+        assert other.rows == rec.rows
 
 
 def test_astar_replans_around_a_block_that_closes_its_path() -> None:
@@ -75,7 +85,7 @@ def test_astar_replans_around_a_block_that_closes_its_path() -> None:
     )
     first = AStarController()
     ep = Episode.start(scenario, first, 0)
-    first.act(ep.world.observe())
+    first.act(ep.observe(0))
     assert any(19.0 < x < 21.0 and y < 7.5 for x, y in first.waypoints), "first plan: lower gap"
     controller = AStarController()
     result, rec = run_episode(scenario, controller, 0, record_trace=True)
@@ -90,9 +100,9 @@ def test_astar_replans_around_a_block_that_closes_its_path() -> None:
 
 def test_astar_goes_straight_when_it_sees_the_player() -> None:
     ep = Episode.start(scenario_from(), "astar", 0)
-    vx, vy = ep.controller.act(ep.world.observe())
+    vx, vy = ep.controller.act(ep.observe(0))
     assert math.atan2(vy, vx) == pytest.approx(math.atan2(30.0, 30.0))
-    assert math.hypot(vx, vy) == pytest.approx(ep.scenario.follower.max_speed)
+    assert math.hypot(vx, vy) == pytest.approx(ep.scenario.followers[0].max_speed)
 
 
 def test_dpc_chain_links_are_visible_within_radius_and_progress() -> None:
@@ -102,7 +112,7 @@ def test_dpc_chain_links_are_visible_within_radius_and_progress() -> None:
         walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 12.0]}}],
         flock={"count": 0},
     )
-    world = World(scenario, np.random.default_rng(0))
+    world = GeometrySensing(scenario)  # a fake: no physics world behind it
     boids = np.array(
         [
             [13.0, 24.0],
@@ -127,6 +137,43 @@ def test_dpc_chain_links_are_visible_within_radius_and_progress() -> None:
     assert (25.0, 14.0) not in chain  # hidden behind the wall from every earlier link
 
 
+def test_pf_decides_from_an_observation_and_a_fake_sensing() -> None:
+    """pf driven with no physics world: it seeks the player in sight, and steers to a
+    boid round the wall when the wall hides the player."""
+    from pathfollow.agents.observation import Observation, Sensing
+
+    scenario = scenario_from(
+        player={"position": [30.0, 20.0]},
+        follower={"position": [10.0, 20.0]},
+        walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 12.0]}}],
+        flock={"count": 0},
+    )
+
+    def observe(f: tuple[float, float], boids: np.ndarray, sensing: Sensing) -> Observation:
+        zero = np.zeros(2)
+        return Observation(
+            t=0.0,
+            follower=np.array(f),
+            follower_velocity=zero,
+            player=np.array([30.0, 20.0]),
+            player_velocity=zero,
+            obstacles=np.empty((0, 2)),
+            obstacle_velocities=np.empty((0, 2)),
+            boids=boids,
+            sensing=sensing,
+        )
+
+    sensing = GeometrySensing(scenario)
+    ctrl = make_controller("pf")
+    ctrl.reset(scenario, 0, np.random.default_rng(0))
+    vx, vy = ctrl.act(observe((30.0, 30.0), np.empty((0, 2)), sensing))
+    assert vx == pytest.approx(0.0, abs=1e-9) and vy < 0.0  # straight down at the player
+    boid = (20.0, 28.5)  # above the wall's end, in sight of both
+    vx, vy = ctrl.act(observe((10.0, 20.0), np.array([boid]), sensing))
+    assert sensing.queries > 0
+    assert vy > 0.0, f"pf did not turn toward the boid above the wall: {(vx, vy)}"
+
+
 def test_registry_rejects_unknown_names() -> None:
-    with pytest.raises(ValueError, match=r"valid: astar, (astar-orca, )?direct, dpc, pf, pf-paper"):
+    with pytest.raises(InputError, match=r"valid: astar, (astar-orca, )?direct, dpc, pf, pf-paper"):
         make_controller("nope")

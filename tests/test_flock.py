@@ -30,6 +30,7 @@ from pathfollow.agents.flock import (
 )
 from pathfollow.base.geometry import Capsule, ConvexPolygon, Piece
 from pathfollow.cli.main import main
+from pathfollow.episode.runner import Episode
 from pathfollow.model.scenario import (
     BUNDLED_DIR,
     Scenario,
@@ -37,7 +38,6 @@ from pathfollow.model.scenario import (
     load_scenario,
 )
 from pathfollow.nav.distance_field import DistanceField, wall_distance_field
-from pathfollow.sim.world import World
 
 from helpers import SIZE, box_wall, coord, layout, polyline_wall, scenario_from
 
@@ -579,11 +579,11 @@ def test_speeds_stay_within_cruise_and_max(name: str, speeds: tuple[float, float
     )
     scenario = load_scenario(BUNDLED_DIR / f"{name}.toml", overrides)
     low, high = scenario.flock.speed, scenario.flock.max_speed
-    world = World(scenario, np.random.default_rng(0))
+    world = Episode.start(scenario, "direct", 0)
     speeds_seen = []
     for k in range(600):
         # A follower that moves about keeps the anchor and the flock busy.
-        world.step((3.0 * math.cos(k / 50.0), 3.0 * math.sin(k / 70.0)))
+        world.advance([(3.0 * math.cos(k / 50.0), 3.0 * math.sin(k / 70.0))])
         s = np.hypot(world.flock.vx, world.flock.vy)
         assert np.all(s >= low - 1e-9) and np.all(s <= high + 1e-9), (
             f"step {k}: speeds in [{s.min()}, {s.max()}], allowed [{low}, {high}]"
@@ -596,7 +596,7 @@ def test_speeds_stay_within_cruise_and_max(name: str, speeds: tuple[float, float
 # ----------------------------------------------------------------------------- walls
 
 
-def record_world(world: World, steps: int) -> dict[str, Any]:
+def record_world(world: Episode, steps: int) -> dict[str, Any]:
     """Boid positions, velocities and obstacle positions after every zero-command step,
     and every boid's exact clearance from the obstacle footprints at that step."""
     n, m = world.flock.count, len(world.scenario.obstacles)
@@ -604,10 +604,10 @@ def record_world(world: World, steps: int) -> dict[str, Any]:
     vs = np.empty((steps, n, 2))
     obs = np.empty((steps, m, 2))
     for k in range(steps):
-        world.step((0.0, 0.0))
+        world.advance([(0.0, 0.0)])
         xs[k], ys[k] = world.flock.px, world.flock.py
         vs[k] = world.flock.velocities()
-        obs[k] = np.reshape(world.obstacle_positions(), (m, 2))
+        obs[k] = np.reshape(world.world.obstacle_positions(), (m, 2))
     clear = np.full((steps, n), np.inf)
     for j, ob in enumerate(world.scenario.obstacles):
         pieces = [ob.shape.footprint((float(x), float(y))) for x, y in obs[:, j]]
@@ -632,7 +632,7 @@ def assert_outside_walls(scenario: Scenario, xs: np.ndarray, ys: np.ndarray) -> 
 
 def test_complex_10000_steps_never_inside_a_wall() -> None:
     scenario = load_scenario(BUNDLED_DIR / "complex.toml")
-    world = World(scenario, np.random.default_rng(0))
+    world = Episode.start(scenario, "direct", 0)
     start = time.perf_counter()
     rec = record_world(world, 10_000)
     elapsed = time.perf_counter() - start
@@ -647,7 +647,7 @@ def test_complex_10000_steps_never_inside_a_wall() -> None:
 @pytest.mark.parametrize(("name", "steps"), [("moving", 4000), ("corridor", 4000)])
 def test_moving_obstacles_never_contain_a_boid(name: str, steps: int) -> None:
     scenario = load_scenario(BUNDLED_DIR / f"{name}.toml")
-    world = World(scenario, np.random.default_rng(0))
+    world = Episode.start(scenario, "direct", 0)
     rec = record_world(world, steps)
     bad = np.argwhere(rec["obstacle"] <= 0.0)
     if bad.size:
@@ -689,7 +689,7 @@ def test_spawn_near_the_follower_and_outside_walls(path: Any) -> None:
     p = scenario.flock
     assert flock.count == p.count
     assert flock.positions().shape == (p.count, 2) == flock.velocities().shape
-    fx, fy = scenario.follower.position
+    fx, fy = scenario.followers[0].position
     d = np.hypot(flock.px - fx, flock.py - fy)
     assert d.max() <= p.spawn_radius * WIDEST_SPAWN
     assert_outside_walls(scenario, flock.px[None, :], flock.py[None, :])
@@ -714,14 +714,14 @@ def test_spawn_in_open_space_fills_the_spawn_disc() -> None:
 
 def test_zero_boids_world_steps_fine() -> None:
     scenario = load_scenario(BUNDLED_DIR / "moving.toml", ["flock.count=0"])
-    world = World(scenario, np.random.default_rng(0))
+    world = Episode.start(scenario, "direct", 0)
     assert world.flock.count == 0
     for _ in range(30):
-        world.step((1.0, 1.0))
-    obs = world.observe()
+        world.advance([(1.0, 1.0)])
+    obs = world.observe(0)
     assert obs.boids.shape == (0, 2)
     assert world.flock.velocities().shape == (0, 2)
-    assert world.follower_position != scenario.follower.position
+    assert world.world.follower_position != scenario.followers[0].position
 
 
 CORNER_POCKET = [  # an L of wall around the world's lower-left corner: a 2 x 2 pocket
@@ -741,7 +741,7 @@ def test_follower_in_a_corner_gets_all_its_boids(walls: list, count: int) -> Non
     assert d.max() <= r * WIDEST_SPAWN
     assert d.max() > r, "the corner must have needed the widened fallback disc"
     # ... and the world then steps with them, still outside the walls.
-    world = World(scenario, np.random.default_rng(0))
+    world = Episode.start(scenario, "direct", 0)
     assert world.flock.count == count
     rec = record_world(world, 200)
     assert_outside_walls(scenario, rec["x"], rec["y"])
@@ -773,11 +773,11 @@ def test_same_seed_gives_bit_identical_flocks() -> None:
 
 def test_same_seed_gives_identical_world_boids() -> None:
     scenario = load_scenario(BUNDLED_DIR / "complex.toml")
-    worlds = [World(scenario, np.random.default_rng(7)) for _ in range(2)]
+    worlds = [Episode.start(scenario, "direct", 7) for _ in range(2)]
     for w in worlds:
         for _ in range(300):
-            w.step((1.0, 0.5))
-    assert np.array_equal(worlds[0].observe().boids, worlds[1].observe().boids)
+            w.advance([(1.0, 0.5)])
+    assert np.array_equal(worlds[0].observe(0).boids, worlds[1].observe(0).boids)
 
 
 # ----------------------------------------------------------------------------- CLI
@@ -867,7 +867,7 @@ def test_walls_keep_boids_out_in_a_large_world() -> None:
     flock = Flock(scenario, np.random.default_rng(0))
     xs, ys = np.empty((600, 100)), np.empty((600, 100))
     for k in range(600):
-        flock.step(DT, scenario.follower.position, scenario.player.position, NO_OBSTACLES)
+        flock.step(DT, scenario.followers[0].position, scenario.player.position, NO_OBSTACLES)
         xs[k], ys[k] = flock.px, flock.py
     assert_outside_walls(scenario, xs, ys)
     assert np.all(xs < size / 2), "a boid passed through the wall"
@@ -888,7 +888,9 @@ def test_no_boid_tunnels_through_a_thin_wall_at_a_coarse_step() -> None:
     flock = Flock(scenario, np.random.default_rng(0))
     for k in range(600):
         before = flock.positions()
-        flock.step(scenario.dt, scenario.follower.position, scenario.player.position, NO_OBSTACLES)
+        flock.step(
+            scenario.dt, scenario.followers[0].position, scenario.player.position, NO_OBSTACLES
+        )
         after = flock.positions()
         crossed = crosses_segment(before, after, piece.a, piece.b)
         assert not crossed.any(), (

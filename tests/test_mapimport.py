@@ -62,7 +62,7 @@ def test_cli_import_writes_a_valid_scenario(tmp_path: Path) -> None:
     written = load_scenario(out)
     memory, _ = import_map(path, scen, 0, cell=2.0)
     assert written.walls == memory.walls and written.size == (16.0, 6.0)
-    assert written.follower.position == (1.0, 1.0)  # map (0, 2): bottom-left cell
+    assert written.followers[0].position == (1.0, 1.0)  # map (0, 2): bottom-left cell
     assert written.player.position == (15.0, 5.0)  # map (7, 0): top-right cell
     bad = cli("import-map", str(path), "--scen", str(scen), "--index", "3", "-o", str(out))
     assert bad.returncode == 2 and "out of range" in bad.stderr
@@ -99,7 +99,7 @@ def test_controllers_on_sampled_problems(map_name: str, scen_name: str, count: i
         for i in sample:
             scenario, _ = import_map(MOVINGAI / map_name, MOVINGAI / scen_name, i)
             result, _ = run_episode(scenario, name, 0)
-            bound = problems[i].optimal_length * 1.0 / scenario.follower.max_speed
+            bound = problems[i].optimal_length * 1.0 / scenario.followers[0].max_speed
             if result.reached and not result.tunnelled:
                 reached += 1
                 if bound > 0:

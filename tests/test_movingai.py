@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from pathfollow.io.movingai import MovingAIError, check_problems, load_map, load_scen
+from pathfollow.base.errors import InputError
+from pathfollow.io.movingai import check_problems, load_map, load_scen
 
 ROOT = Path(__file__).resolve().parent.parent
 MOVINGAI = Path(os.environ.get("PATHFOLLOW_MOVINGAI", ROOT.parent / "shared" / "movingai"))
@@ -122,17 +123,63 @@ def test_bad_cells_are_bad_input(
 def test_bad_map_files(tmp_path: Path, text: str) -> None:
     path = tmp_path / "bad.map"
     path.write_text(text)
-    with pytest.raises(MovingAIError, match=r"bad\.map"):
+    with pytest.raises(InputError, match=r"bad\.map") as caught:
         load_map(path)
+    (problem,) = caught.value.problems
+    assert problem.file == str(path) and (problem.key == "header" or problem.key.startswith("line"))
     proc = cli("path", str(path), "0", "0", "0", "0")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [str(problem)]
 
 
 def test_bad_scen_files(tmp_path: Path) -> None:
     path = tmp_path / "bad.scen"
     path.write_text("version 1\n0\tt.map\t3\t1\t0\t0\t2\n")
-    with pytest.raises(MovingAIError, match="line 2"):
+    with pytest.raises(InputError, match="line 2"):
+        load_scen(path)
+    path.write_text("version 1\n0\tt.map\t3\t1\t0\t0\t2\t0\tnan\n")
+    with pytest.raises(InputError, match="optimal length"):
         load_scen(path)
     path.write_text("hello\n")
-    with pytest.raises(MovingAIError, match="version"):
+    with pytest.raises(InputError, match="version"):
         load_scen(path)
+    with pytest.raises(InputError, match="no such file"):
+        load_scen(tmp_path / "missing.scen")
+
+
+def write_scen(tmp_path: Path, rows: list[tuple[int, int, int, int, float]]) -> Path:
+    """A .scen file for write_map's t.map (3 x 4 cells)."""
+    path = tmp_path / "t.scen"
+    lines = [
+        f"0\tt.map\t4\t3\t{sx}\t{sy}\t{gx}\t{gy}\t{length!r}" for sx, sy, gx, gy, length in rows
+    ]
+    path.write_text("version 1\n" + "\n".join(lines) + "\n")
+    return path
+
+
+def test_scen_matched_exits_0(tmp_path: Path) -> None:
+    path = write_map(tmp_path, ["....", ".@@.", "...."])
+    scen = write_scen(tmp_path, [(0, 0, 3, 2, 5.0), (0, 0, 3, 0, 3.0)])
+    proc = cli("path", str(path), "--scen", str(scen))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "matched 2 / 2, worst relative error 0\n" and proc.stderr == ""
+
+
+def test_scen_mismatch_exits_1(tmp_path: Path) -> None:
+    """A computed length that differs from the file's optimal length is a failure found
+    (exit 1), not bad input; the summary line is printed as for a match."""
+    path = write_map(tmp_path, ["....", ".@@.", "...."])
+    scen = write_scen(tmp_path, [(0, 0, 3, 2, 5.0), (0, 0, 3, 0, 4.0)])  # the second is 3
+    proc = cli("path", str(path), "--scen", str(scen))
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stdout == "matched 1 / 2, worst relative error 0.25\n"
+    assert f"{scen}: line 3: ours 3.0, optimal 4.0" in proc.stderr
+    assert "internal error" not in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_scen_problem_off_the_map_names_its_line(tmp_path: Path) -> None:
+    path = write_map(tmp_path, ["....", ".@@.", "...."])
+    scen = write_scen(tmp_path, [(0, 0, 3, 2, 5.0), (1, 1, 3, 0, 3.0)])  # (1, 1) is blocked
+    proc = cli("path", str(path), "--scen", str(scen))
+    assert proc.returncode == 2
+    assert proc.stderr == f"{scen}: line 3: start (1, 1) is a blocked cell\n"

@@ -77,8 +77,8 @@ def test_deterministic_per_seed(controller: str) -> None:
 
 def test_different_seeds_give_different_flocks() -> None:
     scenario = load_scenario("complex")
-    first = Episode.start(scenario, "pf", 1).world.flock.positions()
-    second = Episode.start(scenario, "pf", 2).world.flock.positions()
+    first = Episode.start(scenario, "pf", 1).flock.positions()
+    second = Episode.start(scenario, "pf", 2).flock.positions()
     assert not np.array_equal(first, second)
 
 
@@ -110,7 +110,7 @@ def test_stall_recovery_rescues_the_largest_beta_rule_in_the_u_trap() -> None:
 def test_rings_classify_by_distance_to_the_player() -> None:
     ctrl = make_controller("pf")
     assert isinstance(ctrl, PotentialFieldController)
-    ctrl.reset(scenario_from(), np.random.default_rng(0))
+    ctrl.reset(scenario_from(), 0, np.random.default_rng(0))
     rings = ctrl.ring(np.array([0.0, 4.99, 5.0, 29.99, 30.0, 100.0]))
     assert rings.tolist() == [0, 0, 1, 5, 6, 6]
 

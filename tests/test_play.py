@@ -17,7 +17,7 @@ pygame = pytest.importorskip("pygame")
 
 def test_keys_drive_the_player(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # set by the caller: a "display"
-    from pathfollow.viz import render
+    from pathfollow.viz.play import play
 
     scenario = load_scenario("complex", ["player.speed=3"])
     start = scenario.player.position  # (34, 34), open space to its left and below
@@ -32,7 +32,7 @@ def test_keys_drive_the_player(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) 
         for kind, key in events.get(frame, []):
             pygame.event.post(pygame.event.Event(kind, key=key))
 
-    session = render.play(
+    session = play(
         scenario, "pf", 0, scale=5.0, fps=0, max_frames=80, screenshot_dir=tmp_path, on_frame=keys
     )
     dx = session.player[0] - start[0]

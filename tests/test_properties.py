@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
@@ -43,7 +42,7 @@ def test_random_layouts_never_tunnel(
 ) -> None:
     scenario = layout(walls, start, dt, follower={"max_speed": speed})
     assume(scenario is not None)
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     for k in range(120):
         before = world.follower_position
         world.step(commands[k % len(commands)])
@@ -52,13 +51,13 @@ def test_random_layouts_never_tunnel(
         assert not world.step_tunnelled, f"tunnelled at step {k + 1}"
         assert centre_hits(scenario, before, after) is None, f"centre in a wall at step {k + 1}"
         # Overlap stays well below the radius: the circle never sinks into a wall.
-        assert overlap(scenario, after, []) < 0.5 * scenario.follower.radius
+        assert overlap(scenario, after, []) < 0.5 * scenario.followers[0].radius
 
 
 @given(bad=st.sampled_from([math.nan, math.inf, -math.inf]), other=st.floats(-10, 10))
 def test_non_finite_command_is_refused(bad: float, other: float) -> None:
     scenario = layout([], [5.0, 5.0], 1.0 / 60.0)
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     for cmd in ((bad, other), (other, bad)):
         with pytest.raises(CommandError, match="finite"):
             world.step(cmd)

@@ -19,19 +19,20 @@ from test_cli import cli
 
 from pathfollow.agents import controllers
 from pathfollow.agents.controllers.direct import DirectController
+from pathfollow.agents.observation import Observation
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import DecisionSample
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments import bench, stress
 from pathfollow.model.scenario import load_scenario, resolve_scenario_path
-from pathfollow.sim.world import Observation
 
-STRESS_WORLDS = 42  # random worlds, each run by every controller (252 episodes with 6)
+STRESS_WORLDS = 36  # random worlds, each run by every controller and once each its own (252)
 
 
 def test_short_stress_is_clean() -> None:
     """The suite's stress: zero tunnelling, zero non-finite states, zero exceptions."""
-    episodes = STRESS_WORLDS * len(controllers.controller_names())
+    runs = len(controllers.controller_names()) + 1  # each controller, then each its own
+    episodes = STRESS_WORLDS * runs
     report = stress.run_stress(episodes, seed=0)
     assert report.episodes == episodes
     assert report.worlds == STRESS_WORLDS
@@ -64,12 +65,13 @@ def test_stress_counts_exceptions_and_saves_the_world(
     """The counters can fail: a controller that raises is counted, not fatal, and the
     world is saved as a scenario file that loads back to the same scenario."""
     monkeypatch.setitem(controllers._REGISTRY, "boom", Boom)
-    report = stress.run_stress(3, seed=5, controllers=["boom"], out=tmp_path)
-    assert report.exceptions == 3 and not report.clean
+    # Two worlds, each run with boom and then with the controllers their files name.
+    report = stress.run_stress(4, seed=5, controllers=["boom"], out=tmp_path)
+    assert report.exceptions == 2 and not report.clean
     assert report.failures[0]["kind"] == "exception"
     assert "ZeroDivisionError: boom" in report.failures[0]["detail"]
     saved = Path(report.failures[0]["scenario_file"])
-    drawn = stress.draw_world(5, 0).scenario
+    drawn = stress.draw_world(5, 0, ["boom"]).scenario
     assert replace(load_scenario(saved), source=drawn.source) == drawn
 
 

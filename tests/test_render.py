@@ -21,8 +21,9 @@ from PIL import GifImagePlugin, Image
 
 from pathfollow.episode.frame import Frame
 from pathfollow.model.scenario import Scenario, parse_scenario
-from pathfollow.viz import render
-from pathfollow.viz.render import Ink
+from pathfollow.viz.frames import FrameDirWriter, GifWriter
+from pathfollow.viz.palette import PALETTE, Ink
+from pathfollow.viz.raster import Renderer
 
 RAW: dict[str, Any] = {
     "scenario": {"name": "t", "size": [40.0, 40.0]},
@@ -64,7 +65,7 @@ def make_frame(follower: tuple[float, float] = (3.0, 3.0), **changes: Any) -> Fr
     return Frame(**fields)
 
 
-def pixel(r: render.Renderer, world: tuple[float, float]) -> int:
+def pixel(r: Renderer, world: tuple[float, float]) -> int:
     """Palette index at a world point, read back from indexed_bytes()."""
     w, h = r.size
     px = int(world[0] * r.scale)
@@ -72,13 +73,13 @@ def pixel(r: render.Renderer, world: tuple[float, float]) -> int:
     return r.indexed_bytes()[py * w + px]
 
 
-def count(r: render.Renderer, ink: Ink) -> int:
+def count(r: Renderer, ink: Ink) -> int:
     return r.indexed_bytes().count(bytes([ink]))
 
 
 def rgb(indexed: bytes, size: tuple[int, int]) -> np.ndarray:
     """What a viewer shows for palette indices: (h, w, 3) RGB."""
-    lut = np.array(render.PALETTE, dtype=np.uint8)
+    lut = np.array(PALETTE, dtype=np.uint8)
     return lut[np.frombuffer(indexed, dtype=np.uint8)].reshape(size[1], size[0], 3)
 
 
@@ -86,14 +87,14 @@ def rgb(indexed: bytes, size: tuple[int, int]) -> np.ndarray:
 
 
 def test_palette_is_small_and_unambiguous() -> None:
-    assert len(render.PALETTE) <= 32  # a 5-bit GIF colour table
-    assert len(set(render.PALETTE)) == len(render.PALETTE)  # RGB -> index is unique
-    assert len(Ink) == len(render.PALETTE)
+    assert len(PALETTE) <= 32  # a 5-bit GIF colour table
+    assert len(set(PALETTE)) == len(PALETTE)  # RGB -> index is unique
+    assert len(Ink) == len(PALETTE)
 
 
 @pytest.mark.parametrize(("scale", "expected"), [(20.0, (800, 800)), (7.5, (300, 300))])
 def test_image_size(scenario: Scenario, scale: float, expected: tuple[int, int]) -> None:
-    r = render.Renderer(scenario, scale)
+    r = Renderer(scenario, scale)
     assert r.size == expected == (math.ceil(40 * scale), math.ceil(40 * scale))
     r.draw(make_frame())
     assert len(r.indexed_bytes()) == expected[0] * expected[1]
@@ -105,7 +106,7 @@ def test_non_square_odd_width_is_width_by_height() -> None:
         "player": {"position": [35.0, 20.0]},
         "follower": {"position": [3.0, 3.0]},
     }
-    r = render.Renderer(make_scenario(raw), 7.5)
+    r = Renderer(make_scenario(raw), 7.5)
     assert r.size == (302, 188)  # ceil(301.5), ceil(187.5); 302 is not a multiple of 4
     r.draw(make_frame(player=(35.0, 20.0), obstacles=()))
     assert len(r.indexed_bytes()) == 302 * 188
@@ -114,10 +115,10 @@ def test_non_square_odd_width_is_width_by_height() -> None:
 
 def test_bad_arguments_are_rejected(scenario: Scenario) -> None:
     with pytest.raises(ValueError, match="unknown overlay"):
-        render.Renderer(scenario, overlays=frozenset({"boid"}))
+        Renderer(scenario, overlays=frozenset({"boid"}))
     with pytest.raises(ValueError, match="scale"):
-        render.Renderer(scenario, scale=0.0)
-    r = render.Renderer(scenario, 5.0)
+        Renderer(scenario, scale=0.0)
+    r = Renderer(scenario, 5.0)
     with pytest.raises(ValueError):  # one obstacle centre missing
         r.draw(make_frame(obstacles=((15.0, 30.0),)))
 
@@ -126,7 +127,7 @@ def test_bad_arguments_are_rejected(scenario: Scenario) -> None:
 
 
 def test_pixels_have_the_right_colours(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     r.draw(make_frame())
     assert pixel(r, (3.0, 3.0)) == Ink.FOLLOWER
     assert pixel(r, (35.0, 35.0)) == Ink.PLAYER
@@ -138,7 +139,7 @@ def test_pixels_have_the_right_colours(scenario: Scenario) -> None:
 
 
 def test_obstacles_are_drawn_where_the_frame_puts_them(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     r.draw(make_frame(obstacles=((25.0, 30.0), (5.0, 30.0))))
     assert pixel(r, (25.0, 30.0)) == Ink.OBSTACLE
     assert pixel(r, (5.0, 30.0)) == Ink.OBSTACLE
@@ -147,7 +148,7 @@ def test_obstacles_are_drawn_where_the_frame_puts_them(scenario: Scenario) -> No
 
 
 def test_follower_moves_and_the_old_position_is_cleared(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     r.draw(make_frame(follower=(3.0, 3.0), trail=()))
     r.draw(make_frame(follower=(33.0, 12.0), trail=()))
     assert pixel(r, (33.0, 12.0)) == Ink.FOLLOWER
@@ -155,7 +156,7 @@ def test_follower_moves_and_the_old_position_is_cleared(scenario: Scenario) -> N
 
 
 def test_y_axis_points_up(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     r.draw(make_frame())
     w, h = r.size
     data = r.indexed_bytes()
@@ -168,7 +169,7 @@ def test_y_axis_points_up(scenario: Scenario) -> None:
 
 
 def test_small_scale_keeps_agents_visible(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 2.0)  # radius 0.5 -> 1 px, drawn as at least 3 px
+    r = Renderer(scenario, 2.0)  # radius 0.5 -> 1 px, drawn as at least 3 px
     r.draw(make_frame(trail=()))
     assert count(r, Ink.FOLLOWER) >= 9
     assert count(r, Ink.PLAYER) >= 9
@@ -186,7 +187,7 @@ def test_small_scale_keeps_agents_visible(scenario: Scenario) -> None:
 def test_caption_status(
     scenario: Scenario, finished: bool, reached: bool, present: set[Ink], absent: set[Ink]
 ) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     r.draw(make_frame(finished=finished, reached=reached))
     w, _ = r.size
     top = r.indexed_bytes()[: 40 * w]  # the caption sits in the top-left corner
@@ -203,9 +204,9 @@ def test_caption_status(
 def test_boids_only_with_the_overlay(scenario: Scenario) -> None:
     boids = np.array([[30.0, 15.0], [12.0, 33.0]])
     frame = make_frame(boids=boids)
-    on = render.Renderer(scenario, 20.0)
+    on = Renderer(scenario, 20.0)
     on.draw(frame)
-    off = render.Renderer(scenario, 20.0, overlays=frozenset())
+    off = Renderer(scenario, 20.0, overlays=frozenset())
     off.draw(frame)
     for b in boids:
         assert pixel(on, (b[0], b[1])) == Ink.BOID
@@ -214,7 +215,7 @@ def test_boids_only_with_the_overlay(scenario: Scenario) -> None:
 
 
 def test_boids_outside_or_not_finite_are_skipped(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0)
+    r = Renderer(scenario, 20.0)
     boids = np.array([[np.nan, 5.0], [np.inf, 1.0], [-50.0, 3.0], [30.0, 15.0]])
     r.draw(make_frame(boids=boids))
     assert count(r, Ink.BOID) == 9
@@ -237,16 +238,16 @@ def test_each_overlay_draws_its_layer(scenario: Scenario, name: str, ink: Ink) -
         waypoint=(6.0, 8.0),
         force=(4.0, 2.0),
     )
-    only = render.Renderer(scenario, 20.0, overlays=frozenset({name}))
+    only = Renderer(scenario, 20.0, overlays=frozenset({name}))
     only.draw(frame)
-    none = render.Renderer(scenario, 20.0, overlays=frozenset())
+    none = Renderer(scenario, 20.0, overlays=frozenset())
     none.draw(frame)
     assert count(only, ink) > 0
     assert count(none, ink) == 0
 
 
 def test_rings_are_at_multiples_of_the_range(scenario: Scenario) -> None:
-    r = render.Renderer(scenario, 20.0, overlays=frozenset({"rings"}))
+    r = Renderer(scenario, 20.0, overlays=frozenset({"rings"}))
     r.draw(make_frame())
     w, _ = r.size
     data = r.indexed_bytes()
@@ -262,7 +263,7 @@ def test_rings_are_at_multiples_of_the_range(scenario: Scenario) -> None:
 def test_long_trail_is_drawn_to_its_last_point(scenario: Scenario) -> None:
     xs = np.linspace(12.0, 32.0, 5001)
     trail = tuple((float(x), 38.0) for x in xs)
-    r = render.Renderer(scenario, 20.0, overlays=frozenset({"trail"}))
+    r = Renderer(scenario, 20.0, overlays=frozenset({"trail"}))
     r.draw(make_frame(trail=trail))
     assert pixel(r, (31.9, 38.0)) == Ink.TRAIL
     assert pixel(r, (12.1, 38.0)) == Ink.TRAIL
@@ -290,7 +291,7 @@ def gif_frames(path: Path) -> tuple[GifImagePlugin.GifImageFile, list[int], list
 
 
 def rendered_frames(scenario: Scenario, n: int, scale: float = 5.0) -> list[bytes]:
-    r = render.Renderer(scenario, scale)
+    r = Renderer(scenario, scale)
     out = []
     for k in range(n):
         follower = (3.0 + 2.0 * k, 3.0 + 0.5 * k)
@@ -302,7 +303,7 @@ def rendered_frames(scenario: Scenario, n: int, scale: float = 5.0) -> list[byte
 def test_gif_frames_timing_and_pixels(scenario: Scenario, tmp_path: Path) -> None:
     frames = rendered_frames(scenario, 12)
     size = (200, 200)
-    writer = render.GifWriter(size, 1 / 20)
+    writer = GifWriter(size, 1 / 20)
     for data in frames:
         writer.add(data)
     assert writer.frame_count == 12
@@ -320,7 +321,7 @@ def test_gif_frames_timing_and_pixels(scenario: Scenario, tmp_path: Path) -> Non
 
 def test_gif_delays_track_simulated_time(scenario: Scenario, tmp_path: Path) -> None:
     frames = rendered_frames(scenario, 30, scale=2.0)
-    writer = render.GifWriter((80, 80), 1 / 30)
+    writer = GifWriter((80, 80), 1 / 30)
     for data in frames:
         writer.add(data)
     writer.save(tmp_path / "a.gif")
@@ -335,7 +336,7 @@ def test_gif_short_intervals_drop_frames_but_keep_real_speed_and_the_last_frame(
     scenario: Scenario, tmp_path: Path
 ) -> None:
     frames = rendered_frames(scenario, 60, scale=2.0)
-    writer = render.GifWriter((80, 80), 1 / 60)
+    writer = GifWriter((80, 80), 1 / 60)
     for data in frames:
         writer.add(data)
     writer.save(tmp_path / "fast.gif")
@@ -349,7 +350,7 @@ def test_gif_short_intervals_drop_frames_but_keep_real_speed_and_the_last_frame(
 
 def test_gif_identical_frames_are_merged(scenario: Scenario, tmp_path: Path) -> None:
     frames = rendered_frames(scenario, 3, scale=2.0)
-    writer = render.GifWriter((80, 80), 1 / 20)
+    writer = GifWriter((80, 80), 1 / 20)
     for data in frames:
         for _ in range(4):
             writer.add(data)
@@ -363,13 +364,13 @@ def test_gif_identical_frames_are_merged(scenario: Scenario, tmp_path: Path) -> 
 
 
 def test_gif_rejects_wrong_sizes_and_empty_saves(tmp_path: Path) -> None:
-    writer = render.GifWriter((10, 10), 0.1)
+    writer = GifWriter((10, 10), 0.1)
     with pytest.raises(ValueError):
         writer.add(bytes(99))
     with pytest.raises(ValueError, match="no frames"):
         writer.save(tmp_path / "x.gif")
     with pytest.raises(ValueError):
-        render.GifWriter((10, 10), 0.0)
+        GifWriter((10, 10), 0.0)
     assert os.listdir(tmp_path) == []
 
 
@@ -402,7 +403,7 @@ def test_gif_save_is_atomic(
 ) -> None:
     path = tmp_path / "episode.gif"
     path.write_bytes(b"old gif")
-    writer = render.GifWriter((200, 200), 1 / 20)
+    writer = GifWriter((200, 200), 1 / 20)
     for data in rendered_frames(scenario, 4):
         writer.add(data)
     opened: list[_FullDisk] = []
@@ -426,7 +427,7 @@ def test_gif_save_is_atomic(
 
 def test_save_onto_a_directory_fails_cleanly(scenario: Scenario, tmp_path: Path) -> None:
     (tmp_path / "taken").mkdir()
-    writer = render.GifWriter((200, 200), 1 / 20)
+    writer = GifWriter((200, 200), 1 / 20)
     writer.add(rendered_frames(scenario, 1)[0])
     with pytest.raises(OSError):
         writer.save(tmp_path / "taken")
@@ -439,8 +440,8 @@ def test_save_onto_a_directory_fails_cleanly(scenario: Scenario, tmp_path: Path)
 
 def test_frame_dir_writer(scenario: Scenario, tmp_path: Path) -> None:
     directory = tmp_path / "out" / "frames"  # created, parents too
-    r = render.Renderer(scenario, 7.5)
-    writer = render.FrameDirWriter(directory)
+    r = Renderer(scenario, 7.5)
+    writer = FrameDirWriter(directory)
     expected = []
     for k in range(3):
         r.draw(make_frame(follower=(3.0 + 5 * k, 3.0)))
@@ -455,8 +456,8 @@ def test_frame_dir_writer(scenario: Scenario, tmp_path: Path) -> None:
             assert im.size == (300, 300)
             assert im.mode == "P"
             assert im.tobytes() == data
-            assert bytes(im.getpalette() or [])[: 3 * len(render.PALETTE)] == bytes(
-                c for rgb_ in render.PALETTE for c in rgb_
+            assert bytes(im.getpalette() or [])[: 3 * len(PALETTE)] == bytes(
+                c for rgb_ in PALETTE for c in rgb_
             )
 
 
@@ -466,7 +467,7 @@ def test_png_save_is_atomic(
 ) -> None:
     path = tmp_path / "frame.png"
     path.write_bytes(b"old png")
-    r = render.Renderer(scenario, 5.0)
+    r = Renderer(scenario, 5.0)
     r.draw(make_frame())
     if failure == "disk full":
         real_fdopen = os.fdopen

@@ -1,4 +1,4 @@
-"""Scenario loader: every rule of contracts.md section 2 rejects a real TOML file.
+"""Scenario loader: every rule of docs/format.md rejects a real TOML file.
 
 Each failing case is written to `tmp_path` as TOML text, loaded with `load_scenario`,
 and must raise `ScenarioError` whose problems name the file, the exact key path and the
@@ -630,7 +630,7 @@ def test_loaded_scenario_is_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.name = "other"  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
-        s.follower.max_speed = 1.0  # type: ignore[misc]
+        s.followers[0].max_speed = 1.0  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.flock.count = 1  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -715,11 +715,11 @@ def test_defaults_match_contracts(tmp_path: Path) -> None:
     assert s.player.speed == 3.0
     assert s.player.path == ()
     assert s.player.loop is False
-    assert s.follower.position == (5.0, 5.0)
-    assert s.follower.radius == 0.5
-    assert s.follower.max_speed == 5.0
-    assert s.follower.reach_distance == 1.5
-    assert s.follower.controller is None
+    assert s.followers[0].position == (5.0, 5.0)
+    assert s.followers[0].radius == 0.5
+    assert s.followers[0].max_speed == 5.0
+    assert s.followers[0].reach_distance == 1.5
+    assert s.followers[0].controller is None
     f = s.flock
     assert (f.count, f.speed, f.max_speed) == (70, 3.0, 5.0)
     assert (f.separation, f.alignment, f.cohesion) == (6.0, 2.0, 5.0)
@@ -750,7 +750,7 @@ def test_values_are_read_as_written(tmp_path: Path) -> None:
     assert isinstance(s.time_limit, float)
     assert s.player.radius == 0.4 and s.player.speed == 2.0 and s.player.loop is True
     assert s.player.path == ((35.0, 20.0), (20.0, 20.0))
-    assert s.follower.max_speed == 4.0 and s.follower.controller == "direct"
+    assert s.followers[0].max_speed == 4.0 and s.followers[0].controller == "direct"
     assert s.flock.count == 90 and s.flock.bounds == (30.0, 20.0) and s.flock.goal == 1.0
     assert s.walls == (PolylineWall(((10.0, 0.0), (10.0, 10.0)), 0.8),)
     (ob,) = s.obstacles
@@ -787,13 +787,21 @@ def test_override_changes_the_value() -> None:
 @pytest.mark.parametrize(
     ("override", "read", "expected"),
     [
-        pytest.param("follower.max_speed=4", lambda s: s.follower.max_speed, 4.0, id="max_speed"),
+        pytest.param(
+            "follower.max_speed=4", lambda s: s.followers[0].max_speed, 4.0, id="max_speed"
+        ),
         pytest.param("scenario.time_limit=5", lambda s: s.time_limit, 5.0, id="time_limit"),
         pytest.param(
-            "follower.controller=direct", lambda s: s.follower.controller, "direct", id="bare_str"
+            "follower.controller=direct",
+            lambda s: s.followers[0].controller,
+            "direct",
+            id="bare_str",
         ),
         pytest.param(
-            'follower.controller="direct"', lambda s: s.follower.controller, "direct", id="quoted"
+            'follower.controller="direct"',
+            lambda s: s.followers[0].controller,
+            "direct",
+            id="quoted",
         ),
         pytest.param("scenario.seed = 12", lambda s: s.seed, 12, id="spaces"),
         pytest.param(

@@ -5,6 +5,7 @@ metrics, determinism, and drawing each follower in its own colour."""
 from __future__ import annotations
 
 import copy
+import importlib.util
 import itertools
 import math
 import tomllib
@@ -15,7 +16,13 @@ import numpy as np
 import pytest
 
 from pathfollow.episode.runner import run_episode
-from pathfollow.model.scenario import Scenario, ScenarioError, bundled_scenarios, parse_scenario
+from pathfollow.model.scenario import (
+    Scenario,
+    ScenarioError,
+    bundled_scenarios,
+    load_scenario,
+    parse_scenario,
+)
 
 CONTACT_BOUND = 0.1  # units: deepest allowed overlap, follower with follower
 OFFSETS = [(0.0, 0.0), (1.3, 0.0), (0.0, 1.3), (1.3, 1.3)]  # units, a 2 x 2 block
@@ -47,7 +54,10 @@ def squad(path: Path) -> Scenario:
 
 def test_followers_table_loads() -> None:
     scenario = squad(bundled_scenarios()[0])
-    assert len(scenario.squad) == 4 and scenario.follower == scenario.squad[0]
+    assert len(scenario.followers) == 4
+    single = load_scenario(bundled_scenarios()[0])  # [follower]: the squad of one
+    assert len(single.followers) == 1
+    assert single.followers[0].position == scenario.followers[0].position
 
 
 @pytest.mark.parametrize(
@@ -101,7 +111,7 @@ def test_formation_slots_are_targets() -> None:
     px, py = scenario.player.position
     spread = [
         math.dist(f.position, (px + o[0], py + o[1]))
-        for f, o in zip(scenario.squad, offsets, strict=True)
+        for f, o in zip(scenario.followers, offsets, strict=True)
     ]
     assert min(spread) > 0.6  # none started in its slot
 
@@ -110,16 +120,17 @@ def test_squads_are_deterministic() -> None:
     scenario = squad(Path("scenarios/complex.toml"))
     _, a = run_episode(scenario, "pf", 2, record_trace=True)
     _, b = run_episode(scenario, "pf", 2, record_trace=True)
-    assert a.rows == b.rows and len(a.rows[0]) == len(a.columns) == 10 + 6
+    assert a.rows == b.rows and len(a.rows[0]) == len(a.columns) == 10 + 3 * 7
 
 
 def test_each_follower_has_its_own_colour() -> None:
     from pathfollow.episode.frame import Frame
-    from pathfollow.viz import render
+    from pathfollow.viz.palette import Ink
+    from pathfollow.viz.raster import Renderer
 
     scenario = squad(Path("scenarios/moving.toml"))
-    r = render.Renderer(scenario, 10.0, overlays=frozenset())
-    positions = [f.position for f in scenario.squad]
+    r = Renderer(scenario, 10.0, overlays=frozenset())
+    positions = [f.position for f in scenario.followers]
     r.draw(
         Frame(
             t=0.0,
@@ -135,4 +146,122 @@ def test_each_follower_has_its_own_colour() -> None:
     pixels = np.frombuffer(r.indexed_bytes(), dtype=np.uint8).reshape(h, w)
     inks = [int(pixels[round(h - y * 10.0), round(x * 10.0)]) for x, y in positions]
     assert len(set(inks)) == 4, inks
-    assert inks[0] == render.Ink.FOLLOWER and inks[1] == render.Ink.SQUAD_1
+    assert inks[0] == Ink.FOLLOWER and inks[1] == Ink.SQUAD_1
+
+
+# ----------------------------------------------------------------------------- mixed squads
+
+ORCA_OR_DPC = "astar-orca" if importlib.util.find_spec("pyrvo") else "dpc"
+MIXED = f"""
+[scenario]
+name = "mixed"
+size = [30.0, 20.0]
+time_limit = 20.0
+
+[player]
+position = [25.0, 5.0]
+
+[[walls]]
+polyline = [[15.0, 0.0], [15.0, 14.0]]
+thickness = 0.3
+
+[[followers]]
+position = [4.0, 5.0]
+controller = "pf"
+
+[[followers]]
+position = [4.0, 8.0]
+radius = 0.3
+max_speed = 8.0
+controller = "astar"
+offset = [0.0, 2.5]
+
+[[followers]]
+position = [6.5, 5.0]
+radius = 0.1
+max_speed = 30.0
+controller = "{ORCA_OR_DPC}"
+offset = [-2.5, 0.0]
+"""
+PUSHER = """
+[[followers]]
+position = [12.0, 5.0]
+radius = 0.05
+max_speed = 60.0
+controller = "direct"
+"""
+
+
+def test_substeps_serve_the_tiniest_fastest_member() -> None:
+    from pathfollow.model.substeps import required_substeps
+    from pathfollow.sim.world import World
+
+    squad = parse_scenario(tomllib.loads(MIXED + PUSHER), "mixed.toml")
+    head, lead, *_ = MIXED.split("[[followers]]")
+    alone = parse_scenario(tomllib.loads(head + "[[followers]]" + lead), "lead.toml")
+    world = World(squad)
+    # 0.05-unit member at 60 units/s against a 30 units/s mate: 90 units/s closing,
+    # 0.0125 units per substep at most, so 120 substeps at dt 1/60.
+    assert world.substeps == required_substeps(squad) == 120
+    assert World(alone).substeps < world.substeps
+    assert len(world.clearance_sets) == 4  # one set of grown copies per distinct radius
+
+
+def test_a_mixed_squad_runs_through_run_with_every_output(tmp_path: Path) -> None:
+    """Each follower with its own controller, radius and speed, one of them tiny and
+    fast and pushing into a wall; every output works and an independent audit of
+    each follower's trace columns finds no tunnelling and penetration within 0.1."""
+
+    from pathfollow.cli.main import main
+    from pathfollow.testing import audit_trace
+
+    path = tmp_path / "mixed.toml"
+    path.write_text(MIXED + PUSHER + "\n[expect]\nreached = false\n")
+    trace, gif, frames = tmp_path / "t.csv", tmp_path / "m.gif", tmp_path / "frames"
+    argv = [
+        "run", str(path), "--json", "--trace", str(trace), "--gif", str(gif),
+        "--frames", str(frames), "--time-limit", "4", "--fps", "5", "--scale", "8",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    scenario = load_scenario(path)
+    header = trace.read_text().splitlines()[0].split(",")
+    assert {"follower3_x", "follower3_vx", "command3_x", "penetration3"} <= set(header)
+    audit = audit_trace(scenario, trace)
+    assert audit.tunnel_steps == 0 and audit.max_penetration <= 0.1, audit
+    assert gif.stat().st_size > 0 and len(list(frames.glob("frame_*.png"))) >= 20
+    rows = [r.split(",") for r in trace.read_text().splitlines()[1:]]
+    pusher_x = [float(r[header.index("follower3_x")]) for r in rows]
+    assert max(pusher_x) > 14.0, "the pusher never reached the wall"  # wall face at 14.85
+    assert max(pusher_x) < 15.0 - 0.15 - 0.05 + 0.1  # and never sank past the tolerance
+
+
+def test_a_mixed_squad_is_one_plugin_case_each_with_its_own_controller() -> None:
+    from pathfollow.testing import cases, run_checked
+
+    scenario = parse_scenario(tomllib.loads(MIXED), "mixed.toml")
+    (case,) = cases(scenario)
+    assert case.label == f"pf+astar+{ORCA_OR_DPC}" and case.controller is None
+    assert "each follower its own controller" in case.describe(scenario)
+    checked = run_checked(scenario, case.controller, case.seed)
+    assert not checked.failures, checked.message()
+    assert [f["controller"] for f in checked.result.followers] == ["pf", "astar", ORCA_OR_DPC]
+    assert all(f["reached"] for f in checked.result.followers)
+    # expect.controllers overrides every follower, and says so
+    forced = parse_scenario(
+        tomllib.loads(MIXED + '\n[expect]\ncontrollers = ["astar"]\n'), "mixed.toml"
+    )
+    (case,) = cases(forced)
+    assert case.label == "astar" and "for all 3 followers" in case.describe(forced)
+    result, _ = run_episode(forced, case.controller, case.seed)
+    assert [f["controller"] for f in result.followers] == ["astar"] * 3
+
+
+@pytest.mark.parametrize("member", [0, 2])
+def test_a_world_past_the_substep_cap_is_refused(member: int) -> None:
+    raw = tomllib.loads(MIXED)
+    raw["followers"][member]["max_speed"] = 1e6
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(raw, "fast.toml")
+    (problem,) = info.value.problems
+    assert problem.key == f"followers[{member}].max_speed"
+    assert "4096" in problem.reason

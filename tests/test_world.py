@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from pathfollow.episode.runner import Episode, max_steps
 from pathfollow.model.scenario import load_scenario
-from pathfollow.sim.world import SAFE_FRACTION, CommandError, World
+from pathfollow.model.substeps import SAFE_FRACTION
+from pathfollow.sim.world import CommandError, World
 from pathfollow.testing.checks import centre_hits, overlap
 
 from helpers import scenario_from
@@ -27,7 +27,7 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
     deepest = 0.0
     for k in range(steps):
         before = world.follower_position
-        world.step(ep.controller.act(world.observe()))
+        ep.advance([ep.controller.act(ep.observe(0))])
         after = world.follower_position
         assert not world.step_tunnelled, f"world reported tunnelling at step {k + 1}"
         hit = centre_hits(scenario, before, after)
@@ -45,7 +45,7 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
 
 def test_reported_penetration_matches_geometry() -> None:
     scenario = scenario_from(walls=[{"box": {"center": [20.0, 20.0], "size": [4.0, 4.0]}}])
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     world.follower_body.position = (17.8, 20.0)  # circle overlaps the box face x=18 by 0.3
     world.step((0.0, 0.0))
     assert world.step_penetration == pytest.approx(0.3, abs=0.02)
@@ -54,7 +54,7 @@ def test_reported_penetration_matches_geometry() -> None:
 
 def test_tunnel_detector_fires_on_a_crossing() -> None:
     scenario = scenario_from(walls=[{"polyline": [[20.0, 0.0], [20.0, 40.0]], "thickness": 0.2}])
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     vec = world.follower_body.position.__class__
     assert world._tunnelled([vec(19.0, 5.0), vec(21.0, 5.0)])  # across the wall
     assert world._tunnelled([vec(19.0, 5.0), vec(20.0, 5.0)])  # into it
@@ -67,8 +67,8 @@ def test_substep_rule_on_fast_follower_and_thin_walls() -> None:
         follower={"position": [5.0, 20.0], "max_speed": 30.0},
         walls=[{"polyline": [[20.0, 2.0], [20.0, 38.0]], "thickness": 0.05}],
     )
-    world = World(scenario, np.random.default_rng(0))
-    per_substep = scenario.follower.max_speed * world.h
+    world = World(scenario)
+    per_substep = scenario.followers[0].max_speed * world.h
     assert per_substep <= SAFE_FRACTION * 0.025 + 1e-12
     for k in range(60):
         before = world.follower_position
@@ -80,10 +80,10 @@ def test_substep_rule_on_fast_follower_and_thin_walls() -> None:
 
 
 def test_speed_is_capped() -> None:
-    world = World(scenario_from(), np.random.default_rng(0))
+    world = World(scenario_from())
     world.step((300.0, 400.0))
     speed = math.hypot(*world.follower_velocity)
-    assert speed == pytest.approx(world.max_speed)
+    assert speed == pytest.approx(world.max_speeds[0])
 
 
 @pytest.mark.parametrize(
@@ -92,7 +92,7 @@ def test_speed_is_capped() -> None:
     ids=["nan", "inf", "-inf", "string", "one", "three", "none"],
 )
 def test_bad_command_never_reaches_the_physics(command: object) -> None:
-    world = World(scenario_from(), np.random.default_rng(0))
+    world = World(scenario_from())
     start = world.follower_position
     with pytest.raises(CommandError):
         world.step(command)
@@ -104,7 +104,7 @@ def test_player_walks_its_path_and_stands() -> None:
     scenario = scenario_from(
         player={"position": [30.0, 30.0], "speed": 2.0, "path": [[30.0, 30.0], [30.0, 20.0]]}
     )
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     for _ in range(150):  # 2.5 s at 2 units/s
         world.step((0.0, 0.0))
     assert world.player_position == pytest.approx((30.0, 25.0))
@@ -115,7 +115,7 @@ def test_player_walks_its_path_and_stands() -> None:
 
 def test_line_of_sight() -> None:
     scenario = scenario_from(walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 10.0]}}])
-    world = World(scenario, np.random.default_rng(0))
+    world = World(scenario)
     assert not world.line_of_sight((10.0, 20.0), (30.0, 20.0))
     assert world.line_of_sight((10.0, 30.0), (30.0, 30.0))
     assert not world.line_of_sight((10.0, 25.6), (30.0, 25.6), radius=0.8)  # swept disc grazes

@@ -30,7 +30,7 @@ def replan_ms(name: str) -> tuple[float, int]:
     scenario = load_scenario(name, ["flock.count=90"])
     controller = AStarController()
     ep = Episode.start(scenario, controller, 0)
-    obs = ep.world.observe()
+    obs = ep.observe(0)
     f = (float(obs.follower[0]), float(obs.follower[1]))
     p = (float(obs.player[0]), float(obs.player[1]))
     obstacles = [(float(x), float(y)) for x, y in obs.obstacles.tolist()]

@@ -36,10 +36,11 @@ def episode_seconds() -> tuple[float, float, int]:
 
 def render_figures() -> tuple[float, float, float, int]:
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-    from pathfollow.viz import render
+    from pathfollow.viz.frames import GifWriter
+    from pathfollow.viz.raster import Renderer
 
     scenario = load_scenario("moving")
-    renderer = render.Renderer(scenario, scale=20.0)
+    renderer = Renderer(scenario, scale=20.0)
     frames = []
     run_episode(
         scenario, "direct", 0, stop_on_reach=False, frames=FrameOptions(frames.append, every=2)
@@ -52,7 +53,7 @@ def render_figures() -> tuple[float, float, float, int]:
         renderer.draw(frame)
         draw_ms.append((time.perf_counter() - t0) * 1000.0)
         images.append(renderer.indexed_bytes())
-    gif = render.GifWriter(renderer.size, 2 * scenario.dt)
+    gif = GifWriter(renderer.size, 2 * scenario.dt)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.gif"
         t0 = time.perf_counter()

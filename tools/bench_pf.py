@@ -14,12 +14,9 @@ import statistics
 import sys
 import time
 
-import numpy as np
-
-from pathfollow.episode.runner import run_episode
+from pathfollow.episode.runner import Episode, run_episode
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import bundled_scenarios, load_scenario
-from pathfollow.sim.world import World
 
 FLOCK_SIZES = (70, 90, 1000, 5000)
 EPISODE_SIZES = (90, 1000)
@@ -30,10 +27,10 @@ QUALITY_SEEDS = range(10)
 
 def flock_update_ms(count: int) -> float:
     scenario = load_scenario("moving", [f"flock.count={count}"])
-    world = World(scenario, np.random.default_rng(0))
+    ep = Episode.start(scenario, "direct", 0)
     for _ in range(60):  # let the flock leave its spawn disc
-        world.step((0.0, 0.0))
-    flock, rows = world.flock, world._obstacle_rows
+        ep.advance([(0.0, 0.0)])
+    world, flock, rows = ep.world, ep.flock, ep.obstacle_rows
     times = []
     for _ in range(FLOCK_STEPS):
         t0 = time.perf_counter()

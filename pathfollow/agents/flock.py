@@ -9,7 +9,7 @@ direction at max speed) minus current velocity, capped at `max_force`, then scal
 the rule's weight from the paper's Table 1 (separation 6, alignment 2, cohesion 5,
 obstacle avoidance 2; goal 1).
 
-Choices where the paper is silent (all are `[flock]` keys, see contracts.md):
+Choices where the paper is silent (all are `[flock]` keys, see docs/format.md):
 - `neighbour_radius` 3 units: the radius for cohesion and alignment, about six follower
   radii, so a boid reacts to its local group, not to the whole flock.
 - `separation_radius` 1 unit: separation acts only among boids closer than this,
@@ -55,6 +55,7 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import BoxShape, Scenario
+from pathfollow.nav.box_distance import box_distance
 from pathfollow.nav.distance_field import DistanceField, wall_distance_field
 
 WALL_MARGIN = 0.1  # units: boids keep this far from walls (> SDF interpolation error 0.071)
@@ -99,20 +100,7 @@ def _obstacle_distance(obs: np.ndarray, o: int, x: float, y: float) -> tuple[flo
         if d < 1e-12:
             return -obs[o, 3], 1.0, 0.0
         return d - obs[o, 3], dx / d, dy / d
-    c, s = obs[o, 5], obs[o, 6]
-    lx, ly = c * dx + s * dy, -s * dx + c * dy
-    qx, qy = abs(lx) - obs[o, 3], abs(ly) - obs[o, 4]
-    sx = 1.0 if lx >= 0.0 else -1.0
-    sy = 1.0 if ly >= 0.0 else -1.0
-    if qx > 0.0 or qy > 0.0:
-        ox, oy = max(qx, 0.0), max(qy, 0.0)
-        d = math.hypot(ox, oy)
-        nlx, nly = sx * ox / d, sy * oy / d
-    elif qx > qy:
-        d, nlx, nly = qx, sx, 0.0
-    else:
-        d, nlx, nly = qy, 0.0, sy
-    return d, c * nlx - s * nly, s * nlx + c * nly
+    return box_distance(dx, dy, obs[o, 5], obs[o, 6], obs[o, 3], obs[o, 4])
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -372,7 +360,7 @@ class Flock:
         w, h = scenario.size
         bw, bh = min(p.bounds[0], w), min(p.bounds[1], h)
         self.bounds = np.array([(w - bw) / 2, (h - bh) / 2, (w + bw) / 2, (h + bh) / 2])
-        self.spawn_point = scenario.follower.position
+        self.spawn_point = scenario.followers[0].position
         px, py, vx, vy = self._spawn(rng, p.count)
         self.pos = np.column_stack((px, py))  # (N, 2) units
         self.vel = np.column_stack((vx, vy))  # (N, 2) units/s

@@ -2,7 +2,7 @@
 
 Position is a pure function of simulated time (arc length s = speed * t mapped onto
 the polyline), so scripted bodies never drift: the world sets them from the script at
-every substep instead of integrating a velocity. Modes follow contracts.md section 2:
+every substep instead of integrating a velocity. Modes follow docs/format.md:
 "once" walks the waypoints and stands at the last (the player), "bounce" goes back and
 forth (an obstacle with loop = false), "loop" walks the closed polygon forever.
 """

@@ -1,6 +1,6 @@
 """Episode measurements: the `Recorder` that watches each step and the `EpisodeResult`.
 
-Every field of contracts.md section 3 (`run --json`) is an attribute of EpisodeResult;
+Every field of `run --json` (docs/cli.md) is an attribute of EpisodeResult;
 the extra fields (where the deepest penetration happened, contact counts, substeps)
 extend the contract without renaming anything. The trace keeps one row per physics
 step, row 0 being the start state, so that two runs can be compared bit for bit.
@@ -31,6 +31,22 @@ TRACE_COLUMNS = (
     "command_y",
     "penetration",
 )
+
+
+def squad_columns(i: int) -> tuple[str, ...]:
+    """Trace columns of squad member i >= 1, after the standard ones (docs/cli.md)."""
+    return tuple(
+        f"{stem}{i}_{axis}" if axis else f"{stem}{i}"
+        for stem, axis in (
+            ("follower", "x"),
+            ("follower", "y"),
+            ("follower", "vx"),
+            ("follower", "vy"),
+            ("command", "x"),
+            ("command", "y"),
+            ("penetration", ""),
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -123,7 +139,7 @@ class Recorder:
     def __init__(self, record_trace: bool, squad_size: int = 1) -> None:
         self.record_trace = record_trace
         self.columns = TRACE_COLUMNS + tuple(
-            f"follower{i}_{axis}" for i in range(1, squad_size) for axis in "xy"
+            name for i in range(1, squad_size) for name in squad_columns(i)
         )
         self.rows: list[tuple[float, ...]] = []
         self.max_penetration = 0.0
@@ -145,7 +161,7 @@ class Recorder:
             m.last = p
             m.max_penetration = max(m.max_penetration, world.step_penetrations[i])
             m.tunnel_steps += world.step_tunnelled_each[i]
-            reach = world.scenario.squad[i].reach_distance
+            reach = world.scenario.followers[i].reach_distance
             if m.reached_at is None and math.dist(p, world.target_of(i)) <= reach:
                 m.reached_at = t
         penetration = world.step_penetration
@@ -159,20 +175,12 @@ class Recorder:
                 self.first_tunnel_time = t
         self.max_follower_overlap = max(self.max_follower_overlap, world.step_follower_overlap)
         if self.record_trace:
-            command = commands[0]
-            others = [c for p in positions[1:] for c in p]
-            self.rows.append(
-                (
-                    t,
-                    *world.player_position,
-                    *positions[0],
-                    *world.follower_velocity,
-                    float(command[0]),
-                    float(command[1]),
-                    penetration,
-                    *others,
-                )
-            )
+            row: list[float] = [t, *world.player_position]
+            for i, command in enumerate(commands):
+                position, velocity = world.follower_pose(i)
+                row += (*position, *velocity, float(command[0]), float(command[1]))
+                row.append(world.step_penetrations[i])  # follower 0: unsuffixed columns
+            self.rows.append(tuple(row))
 
     def decision_ms(self) -> tuple[float, float]:
         return self.decisions.median_p95_ms()

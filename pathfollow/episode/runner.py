@@ -1,30 +1,38 @@
-"""Run one episode: World + controller + Recorder, optionally feeding a frame sink.
+"""Run one episode: World + flock + controllers + Recorder, optionally feeding frames.
 
-Determinism (Gymnasium and Mesa convention, design.md "Style"): one
-`numpy.random.Generator` per episode, made from the seed; the world and the controller
-get children of it through `Generator.spawn`, so adding randomness to one never shifts
-the other's stream. The same scenario and seed give a bit-identical trace.
+The flock is a component of the episode, stepped after the physics each step; the
+world knows nothing of it. Each controller gets an `Observation` of its own follower
+(arrays, and a `Sensing` view bound to that follower's radius), never the world.
+
+Determinism (the Gymnasium and Mesa convention): one `numpy.random.Generator` per
+episode, made from the seed; the flock and each controller get children of it through
+`Generator.spawn`, so adding randomness to one never shifts another's stream. The same
+scenario and seed give a bit-identical trace.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from pathfollow.agents.controllers import DEFAULT_CONTROLLER, Controller, make_controller
+from pathfollow.agents.controllers import Controller, make_controller
+from pathfollow.agents.flock import Flock, obstacle_rows
+from pathfollow.agents.observation import NO_POINTS, Observation
 from pathfollow.base import interrupt
 from pathfollow.base.geometry import Vec
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder
+from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Scenario
 from pathfollow.sim.world import World
 
 FrameSink = Callable[[Frame], None]
 LATENCY_MODES = ("ideal", "charged")
+ControllerChoice = Controller | str | None
 
 
 @dataclass(frozen=True)
@@ -34,12 +42,18 @@ class FrameOptions:
 
 
 def controller_for(scenario: Scenario, name: str | None) -> Controller:
-    """The named controller, else the scenario's, else the project default."""
-    return make_controller(name or scenario.follower.controller or DEFAULT_CONTROLLER)
+    """The named controller, else the first follower's, else the project default."""
+    return make_controller(controller_names_for(scenario, name)[0])
 
 
 def max_steps(scenario: Scenario) -> int:
     return max(1, math.ceil(scenario.time_limit / scenario.dt - 1e-9))
+
+
+def _frozen(values: object) -> np.ndarray:
+    array = np.array(values, dtype=np.float64)
+    array.flags.writeable = False
+    return array
 
 
 @dataclass
@@ -48,38 +62,86 @@ class Episode:
 
     scenario: Scenario
     world: World
-    controllers: list[Controller]  # one per follower
+    flock: Flock
+    controllers: list[Controller]  # one per follower, in squad order
     seed: int
+    obstacle_rows: np.ndarray  # the flock kernel's obstacle rows, kept current
 
     @property
     def controller(self) -> Controller:
         return self.controllers[0]
 
+    @property
+    def label(self) -> str:
+        """The squad's controllers as one name (`pf`, or `pf+astar` when they differ)."""
+        return squad_label([c.name for c in self.controllers])
+
     @classmethod
     def start(
-        cls, scenario: Scenario, controller: Controller | str | None, seed: int | None
+        cls,
+        scenario: Scenario,
+        controller: ControllerChoice | Sequence[ControllerChoice] = None,
+        seed: int | None = None,
     ) -> Episode:
-        """Build the world and the controllers. `controller` (a name) overrides every
-        follower's own; a Controller instance is only for a single follower."""
+        """Build the world, the flock and the controllers, and reset each controller
+        for its follower. `controller` is one choice for every follower (a name, or an
+        instance for a squad of one) or a sequence with one per follower; None keeps
+        each follower's own (`controller_names_for`)."""
         seed = scenario.seed if seed is None else seed
-        squad = scenario.squad
+        squad = scenario.followers
         rng = np.random.default_rng(seed)
-        world_rng, *controller_rngs = rng.spawn(1 + len(squad))
-        if not isinstance(controller, str | None):
-            if len(squad) > 1:
-                raise ValueError("a squad needs a controller name, not an instance")
-            controllers = [controller]
+        flock_rng, *controller_rngs = rng.spawn(1 + len(squad))
+        choices: list[ControllerChoice]
+        if isinstance(controller, str | None) or not isinstance(controller, Sequence):
+            if controller is not None and not isinstance(controller, str) and len(squad) > 1:
+                raise ValueError("one controller instance cannot drive a squad: give names")
+            choices = [controller] * len(squad)
         else:
-            controllers = [
-                make_controller(
-                    controller or f.controller or scenario.follower.controller or DEFAULT_CONTROLLER
-                )
-                for f in squad
-            ]
-        world = World(scenario, world_rng)
-        for ctrl, child in zip(controllers, controller_rngs, strict=True):
-            ctrl.reset(scenario, child)
-        return cls(scenario, world, controllers, seed)
+            choices = list(controller)
+            if len(choices) != len(squad):
+                raise ValueError(f"{len(choices)} controllers given for {len(squad)} followers")
+        own = controller_names_for(scenario)
+        controllers = [
+            make_controller(c or name) if isinstance(c, str | None) else c
+            for c, name in zip(choices, own, strict=True)
+        ]
+        world = World(scenario)
+        flock = Flock(scenario, flock_rng)
+        for i, (ctrl, child) in enumerate(zip(controllers, controller_rngs, strict=True)):
+            ctrl.reset(scenario, i, child)
+        rows = obstacle_rows(scenario, world.obstacle_positions())
+        return cls(scenario, world, flock, controllers, seed, rows)
+
+    def observe(self, i: int) -> Observation:
+        """Follower i's view: itself as `follower`, its target (the player or its slot)
+        as `player`, the rest of the squad as `others`."""
+        world = self.world
+        (fx, fy), (fvx, fvy) = world.follower_pose(i)
+        (px, py), (pvx, pvy) = world.target_of(i), world.player_velocity
+        agents = _frozen((fx, fy, fvx, fvy, px, py, pvx, pvy))
+        obstacles = _frozen(world.obstacle_states()).reshape(-1, 4)
+        obstacles.flags.writeable = False
+        boids = self.flock.positions()
+        boids.flags.writeable = False
+        positions = world.follower_positions()
+        others = (
+            _frozen([p for k, p in enumerate(positions) if k != i])
+            if len(positions) > 1
+            else NO_POINTS
+        )
+        return Observation(
+            t=world.t,
+            follower=agents[0:2],
+            follower_velocity=agents[2:4],
+            player=agents[4:6],
+            player_velocity=agents[6:8],
+            obstacles=obstacles[:, 0:2],
+            obstacle_velocities=obstacles[:, 2:4],
+            boids=boids,
+            sensing=world.sensing(i),
+            others=others,
+            index=i,
+        )
 
     def within_reach(self) -> list[bool]:
         """Each follower within its reach distance of its target (player or slot)."""
@@ -87,12 +149,40 @@ class Episode:
         return [
             math.dist(p, world.target_of(i)) <= f.reach_distance
             for i, (p, f) in enumerate(
-                zip(world.follower_positions(), self.scenario.squad, strict=True)
+                zip(world.follower_positions(), self.scenario.followers, strict=True)
             )
         ]
 
     def reached(self) -> bool:
         return all(self.within_reach())
+
+    def decide(self, decision_times: list[float] | None = None) -> list[Vec]:
+        """Every controller's command for the current state (squad mates kept apart);
+        each decision's wall time (s) is appended to `decision_times` when given."""
+        clock = time.perf_counter
+        decided = []
+        for i, ctrl in enumerate(self.controllers):
+            obs = self.observe(i)
+            t0 = clock()
+            decided.append(ctrl.act(obs))
+            if decision_times is not None:
+                decision_times.append(clock() - t0)
+        return keep_apart(decided, self.world) if len(decided) > 1 else decided
+
+    def advance(self, commands: list[Vec]) -> None:
+        """One physics step under `commands` (one per follower), then the flock's."""
+        world = self.world
+        world.step_squad(commands)
+        rows = self.obstacle_rows
+        if len(rows):
+            rows[:, 1:3] = world.obstacle_positions()
+        self.flock.step(world.dt, world.follower_position, world.player_position, rows)
+
+    def step(self) -> list[Vec]:
+        """Decide and advance one step (the loop `run_episode` and `play` share)."""
+        commands = self.decide()
+        self.advance(commands)
+        return commands
 
 
 SPACING = 0.5  # units of gap squad mates keep by steering (beyond touching)
@@ -104,7 +194,7 @@ def keep_apart(commands: list[Vec], world: World) -> list[Vec]:
     at contact. Physics keeps them from overlapping; this keeps them from shoving."""
     out = [list(c) for c in commands]
     positions = world.follower_positions()
-    squad = world.scenario.squad
+    squad = world.scenario.followers
     for i in range(len(positions)):
         for j in range(i):
             (xi, yi), (xj, yj) = positions[i], positions[j]
@@ -136,8 +226,8 @@ def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fr
         obstacles=tuple(world.obstacle_positions()),
         trail=tuple(trail),
         reached=reached,
-        controller=ep.controller.name,
-        boids=world.flock.positions(),
+        controller=ep.label,
+        boids=ep.flock.positions(),
         others=tuple(world.follower_positions()[1:]),
         waypoint=hints.get("waypoint"),
         force=hints.get("force"),
@@ -158,7 +248,7 @@ def run_episode(
     """Run to the time limit or until reached; return the result and its recorder.
 
     `latency="charged"` spends each decision's measured wall time as simulated time
-    (design.md, "Measuring"): the wall time is owed, and for every whole `dt` owed one
+    (docs/cli.md, `bench --latency`): the wall time is owed, and for every whole `dt` owed one
     step runs on the previous command without consulting the controller. Charged runs
     depend on the machine's speed, so they are not bit-reproducible.
     """
@@ -179,22 +269,17 @@ def run_episode(
     if frames is not None:
         frames.sink(frame_of(ep, trail, reached, finished=reached))
     limit = max_steps(scenario)
-    clock = time.perf_counter
     while world.steps < limit and not (reached and stop_on_reach):
         interrupt.check()
         if charged and owed >= scenario.dt:
             owed -= scenario.dt  # still thinking: the previous commands run on
         else:
-            decided = []
-            for i, ctrl in enumerate(ep.controllers):
-                obs = world.observe(i)
-                t0 = clock()
-                decided.append(ctrl.act(obs))
-                spent = clock() - t0
-                rec.decisions.append(spent)
-                owed += spent if charged else 0.0
-            commands = keep_apart(decided, world) if n > 1 else decided
-        world.step_squad(commands)
+            spent: list[float] = []
+            commands = ep.decide(spent)
+            for seconds in spent:
+                rec.decisions.append(seconds)
+            owed += sum(spent) if charged else 0.0
+        ep.advance(commands)
         rec.record(world, commands)
         now = ep.within_reach()
         if not reached and all(now):
@@ -211,7 +296,7 @@ def run_episode(
     median_ms, p95_ms = rec.decision_ms()
     result = EpisodeResult(
         scenario=scenario.name,
-        controller=ep.controller.name,
+        controller=ep.label,
         seed=ep.seed,
         boids=scenario.flock.count,
         reached=reached,

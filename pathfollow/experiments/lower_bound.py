@@ -1,13 +1,14 @@
-"""Lower bound on time to target for a standing player (design.md, "Measuring").
+"""Lower bound on time to target for a standing player (docs/results.md, "Measuring").
 
-The shortest collision-free path of the follower's centre (walls inflated by the
-follower radius) from its start to within `reach_distance` of the player, divided by
-`max_speed`. The path is found on a fine grid (navfield.py at 0.1 units) by Dijkstra
-from the player, then shortened to the shortest chain of mutually visible points along
-it (the world's swept-disc line of sight), so grid zig-zags do not inflate it. Walls
-are inflated by the radius less the world's `CLEARANCE_SLACK`, as in the line of
-sight, so the bound errs low, never high. Moving obstacles are ignored: it is a bound
-no controller can beat, not a prediction.
+For each follower: the shortest collision-free path of its centre (walls inflated by its
+radius) from its start to within its `reach_distance` of its target (the player or its
+formation slot), divided by its `max_speed`; a squad's bound is the largest of its
+members' (the episode ends when all are there). The path is found on a fine grid
+(navfield.py at 0.1 units) by Dijkstra from the target, then shortened to the shortest
+chain of mutually visible points along it (the world's swept-disc line of sight), so
+grid zig-zags do not inflate it. Walls are inflated by the radius less the world's
+`CLEARANCE_SLACK`, as in the line of sight, so the bound errs low, never high. Moving
+obstacles are ignored: it is a bound no controller can beat, not a prediction.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -32,30 +34,37 @@ def player_moves(scenario: Scenario) -> bool:
     return player.speed > 0.0 and any(q != player.position for q in player.path)
 
 
-def shortest_path(scenario: Scenario) -> list[Vec] | None:
-    """Start-to-player path, string-pulled; None if the player moves or no path exists.
+def _target(scenario: Scenario, follower: int) -> Vec:
+    (px, py), offset = scenario.player.position, scenario.followers[follower].offset
+    return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
-    The last point is the player; `lower_bound_time` stops the last leg at the reach
+
+def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
+    """Follower `follower`'s start-to-target path, string-pulled; None if the player
+    moves or no path exists.
+
+    The last point is the target; `lower_bound_time` stops the last leg at the reach
     disc.
     """
     if player_moves(scenario):
         return None
-    f, p = scenario.follower, scenario.player
-    if math.dist(f.position, p.position) <= f.reach_distance:
+    f, goal = scenario.followers[follower], _target(scenario, follower)
+    if math.dist(f.position, goal) <= f.reach_distance:
         return [f.position]
     clearance = max(0.0, f.radius - CLEARANCE_SLACK)  # as the world's line of sight
     nav = NavigationField(scenario, clearance=clearance, cell=FINE_CELL)
-    nav.to(p.position)
+    nav.to(goal)
     start = nav.nearest_free(f.position)
     if not np.isfinite(nav.dist[start]):
         return None
     cells = nav.descend(f.position, nav.nx * nav.ny)
-    points = [f.position, *(nav.centre(c) for c in cells[1:]), p.position]
+    points = [f.position, *(nav.centre(c) for c in cells[1:]), goal]
     static = dataclasses.replace(scenario, obstacles=(), flock=FlockParams(count=0))
-    return _shortest_chain(points, World(static, np.random.default_rng(0)))
+    world = World(static)
+    return _shortest_chain(points, lambda a, b: world.clear_path(a, b, follower))
 
 
-def _shortest_chain(points: list[Vec], world: World) -> list[Vec]:
+def _shortest_chain(points: list[Vec], clear: Callable[[Vec, Vec], bool]) -> list[Vec]:
     """Shortest chain of mutually visible points, in path order (dynamic programming
     over at most MAX_CHAIN_POINTS evenly spaced points of the grid path, ends kept).
     Greedy farthest-visible pulling overshoots around round wall ends; this does not."""
@@ -69,7 +78,7 @@ def _shortest_chain(points: list[Vec], world: World) -> list[Vec]:
     best[0] = 0.0
     for j in range(1, n):
         for i in range(j - 1, -1, -1):
-            if best[i] + math.dist(pts[i], pts[j]) < best[j] and world.clear_path(pts[i], pts[j]):
+            if best[i] + math.dist(pts[i], pts[j]) < best[j] and clear(pts[i], pts[j]):
                 best[j] = best[i] + math.dist(pts[i], pts[j])
                 back[j] = i
     chain = [n - 1]
@@ -79,14 +88,16 @@ def _shortest_chain(points: list[Vec], world: World) -> list[Vec]:
 
 
 def lower_bound_time(scenario: Scenario) -> float | None:
-    """Seconds: shortest path length to within reach of the player / max_speed; None
-    when the player moves."""
-    path = shortest_path(scenario)
-    if path is None:
-        return None
-    return _length_to_disc(path, scenario.player.position, scenario.follower.reach_distance) / (
-        scenario.follower.max_speed
-    )
+    """Seconds: the largest over the squad of each follower's shortest path length to
+    within reach of its target / its max_speed; None when the player moves or some
+    follower has no path."""
+    bounds = []
+    for i, f in enumerate(scenario.followers):
+        path = shortest_path(scenario, i)
+        if path is None:
+            return None
+        bounds.append(_length_to_disc(path, _target(scenario, i), f.reach_distance) / f.max_speed)
+    return max(bounds)
 
 
 def _length_to_disc(path: list[Vec], centre: Vec, radius: float) -> float:

@@ -1,28 +1,31 @@
 """Stress testing: random valid worlds, every controller, and a count of what went wrong.
 
-The method is the one physics engines use for their own confidence (Box2D's and
-Bullet's randomized "pyramid and rain" stress scenes, the MuJoCo and Drake fuzzers):
-generate many worlds nobody designed, at the edges of the legal parameter space, run
-them, and count the failures that must never happen rather than checking one outcome.
+The method is the one physics engines use for their own confidence (Box2D's and Bullet's
+randomized "pyramid and rain" stress scenes, the MuJoCo and Drake fuzzers): generate
+many worlds nobody designed, at the edges of the legal parameter space, run them, and
+count the failures that must never happen rather than checking one outcome.
 
-`random_world` draws a raw scenario from a generator: a world 8 to 60 units wide,
-dt from 0.1 (the largest legal) to 1/240 s, follower radius 0.05 to 1.5 and max speed
-0.5 to 30, one in five worlds a squad of 2 to 4 followers with formation offsets,
-walls as 0.05-unit polylines, rotated boxes and convex polygons, up to 3 moving
-obstacles at up to 12 units/s, a walking or looping player, flocks of 0 to 300 boids
-with any legal weights, and a potential field of any legal size. The loader is the
-judge of legality: a drawn world it rejects is drawn again (and counted). So is a world
-with a pinch point (pinch.py): a follower crushed between a kinematic obstacle and a
-wall is the level's fault, and would hide the simulator's.
+`random_world` draws a raw scenario from a generator: a world 8 to 60 units wide, dt
+from 0.1 (the largest legal) to 1/240 s, follower radius 0.05 to 1.5 and max speed 0.5
+to 30, one in five worlds a squad of 2 to 4 followers with formation offsets, each
+member with its own radius, speed and controller, walls as 0.05-unit polylines, rotated
+boxes and convex polygons, up to 3 moving obstacles at up to 12 units/s, a walking or
+looping player, flocks of 0 to 300 boids with any legal weights, and a potential field
+of any legal size. The loader is the judge of legality: a drawn world it rejects is
+drawn again (and counted). So is a world with a pinch point (pinch.py): a follower
+crushed between a kinematic obstacle and a wall is the level's fault, and would hide the
+simulator's.
 
-Each episode runs to its time limit (the follower does not stop at the player), and the
-report counts episodes, physics steps, tunnelling steps, non-finite states (follower,
-player, obstacles and boids, checked every FINITE_CHECK_EVERY steps and at the end;
-path length is summed every step, so a single non-finite follower position anywhere
-shows in it), exceptions, the deepest penetration, and the resident memory before and
-after. Worlds are reproducible from (seed, index): `pathfollow stress --seed S` draws
-world k from `numpy.random.default_rng([S, k])`, and `--out DIR` saves every world
-that failed as a scenario file that `pathfollow run` replays.
+World k runs once with every controller driving all its followers, then once with each
+follower driving with the controller its file names. Each episode runs to its time limit
+(the follower does not stop at the player), and the report counts episodes, physics
+steps, tunnelling steps, non-finite states (follower, player, obstacles and boids,
+checked every FINITE_CHECK_EVERY steps and at the end; path length is summed every step,
+so a single non-finite follower position anywhere shows in it), exceptions, the deepest
+penetration, and the resident memory before and after. Worlds are reproducible from
+(seed, index): `pathfollow stress --seed S` draws world k from
+`numpy.random.default_rng([S, k])`, and `--out DIR` saves every world that failed as a
+scenario file that `pathfollow run` replays.
 """
 
 from __future__ import annotations
@@ -40,9 +43,11 @@ from typing import Any
 import numpy as np
 
 from pathfollow.agents.controllers import controller_names
+from pathfollow.base.geometry import Vec
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.io.atomic import atomic_write_text
+from pathfollow.model.controller_names import CONTROLLER_NAMES, DEFAULT_CONTROLLER
 from pathfollow.model.scenario import Scenario, ScenarioError, parse_scenario
 from pathfollow.model.toml_text import to_toml
 from pathfollow.sim.pinch import pinch_points
@@ -52,6 +57,7 @@ MAX_DRAWS = 200  # attempts at drawing one legal, pinch-free world
 RSS_SAMPLES = 10  # resident-memory samples over a run
 FAILURES_KEPT = 50  # failure records kept in the report (all are counted)
 DT_CHOICES = (0.1, 1 / 15, 1 / 30, 1 / 60, 1 / 120, 1 / 240)  # s; 0.1 is MAX_DT
+OWN = None  # the run in which each follower drives with the controller its file names
 SQUAD_SHARE = 0.2  # of worlds with 2 to 4 followers ([[followers]], format v1.1)
 BOID_CHOICES = (0, 1, 2, 12, 90, 300)  # flock sizes
 
@@ -135,12 +141,26 @@ def _flock(rng: np.random.Generator) -> dict[str, Any]:
     }
 
 
-def random_world(rng: np.random.Generator, name: str = "stress") -> dict[str, Any]:
-    """One raw scenario drawn from `rng` (not yet validated; see `draw_world`)."""
+def _member(rng: np.random.Generator, size: Vec, controllers: Sequence[str]) -> dict[str, Any]:
+    """One follower: its own radius, speed, reach and controller."""
+    radius = _loguniform(rng, 0.05, 1.5)
+    return {
+        "position": _point(rng, size, radius + 0.01),
+        "radius": radius,
+        "max_speed": _loguniform(rng, 0.5, 30.0),
+        "reach_distance": float(rng.uniform(0.1, 3.0)),
+        "controller": str(rng.choice(list(controllers))),
+    }
+
+
+def random_world(
+    rng: np.random.Generator, name: str = "stress", controllers: Sequence[str] = ("direct",)
+) -> dict[str, Any]:
+    """One raw scenario drawn from `rng` (not yet validated; see `draw_world`). Each
+    follower names a controller drawn from `controllers`."""
     size = (_loguniform(rng, 8.0, 60.0), _loguniform(rng, 8.0, 60.0))
     dt = float(rng.choice(DT_CHOICES))
     steps = int(rng.integers(60, 400))
-    follower_radius = _loguniform(rng, 0.05, 1.5)
     player_radius = float(rng.uniform(0.1, 1.0))
     span = min(size)
     raw: dict[str, Any] = {
@@ -156,12 +176,7 @@ def random_world(rng: np.random.Generator, name: str = "stress") -> dict[str, An
             "radius": player_radius,
             "speed": _loguniform(rng, 0.2, 10.0),
         },
-        "follower": {
-            "position": _point(rng, size, follower_radius + 0.01),
-            "radius": follower_radius,
-            "max_speed": _loguniform(rng, 0.5, 30.0),
-            "reach_distance": float(rng.uniform(0.1, 3.0)),
-        },
+        "follower": _member(rng, size, controllers),
         "flock": _flock(rng),
         "potential": {
             "k_attract": _loguniform(rng, 0.1, 10.0),
@@ -172,11 +187,12 @@ def random_world(rng: np.random.Generator, name: str = "stress") -> dict[str, An
         "obstacles": [_obstacle(rng, size) for _ in range(int(rng.integers(0, 4)))],
     }
     if rng.random() < SQUAD_SHARE:
+        # Members differ in radius, speed and controller: substeps, clearance copies
+        # and planning grids must serve every one of them.
         leader = raw.pop("follower")
         raw["followers"] = [leader] + [
             {
-                **leader,
-                "position": _point(rng, size, follower_radius + 0.01),
+                **_member(rng, size, controllers),
                 "offset": [float(rng.uniform(-3.0, 3.0)), float(rng.uniform(-3.0, 3.0))],
             }
             for _ in range(int(rng.integers(1, 4)))
@@ -190,18 +206,22 @@ def random_world(rng: np.random.Generator, name: str = "stress") -> dict[str, An
 
 
 @dataclass
-class World:
+class StressWorld:
     raw: dict[str, Any]
     scenario: Scenario
     rejected: int  # draws the loader or the pinch check refused before this one
 
 
-def draw_world(seed: int, index: int) -> World:
+def draw_world(seed: int, index: int, controllers: Sequence[str] | None = None) -> StressWorld:
     """World `index` of a stress run: the first legal, pinch-free draw from its own
-    generator. Walls are thinned out when the draws keep failing."""
+    generator, its followers naming controllers from `controllers` (default: all
+    available). Walls are thinned out when the draws keep failing."""
     rng = np.random.default_rng([seed, index])
+    # Files may name only the format's controllers; a test double stays a run option.
+    names = [n for n in (controllers or controller_names()) if n in CONTROLLER_NAMES]
+    names = names or [DEFAULT_CONTROLLER]
     for attempt in range(MAX_DRAWS):
-        raw = random_world(rng, name=f"stress-{seed}-{index}")
+        raw = random_world(rng, name=f"stress-{seed}-{index}", controllers=names)
         if attempt >= MAX_DRAWS // 2:
             raw["walls"] = raw["walls"][:1]
         try:
@@ -210,7 +230,7 @@ def draw_world(seed: int, index: int) -> World:
             continue
         if pinch_points(scenario, exact=False):
             continue
-        return World(raw, scenario, attempt)
+        return StressWorld(raw, scenario, attempt)
     raise RuntimeError(f"no legal world in {MAX_DRAWS} draws (seed {seed}, index {index})")
 
 
@@ -268,21 +288,23 @@ def run_stress(
     out: Path | None = None,
     on_episode: Callable[[StressReport], None] | None = None,
 ) -> StressReport:
-    """Run `episodes` episodes: world k (k = 0, 1, ...) once with every controller."""
+    """Run `episodes` episodes: world k (k = 0, 1, ...) once with every controller for
+    all its followers, then once with each follower its own (OWN)."""
     names = list(controllers or controller_names())
     report = StressReport(seed, names)
+    runs: list[str | None] = [*names, OWN]
     wall_start = time.perf_counter()
     report.rss_before_mb = resident_bytes() / 2**20
-    world: World | None = None
+    world: StressWorld | None = None
     for i in range(episodes):
-        index, name = divmod(i, len(names))
-        if name == 0:
-            world = draw_world(seed, index)
+        index, run = divmod(i, len(runs))
+        if run == 0:
+            world = draw_world(seed, index, names)
             report.worlds += 1
             report.rejected_draws += world.rejected
-            report.squad_worlds += len(world.scenario.squad) > 1
+            report.squad_worlds += len(world.scenario.followers) > 1
         assert world is not None
-        _run_one(report, world, index, names[name], out)
+        _run_one(report, world, index, runs[run], out)
         if (i + 1) * RSS_SAMPLES // episodes != i * RSS_SAMPLES // episodes:
             report.rss_samples_mb.append(resident_bytes() / 2**20)
         if on_episode is not None:
@@ -297,7 +319,11 @@ def run_stress(
 
 
 def _run_one(
-    report: StressReport, world: World, index: int, controller: str, out: Path | None
+    report: StressReport,
+    world: StressWorld,
+    index: int,
+    controller: str | None,
+    out: Path | None,
 ) -> None:
     finite = [True]
 
@@ -306,7 +332,7 @@ def _run_one(
             finite[0] = False
 
     report.episodes += 1
-    where = {"index": index, "controller": controller, "seed": report.seed}
+    where = {"index": index, "controller": controller or "own", "seed": report.seed}
     try:
         result, _ = run_episode(
             world.scenario,
@@ -346,7 +372,7 @@ def _run_one(
 
 def _failure(
     report: StressReport,
-    world: World,
+    world: StressWorld,
     out: Path | None,
     where: dict[str, Any],
     kind: str,

@@ -27,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from pathfollow.io.movingai import GridMap, MovingAIError, Problem, load_map, load_scen
+from pathfollow.base.errors import InputError
+from pathfollow.io.movingai import GridMap, Problem, load_map, load_scen
 from pathfollow.model import toml_text
 from pathfollow.model.scenario import Scenario, parse_scenario
 
@@ -85,13 +86,13 @@ def scenario_raw(
     if problem is None:  # no problem given: the first and last free cells
         free = np.argwhere(grid_map.free)
         if free.shape[0] < 2:
-            raise MovingAIError(f"{grid_map.name}: fewer than two free cells")
+            raise InputError.single(grid_map.name, "map", "fewer than two free cells")
         (sy, sx), (gy, gx) = free[0], free[-1]
         start, goal, optimal = (int(sx), int(sy)), (int(gx), int(gy)), None
     else:
         start, goal, optimal = problem.start, problem.goal, problem.optimal_length
-        grid_map.check_cell(*start, "start")
-        grid_map.check_cell(*goal, "goal")
+        grid_map.check_cell(*start, "start", problem.file, problem.key)
+        grid_map.check_cell(*goal, "goal", problem.file, problem.key)
     expected = (optimal or math.hypot(*size)) * cell / MAX_SPEED
     description = f"MovingAI {Path(grid_map.name).name}"
     if problem is not None:
@@ -123,16 +124,15 @@ def import_map(
 ) -> tuple[Scenario, dict[str, Any]]:
     """Load a map (and problem `index` of a .scen file) as a validated Scenario."""
     if not (math.isfinite(cell) and cell > 0):
-        raise MovingAIError(f"--cell must be a positive number, got {cell!r}")
+        raise InputError.message(f"--cell must be a positive number, got {cell!r}")
     grid_map = load_map(map_path)
     problem = None
     name = Path(map_path).stem
     if scen_path is not None:
         problems = load_scen(scen_path)
         if not 0 <= index < len(problems):
-            raise MovingAIError(
-                f"{scen_path}: --index {index} is out of range 0..{len(problems) - 1}"
-            )
+            valid = f"0..{len(problems) - 1}" if problems else "none: the file has no problems"
+            raise InputError.single(str(scen_path), "--index", f"{index} is out of range ({valid})")
         problem = problems[index]
         name = f"{name}-{index}"
     raw = scenario_raw(grid_map, problem, cell, name)

@@ -6,7 +6,7 @@ an occupancy grid (walls inflated by the follower radius) get their shortest 8-c
 path length to the goal cell, by Dijkstra's algorithm with no corner cutting (diagonal
 cost sqrt(2) cells, as in the MovingAI convention). `pf` uses it to rank boid waypoints
 by cost-to-go, which removes the classic APF failure in U-shaped traps and behind long
-walls (design.md, "The method"). Moving obstacles are not in the grid: they are dynamic
+walls (docs/pf.md). Moving obstacles are not in the grid: they are dynamic
 and handled by line of sight and local avoidance.
 
 The search is one numba-compiled function over flat arrays and a binary heap.
@@ -95,17 +95,6 @@ class NavigationField:
         self._goal_cell = g
         self._search(np.array([g], dtype=np.int64))
         return True
-
-    def to_disc(self, centre: Vec, radius: float) -> None:
-        """Point the field at every free cell whose centre is within `radius` of centre."""
-        idx = np.flatnonzero(self.free)
-        xs = (idx % self.nx + 0.5) * self.cell
-        ys = (idx // self.nx + 0.5) * self.cell
-        inside = idx[(xs - centre[0]) ** 2 + (ys - centre[1]) ** 2 <= radius * radius]
-        if inside.size == 0:
-            inside = np.array([self.nearest_free(centre)])
-        self._goal_cell = -1
-        self._search(inside.astype(np.int64))
 
     def _search(self, goals: np.ndarray) -> None:
         self.dist = _dijkstra(self.free, self.nx, self.ny, goals, self.cell)

@@ -28,6 +28,7 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import BoxShape, Scenario
+from pathfollow.nav.box_distance import box_distances
 from pathfollow.nav.distance_field import wall_distance_field
 
 SQRT2 = math.sqrt(2.0)
@@ -117,9 +118,6 @@ class Grid:
         self.free = np.ascontiguousarray(free.ravel())
         self.cell = cell
 
-    def index(self, x: int, y: int) -> int:
-        return y * self.width + x
-
     def astar(self, start: int, goal: int) -> np.ndarray:
         """Cell indices of a shortest path (start and goal included); empty if none."""
         return _astar(self.free, self.width, self.height, start, goal)
@@ -196,10 +194,8 @@ class WorldGrid:
             py = self.cy[j0:j1, i0:i1] - oy
             if isinstance(shape, BoxShape):
                 c, s = math.cos(shape.angle), math.sin(shape.angle)
-                lx, ly = np.abs(c * px + s * py), np.abs(-s * px + c * py)
-                qx = np.maximum(lx - shape.size[0] / 2, 0.0)
-                qy = np.maximum(ly - shape.size[1] / 2, 0.0)
-                blocked = np.hypot(qx, qy) < r
+                hx, hy = shape.size[0] / 2, shape.size[1] / 2
+                blocked = box_distances(px, py, c, s, hx, hy) < r
             else:
                 blocked = np.hypot(px, py) < shape.radius + r
             free[j0:j1, i0:i1] &= ~blocked

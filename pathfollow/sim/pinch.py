@@ -52,7 +52,7 @@ def capsule_sweep(ob: Obstacle) -> list[Piece]:
 def pinch_points(scenario: Scenario, margin: float = PINCH_MARGIN, exact: bool = True) -> list[str]:
     """Every gap narrower than the widest follower plus `margin`, one line each; an
     empty list means no moving obstacle can crush a follower."""
-    need = 2.0 * max(f.radius for f in scenario.squad) + margin  # units
+    need = 2.0 * max(f.radius for f in scenario.followers) + margin  # units
     walls = scenario.wall_pieces()
     sweeps = [swept(ob) if exact else capsule_sweep(ob) for ob in scenario.obstacles]
     stride, slack = (PAIR_STRIDE, SAMPLE) if exact else (1, 0.0)

@@ -3,131 +3,81 @@
 Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
 for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
 their script exactly, the scripted player (not a physical body: the follower never
-pushes it), and the follower, a dynamic circle driven by the controller's velocity
-command and by collision response only.
+pushes it), and every follower of the squad, a dynamic circle driven by its
+controller's velocity command and by collision response only. The flock is not part
+of the physics: the episode steps it beside the world (pathfollow.episode.runner).
 
 `World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
-and the design notes: fixed step, one call site). Collision handling uses pymunk 7's
-`Space.on_collision`. Each substep measures the follower's contact depth, and each step
-checks that its centre neither entered nor crossed a wall ("tunnelling"; the
-segment-query test recommended in field-notes.md).
+and docs/physics.md: fixed step, one call site). Collision handling uses pymunk 7's
+`Space.on_collision`. Each substep measures every follower's contact depth, and each
+step checks on the substep hops that no centre entered or crossed a wall
+("tunnelling"; the segment-query test of docs/physics.md).
 
-Substep rule (documented in docs/physics.md): no body may move, relative to another,
-more than SAFE_FRACTION of the thinnest feature (follower radius, wall half-thickness,
-obstacle half-extent) nor more than PENETRATION_BUDGET in one substep. pymunk moves
-bodies before it resolves contacts, so first-contact overlap is about the relative
-speed times the substep; bounding that motion bounds penetration and rules out
-tunnelling.
+Substeps follow the rule in pathfollow.model.substeps, over every follower of the squad.
+Planning queries (`clear_path`) run against query-only copies of the solids grown by
+the follower's radius; a squad gets one set of copies per distinct radius.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pymunk
 
-from pathfollow.agents.flock import Flock, obstacle_rows
 from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
 from pathfollow.base.motion import ScriptedPath
 from pathfollow.model.scenario import BoxShape, Scenario
+from pathfollow.model.substeps import BOUNDARY_RADIUS, substeps_for
+from pathfollow.nav.distance_field import wall_distance_field
 
 # Collision types and query categories.
 WALL, OBSTACLE, FOLLOWER = 1, 2, 3
 CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
-CAT_CLEARANCE, CAT_QUERY = 0b1000, 0b10000  # inflated query-only copies, and their queries
+CAT_QUERY = 0b1000  # the category of clearance queries
+FIRST_CLEARANCE_BIT = 4  # inflated copies for distinct radii take bits 4, 5, ...
+MAX_CLEARANCE_SETS = 28  # distinct follower radii with copies of their own (bits 4-31)
 SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
 WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
 OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
-CLEARANCE_FILTER = pymunk.ShapeFilter(categories=CAT_QUERY, mask=CAT_CLEARANCE)
-_CLEARANCE_SHAPE_FILTER = pymunk.ShapeFilter(categories=CAT_CLEARANCE, mask=CAT_QUERY)
 
-SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
-PENETRATION_BUDGET = 0.05  # units: max relative motion per substep (first-contact overlap)
 COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
-BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
-MAX_SUBSTEPS = 4096  # per dt: guard against absurd speed / thickness ratios
 CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a follower
 # in ordinary contact (depth <= 0.03) is still outside every inflated shape
 
 
-_NO_OTHERS = np.empty((0, 2))
-_NO_OTHERS.flags.writeable = False
+class CommandError(RuntimeError):
+    """A controller returned a command the physics must not see (NaN, inf, wrong shape).
+    An internal failure (exit 1), never the user's input."""
 
 
-def _others(poses: list[tuple[Vec, Vec]], i: int) -> np.ndarray:
-    if len(poses) == 1:
-        return _NO_OTHERS
-    arr = np.array([pose[0] for k, pose in enumerate(poses) if k != i])
-    arr.flags.writeable = False
-    return arr
+Grow = Callable[[float], pymunk.Shape]  # a solid's query copy, grown by the given units
 
 
-class CommandError(ValueError):
-    """A controller returned a command the physics must not see (NaN, inf, wrong shape)."""
+def _grown_segment(body: pymunk.Body, a: Vec, b: Vec, radius: float) -> Grow:
+    return lambda grow: pymunk.Segment(body, a, b, radius + grow)
 
 
-@dataclass(frozen=True)
-class Observation:
-    """Read-only snapshot a controller decides from. Arrays are not writeable."""
-
-    t: float  # s
-    follower: np.ndarray  # (2,) units
-    follower_velocity: np.ndarray  # (2,) units/s
-    player: np.ndarray  # (2,) units
-    player_velocity: np.ndarray  # (2,) units/s
-    obstacles: np.ndarray  # (M, 2) units, centres
-    obstacle_velocities: np.ndarray  # (M, 2) units/s
-    boids: np.ndarray  # (N, 2) units, the flock's positions
-    world: World  # for line-of-sight queries; controllers must not step it
-    others: np.ndarray = field(default_factory=lambda: _NO_OTHERS)  # (K, 2) squad mates
+def _grown_poly(body: pymunk.Body, vertices: list[Vec]) -> Grow:
+    return lambda grow: pymunk.Poly(body, vertices, radius=grow)
 
 
-def _min_half_width(vertices: tuple[Vec, ...]) -> float:
-    """Half the minimum width of a convex polygon (min over edges of the vertex spread)."""
-    best = math.inf
-    n = len(vertices)
-    for i in range(n):
-        (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
-        length = math.hypot(bx - ax, by - ay)
-        if length <= 0.0:
-            continue
-        spread = max(
-            abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
-        )
-        best = min(best, spread)
-    return best / 2.0
+def _grown_box(body: pymunk.Body, size: Vec) -> Grow:
+    return lambda grow: pymunk.Poly.create_box(body, size, radius=grow)
 
 
-def substeps_for(scenario: Scenario) -> int:
-    """Substeps per dt so no body moves more than a safe fraction of the thinnest feature."""
-    thin = [scenario.follower.radius, BOUNDARY_RADIUS]
-    for _, piece in scenario.wall_pieces():
-        if isinstance(piece, Capsule):
-            thin.append(piece.radius)
-        else:
-            thin.append(_min_half_width(piece.vertices))
-    fastest_obstacle = 0.0
-    for ob in scenario.obstacles:
-        fastest_obstacle = max(fastest_obstacle, ob.speed)
-        if isinstance(ob.shape, BoxShape):
-            thin.append(min(ob.shape.size) / 2.0)
-        else:
-            thin.append(ob.shape.radius)
-    closing_speed = scenario.follower.max_speed + fastest_obstacle  # units/s
-    limit = min(SAFE_FRACTION * min(thin), PENETRATION_BUDGET)  # units per substep
-    return max(1, min(MAX_SUBSTEPS, math.ceil(closing_speed * scenario.dt / limit - 1e-9)))
+def _grown_circle(body: pymunk.Body, radius: float) -> Grow:
+    return lambda grow: pymunk.Circle(body, radius + grow)
 
 
 class World:
     """One episode's physics. `step(command)` advances by exactly `scenario.dt`."""
 
-    def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
+    def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
-        self.rng = rng
         self.dt = scenario.dt
         self.substeps = substeps_for(scenario)
         self.h = scenario.dt / self.substeps  # s per substep
@@ -136,7 +86,9 @@ class World:
         self.space.gravity = (0.0, 0.0)
         self.space.collision_slop = COLLISION_SLOP
         self.shape_labels: dict[pymunk.Shape, str] = {}
-        self.inflation = max(0.0, scenario.follower.radius - CLEARANCE_SLACK)  # units
+        # One set of inflated query copies per distinct follower radius (units grown).
+        growths = sorted({max(0.0, f.radius - CLEARANCE_SLACK) for f in scenario.followers})
+        self.clearance_sets = growths[:MAX_CLEARANCE_SETS]
         self._build_walls()
         self._build_obstacles()
         self._build_followers()
@@ -147,9 +99,7 @@ class World:
         # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
         self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
         self._player_sample = self.player_script.sample(0.0)
-        self.flock = Flock(scenario, rng)
         self.player_command: tuple[float, float] | None = None  # set by drive_player
-        self._obstacle_rows = obstacle_rows(scenario, self.obstacle_positions())
         # Per-step measurements, refreshed by step().
         self.step_penetration = 0.0  # units, deepest overlap during the last step
         self.step_penetration_label = ""
@@ -176,31 +126,37 @@ class World:
         self.shape_labels[shape] = label
         self.space.add(shape)
 
-    def _add_clearance(self, shape: pymunk.Shape) -> None:
-        """A query-only copy grown by the follower radius: a ray against these is a
-        swept-disc test (Minkowski sum), one cheap `segment_query_first`."""
-        shape.sensor = True
-        shape.filter = _CLEARANCE_SHAPE_FILTER
-        self.space.add(shape)
+    def _add_clearance(self, make: Grow) -> None:
+        """Query-only copies of a solid, one grown by each follower radius in use
+        (`make(grow)` builds one): a ray against these is a swept-disc test (Minkowski
+        sum), one cheap `segment_query_first`. Copies of set k carry category bit k."""
+        for k, grow in enumerate(self.clearance_sets):
+            shape = make(grow)
+            shape.sensor = True
+            shape.filter = pymunk.ShapeFilter(
+                categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
+            )
+            self.space.add(shape)
 
     def _build_walls(self) -> None:
         static = self.space.static_body
-        grow = self.inflation
         for index, piece in self.scenario.wall_pieces():
             label = f"walls[{index}]"
             if isinstance(piece, Capsule):
-                self._add_static(pymunk.Segment(static, piece.a, piece.b, piece.radius), label)
-                self._add_clearance(pymunk.Segment(static, piece.a, piece.b, piece.radius + grow))
+                a, b, r = piece.a, piece.b, piece.radius
+                self._add_static(pymunk.Segment(static, a, b, r), label)
+                self._add_clearance(_grown_segment(static, a, b, r))
             elif isinstance(piece, ConvexPolygon):
-                self._add_static(pymunk.Poly(static, list(piece.vertices)), label)
-                self._add_clearance(pymunk.Poly(static, list(piece.vertices), radius=grow))
+                vertices = list(piece.vertices)
+                self._add_static(pymunk.Poly(static, vertices), label)
+                self._add_clearance(_grown_poly(static, vertices))
         w, h = self.scenario.size
         r = BOUNDARY_RADIUS
         corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
         for i in range(4):
             a, b = corners[i], corners[(i + 1) % 4]
             self._add_static(pymunk.Segment(static, a, b, r), "boundary")
-            self._add_clearance(pymunk.Segment(static, a, b, r + grow))
+            self._add_clearance(_grown_segment(static, a, b, r))
 
     def _build_obstacles(self) -> None:
         self.obstacle_scripts: list[ScriptedPath] = []
@@ -210,15 +166,16 @@ class World:
             body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             body.position = script.position(0.0)
             shape: pymunk.Shape
+            grown: Grow
             if isinstance(ob.shape, BoxShape):
                 body.angle = ob.shape.angle
-                shape = pymunk.Poly.create_box(body, ob.shape.size)
-                grown: pymunk.Shape = pymunk.Poly.create_box(
-                    body, ob.shape.size, radius=self.inflation
-                )
+                size = ob.shape.size
+                shape = pymunk.Poly.create_box(body, size)
+                grown = _grown_box(body, size)
             else:
-                shape = pymunk.Circle(body, ob.shape.radius)
-                grown = pymunk.Circle(body, ob.shape.radius + self.inflation)
+                radius = ob.shape.radius
+                shape = pymunk.Circle(body, radius)
+                grown = _grown_circle(body, radius)
             shape.collision_type = OBSTACLE
             shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
             shape.friction = 0.0
@@ -234,7 +191,7 @@ class World:
         self.follower_bodies: list[pymunk.Body] = []
         self.follower_shapes: list[pymunk.Shape] = []
         self.follower_index: dict[pymunk.Shape, int] = {}
-        for i, f in enumerate(self.scenario.squad):
+        for i, f in enumerate(self.scenario.followers):
             body = pymunk.Body(mass=1.0, moment=math.inf)
             body.position = f.position
             shape = pymunk.Circle(body, f.radius)
@@ -247,10 +204,20 @@ class World:
             self.follower_shapes.append(shape)
             self.follower_index[shape] = i
         self.follower_body = self.follower_bodies[0]
-        self.follower_shape = self.follower_shapes[0]
-        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in self.scenario.squad]
-        self.max_speeds = [f.max_speed for f in self.scenario.squad]
-        self.max_speed = self.max_speeds[0]
+        squad = self.scenario.followers
+        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
+        self.max_speeds = [f.max_speed for f in squad]
+        # Follower i's clearance queries: the filter of its radius's copies, or None
+        # when the squad has more distinct radii than sets (then an exact swept test).
+        self.query_filters: list[pymunk.ShapeFilter | None] = []
+        for f in squad:
+            grow = max(0.0, f.radius - CLEARANCE_SLACK)
+            k = self.clearance_sets.index(grow) if grow in self.clearance_sets else -1
+            self.query_filters.append(
+                None
+                if k < 0
+                else pymunk.ShapeFilter(categories=CAT_QUERY, mask=1 << (FIRST_CLEARANCE_BIT + k))
+            )
 
     # ------------------------------------------------------------------ collisions
 
@@ -291,9 +258,6 @@ class World:
     def t(self) -> float:
         """Simulated time, s. Computed from the step count so it never drifts."""
         return self.steps * self.dt
-
-    def _validated(self, command: Any) -> tuple[float, float]:
-        return self._validated_velocity(command, self.max_speed)
 
     @staticmethod
     def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
@@ -397,9 +361,6 @@ class World:
             self._player_sample = self.player_script.sample(t1)
         else:
             self._player_sample = self._driven_player(*self.player_command)
-        if samples:
-            self._obstacle_rows[:, 1:3] = [sample[:2] for sample in samples]
-        self.flock.step(self.dt, self.follower_position, self.player_position, self._obstacle_rows)
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
@@ -416,7 +377,7 @@ class World:
         x, y, _, _, _ = self._player_sample
         nx, ny = x + vx * self.dt, y + vy * self.dt
         radius = self.scenario.player.radius
-        field = self.flock.field
+        field = wall_distance_field(self.scenario)
         inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
         if inside and (vx or vy):
             return nx, ny, vx, vy, -1
@@ -458,7 +419,7 @@ class World:
     def target_of(self, i: int) -> Vec:
         """Follower i's target: the player, or its formation slot beside the player."""
         px, py, _, _, _ = self._player_sample
-        offset = self.scenario.squad[i].offset
+        offset = self.scenario.followers[i].offset
         return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
     @property
@@ -469,29 +430,22 @@ class World:
     def obstacle_positions(self) -> list[Vec]:
         return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
 
-    def observe(self, i: int = 0) -> Observation:
-        """Follower i's view: itself as `follower`, its target as `player`, the rest of
-        the squad as `others`."""
-        (fx, fy), (fvx, fvy) = self._poses[i]
-        (px, py), (_, _, pvx, pvy, _) = self.target_of(i), self._player_sample
-        agents = np.array((fx, fy, fvx, fvy, px, py, pvx, pvy))
-        agents.flags.writeable = False
-        samples = np.array(self._obstacle_samples, dtype=np.float64).reshape(-1, 5)
-        samples.flags.writeable = False
-        boids = self.flock.positions()
-        boids.flags.writeable = False
-        return Observation(
-            t=self.t,
-            follower=agents[0:2],
-            follower_velocity=agents[2:4],
-            player=agents[4:6],
-            player_velocity=agents[6:8],
-            obstacles=samples[:, 0:2],
-            obstacle_velocities=samples[:, 2:4],
-            boids=boids,
-            world=self,
-            others=_others(self._poses, i),
-        )
+    def follower_pose(self, i: int) -> tuple[Vec, Vec]:
+        """Follower i's position (units) and velocity (units/s) at the end of the last step."""
+        return self._poses[i]
+
+    @property
+    def player_velocity(self) -> Vec:
+        _, _, vx, vy, _ = self._player_sample
+        return (vx, vy)
+
+    def obstacle_states(self) -> list[tuple[float, float, float, float]]:
+        """Each obstacle's (x, y, vx, vy) now, units and units/s."""
+        return [(x, y, vx, vy) for x, y, vx, vy, _ in self._obstacle_samples]
+
+    def sensing(self, i: int) -> FollowerSensing:
+        """The read-only queries follower i's controller may make."""
+        return FollowerSensing(self, i)
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
         """True when a disc of `radius` swept from a to b touches no wall (nor obstacle).
@@ -516,17 +470,42 @@ class World:
                 return False
         return True
 
-    def clear_path(self, a: Vec, b: Vec) -> bool:
-        """True when the follower's disc can move straight from a to b without touching a
-        wall or a moving obstacle (as they are now). One ray against the inflated copies.
+    def clear_path(self, a: Vec, b: Vec, follower: int = 0) -> bool:
+        """True when follower `follower`'s disc can move straight from a to b without
+        touching a wall or a moving obstacle (as they are now). One ray against the
+        copies inflated by its radius.
 
         A start already inside an inflated shape (the follower pressed deeper than
         CLEARANCE_SLACK into something) counts as blocked.
         """
-        return self.space.segment_query_first(a, b, 0.0, CLEARANCE_FILTER) is None
+        flt = self.query_filters[follower]
+        if flt is None:
+            grow = max(0.0, self.scenario.followers[follower].radius - CLEARANCE_SLACK)
+            return self.line_of_sight(a, b, grow)
+        return self.space.segment_query_first(a, b, 0.0, flt) is None
 
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
         reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
         info = self.space.point_query_nearest(p, reach, SOLID_FILTER)
         return math.inf if info is None else float(info.distance)
+
+
+class FollowerSensing:
+    """The `Sensing` view of one follower (pathfollow.agents.observation.Sensing): the
+    world's queries with the follower's own radius, and nothing that changes it."""
+
+    __slots__ = ("_follower", "_world")
+
+    def __init__(self, world: World, follower: int) -> None:
+        self._world = world
+        self._follower = follower
+
+    def clear_path(self, a: Vec, b: Vec) -> bool:
+        return self._world.clear_path(a, b, self._follower)
+
+    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
+        return self._world.line_of_sight(a, b, radius, obstacles)
+
+    def clearance(self, p: Vec) -> float:
+        return self._world.clearance(p)

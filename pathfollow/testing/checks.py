@@ -25,18 +25,14 @@ from typing import Any
 
 from pathfollow.base.geometry import Piece, Vec, detour_lower_bound
 from pathfollow.episode.metrics import EpisodeResult, Recorder
-from pathfollow.episode.runner import FrameOptions, controller_for, run_episode
+from pathfollow.episode.runner import FrameOptions, run_episode
+from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Expect, Scenario, load_scenario
 
 DEFAULT_EXPECT = Expect()
 
 
 # ----------------------------------------------------------------------------- geometry
-
-
-def obstacle_positions_at(scenario: Scenario, t: float) -> list[Vec]:
-    """Where each moving obstacle's script puts it at time t (the world snaps to these)."""
-    return [ob.script().position(t) for ob in scenario.obstacles]
 
 
 def solid_pieces(
@@ -62,7 +58,7 @@ AUDIT_TOLERANCE = 0.1  # units: overlap granted before a sampled path counts as 
 def step_reach(scenario: Scenario, dt: float) -> float:
     """Units any follower can travel in `dt`: the fastest follower plus the fastest
     obstacle (a kinematic obstacle can carry a follower along), with 1 % slack."""
-    fastest = max(f.max_speed for f in scenario.squad)
+    fastest = max(f.max_speed for f in scenario.followers)
     carried = max((ob.speed for ob in scenario.obstacles), default=0.0)
     return (fastest + carried) * dt * 1.01 + 1e-9
 
@@ -101,7 +97,7 @@ def centre_hits(
     """The wall follower `follower`'s centre went through moving from before to after
     in one step of `dt` (default the scenario's)."""
     reach = step_reach(scenario, scenario.dt if dt is None else dt)
-    radius = scenario.squad[follower].radius
+    radius = scenario.followers[follower].radius
     return _passed_through(solid_pieces(scenario, None), before, after, radius, reach)
 
 
@@ -122,7 +118,7 @@ def deepest_overlap(
 ) -> tuple[float, str | None]:
     """Deepest overlap (units) of a follower disc at `at` with any wall, obstacle or the
     boundary, and what it overlaps."""
-    r = scenario.follower.radius if radius is None else radius
+    r = scenario.followers[0].radius if radius is None else radius
     return _deepest(solid_pieces(scenario, obstacle_positions), scenario.size, at, r)
 
 
@@ -160,7 +156,7 @@ def audit_trace(scenario: Scenario, trace: Recorder | str | Path) -> TraceAudit:
     """Penetration and tunnelling of every follower of a trace, from geometry alone."""
     columns, rows = _trace_columns(trace)
     index = {name: i for i, name in enumerate(columns)}
-    squad = scenario.squad
+    squad = scenario.followers
     xy = [(index["follower_x"], index["follower_y"])] + [
         (index[f"follower{i}_x"], index[f"follower{i}_y"]) for i in range(1, len(squad))
     ]
@@ -215,6 +211,7 @@ class CheckedEpisode:
     result: EpisodeResult
     recorder: Recorder
     failures: list[Failure] = field(default_factory=list)
+    choice: str | None = None  # the controller override it ran with (None: each its own)
 
     @property
     def label(self) -> str:
@@ -240,14 +237,20 @@ def check(
     failures = []
     end = result.sim_time
     if expect.reached and not result.reached:
-        failures.append(
-            Failure(
-                "reached",
-                f"not reached within {end:.2f} s (final distance {result.final_distance:.2f} "
-                f"units, reach {scenario.follower.reach_distance:g})",
-                end,
+        if len(scenario.followers) == 1:
+            detail = (
+                f"final distance {result.final_distance:.2f} units, "
+                f"reach {scenario.followers[0].reach_distance:g}"
             )
-        )
+        else:
+            late = [
+                f"followers[{i}] ({m['controller']}) {m['final_distance']:.2f} units "
+                f"of reach {f.reach_distance:g}"
+                for i, (m, f) in enumerate(zip(result.followers, scenario.followers, strict=True))
+                if m["final_distance"] > f.reach_distance
+            ]
+            detail = "not within reach at the end: " + ", ".join(late or ["none at once"])
+        failures.append(Failure("reached", f"not reached within {end:.2f} s ({detail})", end))
     if not expect.reached and result.reached:
         failures.append(
             Failure(
@@ -295,10 +298,10 @@ def run_checked(
 ) -> CheckedEpisode:
     """Run one episode (to the end when expectations need it) and check it."""
     expect = expectations_of(scenario, **expectations)
-    name = controller_for(scenario, controller).name
+    label = squad_label(controller_names_for(scenario, controller))
     seed = scenario.seed if seed is None else seed
-    result, recorder = run_episode(scenario, name, seed)
-    checked = CheckedEpisode(scenario, name, seed, result, recorder)
+    result, recorder = run_episode(scenario, controller, seed)  # None: each follower its own
+    checked = CheckedEpisode(scenario, label, seed, result, recorder, choice=controller)
     checked.failures = check(scenario, result, recorder, expect)
     return checked
 
@@ -323,28 +326,21 @@ def run_and_check(
     return checked.result
 
 
-def cases(scenario: Scenario) -> list[tuple[str, int]]:
-    """(controller, seed) pairs an [expect] table asks for, in file order."""
-    expect = scenario.expect or DEFAULT_EXPECT
-    names = list(expect.controllers) or [controller_for(scenario, None).name]
-    seeds = list(expect.seeds) or [scenario.seed]
-    return [(c, s) for c in names for s in seeds]
-
-
 # ----------------------------------------------------------------------------- pictures
 
 
 def write_artifacts(checked: CheckedEpisode, directory: Path, fps: float = 20.0) -> list[Path]:
     """Re-run a failed episode (runs are deterministic) and write a PNG of its worst
     moment and a GIF of the whole episode; returns their paths."""
-    from pathfollow.viz import render
+    from pathfollow.viz.frames import GifWriter
+    from pathfollow.viz.raster import Renderer
 
     scenario = checked.scenario
     moment = checked.failures[0].moment if checked.failures else checked.result.sim_time
     worst_step = min(round(moment / scenario.dt), checked.result.steps)
     every = max(1, round(1.0 / (fps * scenario.dt)))
-    renderer = render.Renderer(scenario)
-    gif = render.GifWriter(renderer.size, every * scenario.dt)
+    renderer = Renderer(scenario)
+    gif = GifWriter(renderer.size, every * scenario.dt)
     directory.mkdir(parents=True, exist_ok=True)
     stem = f"{Path(scenario.source).stem}-{checked.controller}-seed{checked.seed}"
     png = directory / f"{stem}-worst.png"
@@ -360,6 +356,6 @@ def write_artifacts(checked: CheckedEpisode, directory: Path, fps: float = 20.0)
         if step % every == 0 or frame.finished:
             gif.add(renderer.indexed_bytes())
 
-    run_episode(scenario, checked.controller, checked.seed, frames=FrameOptions(sink, 1))
+    run_episode(scenario, checked.choice, checked.seed, frames=FrameOptions(sink, 1))
     gif.save(gif_path)
     return [png, gif_path]

@@ -4,11 +4,13 @@
 `[tool.pytest.ini_options]`, collects every scenario file given (a directory: every
 *.toml under it). Like `testpaths`, the ini's list applies in full when pytest is run
 with no path arguments; with paths, only the scenario files under them are checked.
-Each scenario x controller x seed of its `[expect]` table (format
-v1.2; a file without one is checked with the defaults: reached, penetration <= 0.1, no
-tunnelling) is one test item, `doorway.toml::pf::seed0`. A failing item reports each
-failed expectation with its measured value and writes a PNG of the worst moment and a
-GIF of the episode into `--pathfollow-artifacts` (default `.pathfollow-failures/`).
+Each case of its `[expect]` table, controller choice x seed (format v1.2; a file
+without one is checked with the defaults: reached, penetration <= 0.1, no tunnelling;
+pathfollow.testing.scenario_cases), is one test item, `doorway.toml::pf::seed0`, or
+`squad.toml::pf+astar::seed0` for a squad whose followers keep their own controllers.
+A failing item reports each failed expectation with its measured value and writes a PNG
+of the worst moment and a GIF of the episode into `--pathfollow-artifacts` (default
+`.pathfollow-failures/`).
 An invalid scenario file is one failing item showing the loader's message.
 
 A scenario file inside pytest's own walk is collected there (so
@@ -16,17 +18,27 @@ A scenario file inside pytest's own walk is collected there (so
 `pytest_collection_modifyitems` (tryfirst), before `-k`, `-m`, `--lf` and pytest-xdist
 see the list, so all of them apply; every xdist worker builds the same items in the
 same order.
+
+Start-up: pytest imports this module (the pytest11 entry point) in every run of every
+project that has pathfollow installed, so it imports nothing of pathfollow at import
+time or while options are parsed (only pathfollow.base.errors). Collecting a scenario
+file imports the loader (pathfollow.model); the simulation (numba, pymunk, pygame) is
+imported only when an item runs.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from pathfollow.model.scenario import Scenario, ScenarioError, load_scenario
+from pathfollow.base.errors import InputError
+
+if TYPE_CHECKING:
+    from pathfollow.model.scenario import Scenario
+    from pathfollow.testing.scenario_cases import Case
 
 DEFAULT_ARTIFACTS = ".pathfollow-failures"
 
@@ -120,30 +132,31 @@ def _items(node: pytest.Collector) -> Iterator[pytest.Item]:
 
 class ScenarioFile(pytest.File):
     def collect(self) -> Iterator[pytest.Item | pytest.Collector]:
-        from pathfollow.testing.checks import cases
+        from pathfollow.model.scenario import load_scenario
+        from pathfollow.testing.scenario_cases import cases  # light: the model layer only
 
         try:
             scenario = load_scenario(self.path)
-        except ScenarioError as exc:
+        except InputError as exc:
             yield InvalidScenario.from_parent(self, name="invalid", problems=str(exc))
             return
-        by_controller: dict[str, list[int]] = {}
-        for controller, seed in cases(scenario):
-            by_controller.setdefault(controller, []).append(seed)
-        for controller, seeds in by_controller.items():
-            yield ControllerCases.from_parent(self, name=controller, scenario=scenario, seeds=seeds)
+        by_label: dict[str, list[Case]] = {}
+        for case in cases(scenario):
+            by_label.setdefault(case.label, []).append(case)
+        for label, group in by_label.items():
+            yield ControllerCases.from_parent(self, name=label, scenario=scenario, cases=group)
 
 
 class ControllerCases(pytest.Collector):
-    def __init__(self, *, scenario: Scenario, seeds: list[int], **kwargs: Any) -> None:
+    def __init__(self, *, scenario: Scenario, cases: list[Case], **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.scenario = scenario
-        self.seeds = seeds
+        self.cases = cases
 
     def collect(self) -> Iterator[pytest.Item]:
-        for seed in self.seeds:
+        for case in self.cases:
             yield ScenarioCase.from_parent(
-                self, name=f"seed{seed}", scenario=self.scenario, controller=self.name, seed=seed
+                self, name=f"seed{case.seed}", scenario=self.scenario, case=case
             )
 
 
@@ -152,16 +165,15 @@ class ScenarioCheckFailed(Exception):
 
 
 class ScenarioCase(pytest.Item):
-    def __init__(self, *, scenario: Scenario, controller: str, seed: int, **kwargs: Any) -> None:
+    def __init__(self, *, scenario: Scenario, case: Case, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.scenario = scenario  # loaded once at collection
-        self.controller = controller
-        self.seed = seed
+        self.case = case
 
     def runtest(self) -> None:
         from pathfollow.testing.checks import run_checked, write_artifacts
 
-        checked = run_checked(self.scenario, self.controller, self.seed)
+        checked = run_checked(self.scenario, self.case.controller, self.case.seed)
         if not checked.failures:
             return
         lines = [checked.message()]
@@ -180,7 +192,7 @@ class ScenarioCase(pytest.Item):
 
     def reportinfo(self) -> tuple[Path, int | None, str]:
         # The domain must not hold the file name: pytest turns its dots into "::".
-        return self.path, None, f"{self.controller}::seed{self.seed}"
+        return self.path, None, f"{self.case.label}::seed{self.case.seed}"
 
 
 class InvalidScenario(pytest.Item):

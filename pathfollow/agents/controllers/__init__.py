@@ -11,6 +11,12 @@ from pathfollow.agents.controllers.direct import DirectController
 from pathfollow.agents.controllers.dpc import DpcController
 from pathfollow.agents.controllers.orca import OrcaController
 from pathfollow.agents.controllers.potential import PAPER, PotentialFieldController
+from pathfollow.base.errors import InputError
+from pathfollow.model.controller_names import (
+    CONTROLLER_NAMES,
+    DEFAULT_CONTROLLER,
+    OPTIONAL_CONTROLLERS,
+)
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
     "astar": AStarController,
@@ -23,30 +29,30 @@ _REGISTRY: dict[str, Callable[[], Controller]] = {
 ORCA_AVAILABLE = importlib.util.find_spec("pyrvo") is not None
 if ORCA_AVAILABLE:
     _REGISTRY["astar-orca"] = OrcaController
-
-# The best controller we have; `run` uses it when neither the file nor a flag names one.
-DEFAULT_CONTROLLER = "pf"
-
-
-class UnknownControllerError(ValueError):
-    pass
+assert set(_REGISTRY) <= set(CONTROLLER_NAMES), "register every name in controller_names.py"
 
 
 def controller_names() -> list[str]:
+    """The controllers this installation can run (astar-orca needs pathfollow[orca])."""
     return sorted(_REGISTRY)
 
 
 def make_controller(name: str) -> Controller:
+    """A new controller by name; an unknown or unavailable name is the user's mistake."""
     try:
         factory = _REGISTRY[name]
     except KeyError:
-        if name == "astar-orca":
-            raise UnknownControllerError(
-                "astar-orca needs the optional extra: pip install 'pathfollow[orca]'"
+        if name in OPTIONAL_CONTROLLERS:
+            extra = OPTIONAL_CONTROLLERS[name]
+            raise InputError.message(
+                f"{name} needs the optional extra: pip install 'pathfollow[{extra}]'"
             ) from None
         valid = ", ".join(controller_names())
-        raise UnknownControllerError(f"unknown controller {name!r} (valid: {valid})") from None
+        raise InputError.message(f"unknown controller {name!r} (valid: {valid})") from None
     return factory()
+
+
+UnknownControllerError = InputError  # the name callers used; the one input-error type
 
 
 __all__ = [

@@ -26,10 +26,10 @@ import time
 import numpy as np
 
 from pathfollow.agents.controllers.base import agent_points, seek
+from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navgrid import Grid, WorldGrid
-from pathfollow.sim.world import Observation, World
 
 DEFAULT_CELL = 0.5  # units
 REPLAN_S = 0.5  # s between periodic replans
@@ -45,11 +45,11 @@ class AStarController:
         self.waypoints: list[Vec] = []
         self.replan_ms: list[float] = []  # wall-clock cost of every replan
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
-        self.scenario = scenario
-        self.grids = WorldGrid(scenario, self.cell, clearance=scenario.follower.radius)
-        self.max_speed = scenario.follower.max_speed
-        self.reach = scenario.follower.radius  # units: a waypoint counts as passed
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        me = scenario.followers[follower]
+        self.grids = WorldGrid(scenario, self.cell, clearance=me.radius)
+        self.max_speed = me.max_speed
+        self.reach = me.radius  # units: a waypoint counts as passed
         self.waypoints = []
         self.path_cells = np.empty(0, dtype=np.int64)
         self.goal_cell = -1
@@ -62,7 +62,7 @@ class AStarController:
         return {"waypoint": self.waypoints[0] if self.waypoints else None, "force": self.command}
 
     def act(self, obs: Observation) -> Vec:
-        world = obs.world
+        world = obs.sensing
         f, p = agent_points(obs)
         if world.clear_path(f, p):
             self.waypoints = []
@@ -75,7 +75,7 @@ class AStarController:
 
     # ------------------------------------------------------------------ planning
 
-    def _needs_replan(self, t: float, f: Vec, p: Vec, world: World, obstacles: list[Vec]) -> bool:
+    def _needs_replan(self, t: float, f: Vec, p: Vec, world: Sensing, obstacles: list[Vec]) -> bool:
         if not self.waypoints or t >= self.next_replan or self.grid is None:
             return True
         if self.grid.cell_of(p) != self.goal_cell:
@@ -86,7 +86,7 @@ class AStarController:
                 return True
         return not world.clear_path(f, self.waypoints[0])
 
-    def _replan(self, t: float, f: Vec, p: Vec, world: World, obstacles: list[Vec]) -> None:
+    def _replan(self, t: float, f: Vec, p: Vec, world: Sensing, obstacles: list[Vec]) -> None:
         t0 = time.perf_counter()
         grid = self.grids.grid(obstacles)
         start, goal = grid.nearest_free(f), grid.nearest_free(p)
@@ -99,7 +99,7 @@ class AStarController:
         if cells.size == 0:
             self.waypoints = [p]
 
-    def _smooth(self, f: Vec, points: list[Vec], world: World) -> list[Vec]:
+    def _smooth(self, f: Vec, points: list[Vec], world: Sensing) -> list[Vec]:
         """String pulling: from each anchor keep only the farthest point still in sight."""
         out: list[Vec] = []
         anchor, i = f, 0
@@ -111,7 +111,7 @@ class AStarController:
             anchor, i = points[j], j + 1
         return out
 
-    def _look_ahead(self, f: Vec, world: World) -> Vec | None:
+    def _look_ahead(self, f: Vec, world: Sensing) -> Vec | None:
         wps = self.waypoints
         while len(wps) > 1 and math.dist(f, wps[0]) <= self.reach:
             wps.pop(0)

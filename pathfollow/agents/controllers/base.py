@@ -1,7 +1,7 @@
 """The controller protocol: `reset` once per episode, then `act` once per control tick.
 
 One algorithm per file behind one small base class, as in python-pathfinding and
-PythonRobotics (design.md, "Style"). A controller returns the follower's desired
+PythonRobotics. A controller returns the follower's desired
 velocity in units/s; the world clips it to `follower.max_speed` and rejects non-finite
 values before they reach the physics.
 """
@@ -13,9 +13,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.sim.world import Observation
 
 
 @runtime_checkable
@@ -24,8 +24,9 @@ class Controller(Protocol):
 
     name: str
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
-        """Prepare for a new episode. `rng` is the episode's generator (or a child of it)."""
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        """Prepare for a new episode, driving `scenario.followers[follower]` (its radius,
+        speed and start). `rng` is this controller's child of the episode's generator."""
 
     def act(self, obs: Observation) -> Vec:
         """Return the desired follower velocity (vx, vy) in units/s."""

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.sim.world import Observation
 
 
 class DirectController:
@@ -24,7 +24,7 @@ class DirectController:
         self.k_attract = 1.0  # 1/s
         self.command: Vec = (0.0, 0.0)
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
         self.k_attract = scenario.potential.k_attract
         self.command = (0.0, 0.0)
 

@@ -35,10 +35,10 @@ import numpy as np
 
 from pathfollow.agents.controllers.base import agent_points, seek
 from pathfollow.agents.controllers.recovery import StallWatch, visible_path_point
+from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navfield import NavigationField
-from pathfollow.sim.world import Observation, World
 
 LINK_RADIUS = 5.0  # units
 MAX_LINKS = 32  # links per chain at most
@@ -51,11 +51,12 @@ class DpcController:
         self.chain: list[Vec] = []
         self.command: Vec = (0.0, 0.0)
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
-        self.max_speed = scenario.follower.max_speed
-        self.radius = scenario.follower.radius
-        self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
-        self.stall = StallWatch(near=2.0 * scenario.follower.radius)
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        me = scenario.followers[follower]
+        self.max_speed = me.max_speed
+        self.radius = me.radius
+        self.nav = NavigationField(scenario, clearance=me.radius)
+        self.stall = StallWatch(near=2.0 * me.radius)
         self.chain = []
         self.command = (0.0, 0.0)
 
@@ -63,7 +64,7 @@ class DpcController:
         return {"waypoint": self.chain[0] if self.chain else None, "force": self.command}
 
     def act(self, obs: Observation) -> Vec:
-        world = obs.world
+        world = obs.sensing
         f, p = agent_points(obs)
         t = obs.t
         if self.stall.update(t, math.dist(f, p)):
@@ -82,7 +83,7 @@ class DpcController:
         return self.command
 
 
-def build_chain(boids: np.ndarray, world: World, f: Vec, p: Vec, reach: float) -> list[Vec]:
+def build_chain(boids: np.ndarray, world: Sensing, f: Vec, p: Vec, reach: float) -> list[Vec]:
     """The particle chain from f toward p through visible boids (see the module doc)."""
     chain: list[Vec] = []
     if boids.shape[0] == 0:

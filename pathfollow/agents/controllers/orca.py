@@ -46,9 +46,10 @@ import math
 import numpy as np
 
 from pathfollow.agents.controllers.astar import AStarController
+from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Capsule, Piece, Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.sim.world import BOUNDARY_RADIUS, Observation
+from pathfollow.model.substeps import BOUNDARY_RADIUS
 
 NEIGHBOUR_DIST = 5.0  # units
 MAX_NEIGHBOURS = 10  # agents
@@ -98,21 +99,21 @@ class OrcaController:
         self.planner = AStarController()
         self.command: Vec = (0.0, 0.0)
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
         import pyrvo
 
-        self.planner.reset(scenario, rng)
-        follower = scenario.follower
+        self.planner.reset(scenario, follower, rng)
+        me = scenario.followers[follower]
         sim = pyrvo.RVOSimulator()
         sim.set_time_step(scenario.dt)
         sim.add_agent(
-            list(follower.position),
+            list(me.position),
             NEIGHBOUR_DIST,
             MAX_NEIGHBOURS,
             TIME_HORIZON,
             TIME_HORIZON_OBST,
-            follower.radius + RADIUS_MARGIN,
-            follower.max_speed,
+            me.radius + RADIUS_MARGIN,
+            me.max_speed,
         )
         for ob in scenario.obstacles:
             sim.add_agent(
@@ -124,13 +125,26 @@ class OrcaController:
                 ob.shape.bounding_radius,
                 max(ob.speed, 1e-6),
             )
+        # Squad mates are agents too (they heed nobody here: their own controllers
+        # steer them), placed from the observation's `others` each step.
+        self.mates = [f for k, f in enumerate(scenario.followers) if k != follower]
+        for mate in self.mates:
+            sim.add_agent(
+                list(mate.position),
+                NEIGHBOUR_DIST,
+                0,
+                TIME_HORIZON,
+                TIME_HORIZON_OBST,
+                mate.radius,
+                mate.max_speed,
+            )
         for _, piece in scenario.wall_pieces():
             sim.add_obstacle([list(v) for v in piece_polygon(piece)])
         for polygon in boundary_polygons(scenario.size):
             sim.add_obstacle([list(v) for v in polygon])
         sim.process_obstacles()
         self.sim = sim
-        self.max_speed = follower.max_speed  # units/s
+        self.max_speed = me.max_speed  # units/s
         self.command = (0.0, 0.0)
 
     def debug(self) -> dict[str, Vec | None]:
@@ -150,6 +164,11 @@ class OrcaController:
             sim.set_agent_position(i + 1, [float(p[0]), float(p[1])])
             sim.set_agent_velocity(i + 1, velocity)
             sim.set_agent_pref_velocity(i + 1, velocity)
+        first_mate = 1 + len(obs.obstacles)
+        for k, p in enumerate(obs.others):
+            sim.set_agent_position(first_mate + k, [float(p[0]), float(p[1])])
+            sim.set_agent_velocity(first_mate + k, [0.0, 0.0])
+            sim.set_agent_pref_velocity(first_mate + k, [0.0, 0.0])
         sim.do_step()
         chosen = sim.get_agent_velocity(0)
         vx, vy = float(chosen.x), float(chosen.y)

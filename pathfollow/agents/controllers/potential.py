@@ -5,7 +5,7 @@ toward its target by the attractive force of Khatib's potential field, F_att = k
 (eq. 2). The player carries a field of radius 30 split into areas (rings) 5 wide; boids
 and the follower are classified by ring. When an obstacle lies on the way (a swept
 line-of-sight test of the follower's disc against walls and moving obstacles,
-`World.clear_path`), the follower considers the boids in its ring or closer; for boid A,
+`Sensing.clear_path`), the follower considers the boids in its ring or closer; for boid A,
 follower B and player C the angle beta at B comes from the law of cosines (eq. 3),
 cos(beta) = (a^2 + c^2 - b^2) / (2 a c) with a = |BC|, b = |CA|, c = |AB|; the boids are
 sorted by beta and one becomes the tentative target. Attraction toward the player
@@ -51,10 +51,10 @@ import numpy as np
 
 from pathfollow.agents.controllers.base import agent_points, seek
 from pathfollow.agents.controllers.recovery import StallWatch, visible_path_point
+from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navfield import NavigationField
-from pathfollow.sim.world import Observation, World
 
 REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
 MAX_VISIBILITY_CHECKS = 48  # boid line-of-sight tests per waypoint choice
@@ -89,23 +89,23 @@ class PotentialFieldController:
 
     # ------------------------------------------------------------------ episode
 
-    def reset(self, scenario: Scenario, rng: np.random.Generator) -> None:
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        me = scenario.followers[follower]
         pot = scenario.potential
         self.k1 = pot.k_attract  # 1/s
         self.field_radius = pot.radius  # units
         self.ring_width = pot.range  # units
-        self.radius = scenario.follower.radius
-        self.max_speed = scenario.follower.max_speed
-        self.reach_waypoint = scenario.follower.radius  # units
+        self.radius = me.radius
+        self.max_speed = me.max_speed
+        self.reach_waypoint = me.radius  # units
         self.waypoint = None
         self.waypoint_boid = -1  # index of the chased boid (pf-paper)
         self.next_review = 0.0
         self.stall = StallWatch(near=2.0 * self.reach_waypoint)
         self.command = (0.0, 0.0)
-        self.rng = rng
         self.nav: NavigationField | None = None
         if self.options.cost_to_go or self.options.stall_recovery:
-            self.nav = NavigationField(scenario, clearance=scenario.follower.radius)
+            self.nav = NavigationField(scenario, clearance=me.radius)
         reach = []  # units: centre distance at which an obstacle touches our margin
         for ob in scenario.obstacles:
             reach.append(ob.shape.bounding_radius + self.radius + AVOID_MARGIN)
@@ -135,7 +135,7 @@ class PotentialFieldController:
     # ------------------------------------------------------------------ decisions
 
     def act(self, obs: Observation) -> Vec:
-        world = obs.world
+        world = obs.sensing
         f, p = agent_points(obs)
         t = obs.t
         if world.clear_path(f, p):
@@ -165,7 +165,7 @@ class PotentialFieldController:
 
     # pf-paper: chase the boid with the largest beta -----------------------------
 
-    def _update_boid_waypoint(self, obs: Observation, world: World, f: Vec, p: Vec) -> None:
+    def _update_boid_waypoint(self, obs: Observation, world: Sensing, f: Vec, p: Vec) -> None:
         boids = obs.boids
         i = self.waypoint_boid
         if 0 <= i < boids.shape[0]:
@@ -180,7 +180,7 @@ class PotentialFieldController:
         else:
             self.waypoint = None
 
-    def _largest_beta_boid(self, boids: np.ndarray, world: World, f: Vec, p: Vec) -> int:
+    def _largest_beta_boid(self, boids: np.ndarray, world: Sensing, f: Vec, p: Vec) -> int:
         if boids.shape[0] == 0:
             return -1
         to_player = np.hypot(boids[:, 0] - p[0], boids[:, 1] - p[1])  # b = |CA|
@@ -197,7 +197,7 @@ class PotentialFieldController:
     # pf: fixed waypoints ranked by cost-to-go -----------------------------------
 
     def _update_fixed_waypoint(
-        self, obs: Observation, world: World, f: Vec, p: Vec, t: float, recovering: bool
+        self, obs: Observation, world: Sensing, f: Vec, p: Vec, t: float, recovering: bool
     ) -> None:
         wp = self.waypoint
         keep = (
@@ -213,7 +213,7 @@ class PotentialFieldController:
         self.waypoint = self._best_point(obs, world, f, p, boids=use_boids)
 
     def _best_point(
-        self, obs: Observation, world: World, f: Vec, p: Vec, boids: bool
+        self, obs: Observation, world: Sensing, f: Vec, p: Vec, boids: bool
     ) -> Vec | None:
         """The visible point with the lowest estimated cost |F - A| + cost(A).
 
@@ -253,7 +253,7 @@ class PotentialFieldController:
 
     # moving obstacles -----------------------------------------------------------
 
-    def _avoid_moving(self, obs: Observation, world: World, f: Vec, desired: Vec) -> Vec:
+    def _avoid_moving(self, obs: Observation, world: Sensing, f: Vec, desired: Vec) -> Vec:
         # Cheap scalar check of the desired velocity first: most ticks end here.
         reach_all = self.obstacle_reach
         near: list[int] = []

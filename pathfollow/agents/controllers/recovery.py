@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from collections import deque
 
+from pathfollow.agents.observation import Sensing
 from pathfollow.base.geometry import Vec
 from pathfollow.nav.navfield import NavigationField
-from pathfollow.sim.world import World
 
 STALL_WINDOW_S = 1.5  # s
 STALL_PROGRESS = 0.5  # units the distance to the player must shrink per window
@@ -47,7 +47,7 @@ class StallWatch:
         return False
 
 
-def visible_path_point(nav: NavigationField, world: World, f: Vec, p: Vec) -> Vec | None:
+def visible_path_point(nav: NavigationField, world: Sensing, f: Vec, p: Vec) -> Vec | None:
     """The farthest visible point of the downhill path from f toward p (cell centres).
 
     Scans from the follower until the path goes out of sight; a farther visible point

@@ -1,0 +1,146 @@
+"""`pathfollow bench` and `pathfollow stress`: many episodes.
+
+Everything a bench needs is checked before the first episode: flag combinations,
+output directories, controller names and every scenario. `--resume` conflicts in the
+manifest or results file are raised as InputError by pathfollow.experiments.bench; any
+other exception during a bench (a ValueError included) is an internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from pathfollow.base.errors import InputError
+from pathfollow.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, check_writable_dir
+
+RESUME_CONFLICTS = ("scenarios", "controllers", "boids", "runs", "seed", "latency", "out")
+
+
+def _check_executor(args: argparse.Namespace) -> None:
+    if args.executor != "dask":
+        return
+    if importlib.util.find_spec("distributed") is None:
+        raise InputError.message(
+            "--executor dask needs the optional extra: pip install 'pathfollow[dask]'"
+        )
+    if not args.scheduler:
+        raise InputError.message("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)")
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from pathfollow.agents.controllers import make_controller
+    from pathfollow.experiments import bench
+
+    if args.resume is not None:
+        return _bench_resume(args)
+    out = args.out or Path("out/bench")
+    check_writable_dir(out, "--out")
+    if args.speed:  # in-process; the executor flags are ignored
+        rows = bench.speed(args.boids or bench.SPEED_BOIDS, out)
+        print(
+            json.dumps(rows) if args.json else bench.speed_markdown(rows),
+            end="\n" if args.json else "",
+        )
+        return EXIT_OK
+    _check_executor(args)
+    controllers = args.controllers or list(bench.DEFAULT_CONTROLLERS)
+    for name in controllers:
+        make_controller(name)  # unknown names are bad input, before anything runs
+    scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
+    for name in scenarios:
+        for spec in bench.expand(name):
+            bench.load_spec(spec)  # validate every scenario before anything runs
+    experiment = (
+        scenarios,
+        controllers,
+        args.boids or list(bench.DEFAULT_BOIDS),
+        args.runs or bench.DEFAULT_RUNS,
+        0 if args.seed is None else args.seed,
+        args.latency or "ideal",
+    )
+    jobs = bench.plan(*experiment)
+    return _bench_finish(
+        args,
+        out,
+        lambda: bench.run_bench(
+            jobs,
+            out,
+            args.jobs or bench.default_jobs(),
+            args.executor,
+            args.scheduler,
+            experiment=bench.experiment_of(*experiment),
+        ),
+    )
+
+
+def _bench_resume(args: argparse.Namespace) -> int:
+    from pathfollow.experiments import bench
+
+    given = [k for k in RESUME_CONFLICTS if getattr(args, k) is not None] + (
+        ["speed"] if args.speed else []
+    )
+    if given:
+        raise InputError.message(
+            f"--resume takes the experiment from {args.resume}/{bench.MANIFEST}; drop --{given[0]}"
+        )
+    _check_executor(args)
+    check_writable_dir(args.resume, "--resume")
+    return _bench_finish(
+        args,
+        args.resume,
+        lambda: bench.resume(
+            args.resume, args.jobs or bench.default_jobs(), args.executor, args.scheduler
+        ),
+    )
+
+
+def _bench_finish(args: argparse.Namespace, out: Path, work: Callable[[], Any]) -> int:
+    """Run the bench, turning an interruption into a one-line note on how to go on.
+    InputError (a `--resume` conflict) and internal errors go up to `main`."""
+    from pathfollow.experiments import bench
+
+    try:
+        summary = work()
+    except KeyboardInterrupt:
+        print(
+            f"pathfollow: interrupted; finished episodes are in {out}/results.csv; "
+            f"continue with: pathfollow bench --resume {out}",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(bench.summary_markdown(summary), end="")
+        print(f"results: {out}/results.csv, summary.json, summary.md, plot.png")
+    return EXIT_OK
+
+
+def cmd_stress(args: argparse.Namespace) -> int:
+    from pathfollow.agents.controllers import controller_names, make_controller
+    from pathfollow.experiments.bench import Progress
+    from pathfollow.experiments.stress import run_stress
+
+    controllers = args.controllers or controller_names()
+    for name in controllers:
+        make_controller(name)  # unknown names are bad input, before anything runs
+    if args.out is not None:
+        check_writable_dir(args.out, "--out")
+        args.out.mkdir(parents=True, exist_ok=True)
+    progress = Progress(args.episodes)
+    report = run_stress(args.episodes, args.seed, controllers, args.out, progress)
+    if args.json:
+        print(json.dumps(report.to_json()))
+    else:
+        for key, value in report.to_json().items():
+            if key not in ("failures", "rss_samples_mb"):
+                print(f"{key}\t{value}")
+        for failure in report.failures:
+            print(f"failure\t{json.dumps(failure)}")
+    return EXIT_OK if report.clean else EXIT_FAILED

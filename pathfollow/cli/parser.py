@@ -1,0 +1,186 @@
+"""The argument parser of every subcommand, and the flag value types.
+
+Light on purpose: `pathfollow --help` and `pathfollow CMD --help` build this parser
+and exit, so nothing here may import the simulation (numba, pymunk, pygame).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import NoReturn, TypeAlias
+
+from pathfollow.cli.common import EXIT_BAD_INPUT
+
+DEFAULT_FPS = 20.0  # frames per simulated second in GIFs and frame dumps
+DEFAULT_SCALE = 20.0  # pixels per world unit: 800x800 for the 40x40 bundled worlds
+OVERLAYS = ("trail", "boids", "rings", "waypoint", "force")
+DESCRIPTION = "pathfollow: a physics-backed 2D simulator of NPC followers (docs/cli.md)"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def _count_positive(text: str) -> int:
+    value = _seed(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _map_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scen", type=Path, help="MovingAI .scen file: its problem --index")
+    parser.add_argument("--index", type=_seed, default=0, help="problem index in --scen")
+    parser.add_argument(
+        "--cell", type=_positive_float, default=1.0, help="world units per map cell (default 1)"
+    )
+
+
+# The subcommand registry argparse hands back (a generic only to type checkers).
+_Subcommands: TypeAlias = "argparse._SubParsersAction[_Parser]"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="pathfollow", description=DESCRIPTION)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_run(sub)
+    check = sub.add_parser("check", help="validate scenario files")
+    check.add_argument("scenarios", nargs="+")
+    sub.add_parser("list", help="list controllers and bundled scenarios")
+    _add_bench(sub)
+    _add_stress(sub)
+    _add_play(sub)
+    _add_maps(sub)
+    return parser
+
+
+def _add_run(sub: _Subcommands) -> None:
+    run = sub.add_parser("run", help="run one episode")
+    run.add_argument("scenario", help="scenario file, or the name of a bundled scenario")
+    run.add_argument("--controller", help="controller name (see `pathfollow list`)")
+    run.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
+    run.add_argument("--boids", type=str, help="flock size; short for --set flock.count=N")
+    run.add_argument(
+        "--time-limit", type=str, help="seconds; short for --set scenario.time_limit=S"
+    )
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key by dotted path (repeatable)",
+    )
+    run.add_argument("--gif", type=Path, help="write an animated GIF of the episode")
+    run.add_argument("--frames", type=Path, help="write frame_00000.png ... into this directory")
+    run.add_argument("--trace", type=Path, help="write the per-step trace as CSV")
+    run.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    run.add_argument(
+        "--fps",
+        type=_positive_float,
+        default=DEFAULT_FPS,
+        help=f"frames per simulated second for --gif/--frames (default {DEFAULT_FPS:g})",
+    )
+    run.add_argument(
+        "--scale",
+        type=_positive_float,
+        default=DEFAULT_SCALE,
+        help=f"pixels per world unit (default {DEFAULT_SCALE:g})",
+    )
+    run.add_argument(
+        "--hide",
+        action="append",
+        default=[],
+        choices=OVERLAYS,
+        help="switch off a drawing overlay (repeatable)",
+    )
+    _map_options(run)
+
+
+def _add_bench(sub: _Subcommands) -> None:
+    bench = sub.add_parser("bench", help="benchmark controllers (docs/cli.md, bench)")
+    bench.add_argument("--scenarios", nargs="+", default=None, metavar="FILE")
+    bench.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
+    bench.add_argument("--boids", nargs="+", type=_seed, default=None, metavar="N")
+    bench.add_argument("--runs", type=_count_positive, default=None)
+    bench.add_argument("--seed", type=_seed, default=None, help="first seed (default 0)")
+    bench.add_argument(
+        "--latency", choices=("ideal", "charged"), default=None, help="default: ideal"
+    )
+    bench.add_argument(
+        "--jobs",
+        type=_count_positive,
+        default=None,
+        help="worker processes (default: the CPU count)",
+    )
+    bench.add_argument("--executor", choices=("local", "dask"), default="local")
+    bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
+    bench.add_argument("--out", type=Path, default=None, help="default: out/bench")
+    bench.add_argument(
+        "--resume",
+        type=Path,
+        metavar="DIR",
+        help="finish an interrupted bench: run only the episodes DIR/results.csv lacks",
+    )
+    bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    bench.add_argument("--speed", action="store_true", help="measure speed instead")
+
+
+def _add_stress(sub: _Subcommands) -> None:
+    stress = sub.add_parser("stress", help="random worlds, every controller, failure counts")
+    stress.add_argument("--episodes", type=_count_positive, default=200)
+    stress.add_argument("--seed", type=_seed, default=0, help="world k is drawn from [S, k]")
+    stress.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
+    stress.add_argument("--out", type=Path, help="save each failing world here as a scenario")
+    stress.add_argument("--json", action="store_true", help="print the counts as one object")
+
+
+def _add_play(sub: _Subcommands) -> None:
+    play = sub.add_parser("play", help="drive the player yourself in a window")
+    play.add_argument("scenario", help="scenario file, bundled name or MovingAI .map")
+    play.add_argument("--controller", help="controller name (see `pathfollow list`)")
+    play.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
+    play.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    play.add_argument("--scale", type=_positive_float, default=DEFAULT_SCALE)
+    play.add_argument("--fps", type=_positive_float, default=60.0, help="window frame rate")
+    play.add_argument(
+        "--screenshots",
+        type=Path,
+        default=Path("."),
+        help="directory for K screenshots (default: here)",
+    )
+    _map_options(play)
+
+
+def _add_maps(sub: _Subcommands) -> None:
+    imp = sub.add_parser("import-map", help="write a scenario from a MovingAI map")
+    imp.add_argument("map", type=Path, help="a MovingAI .map file")
+    _map_options(imp)
+    imp.add_argument("-o", "--output", type=Path, required=True, help="scenario file to write")
+
+    path = sub.add_parser("path", help="shortest octile path on a MovingAI map (grid A*)")
+    path.add_argument("map", type=Path, help="a MovingAI .map file")
+    path.add_argument("cells", nargs="*", type=int, metavar="N", help="SX SY GX GY")
+    path.add_argument("--scen", type=Path, help="check every problem of a .scen file")

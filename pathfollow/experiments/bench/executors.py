@@ -1,0 +1,99 @@
+"""Running the plan's jobs: serially, on a local process pool, or on a Dask cluster.
+
+Each episode is an independent job (`run_job`), so the same list of jobs runs serially,
+on a local process pool, or on a Dask cluster through `distributed`'s
+concurrent.futures executor, with identical results (wall-clock fields aside). Worker
+processes ignore SIGINT; the parent wakes every `WAKE_S` to act on a Ctrl-C
+(`pathfollow.base.interrupt`), cancelling what is queued and keeping what has finished.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from functools import lru_cache
+from typing import Any
+
+from pathfollow.base import interrupt
+from pathfollow.base.errors import InputError
+from pathfollow.episode.runner import run_episode
+from pathfollow.experiments.bench.planning import Job, load_spec
+from pathfollow.experiments.lower_bound import lower_bound_time
+
+WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
+
+
+@lru_cache(maxsize=64)
+def _lower_bound(scenario_file: str) -> float | None:
+    return lower_bound_time(load_spec(scenario_file))
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """One episode as a results.csv row (a plain dict, so it pickles to any worker)."""
+    scenario = load_spec(job.scenario_file, [f"flock.count={job.boids}"])
+    result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
+    row = result.to_json()
+    row["lower_bound"] = _lower_bound(job.scenario_file)
+    row["latency"] = job.latency
+    row["scenario_file"] = job.scenario_file
+    return row
+
+
+def default_jobs() -> int:
+    return os.cpu_count() or 1
+
+
+def make_executor(
+    kind: str, jobs: int, scheduler: str | None
+) -> tuple[Executor, Callable[[], None]]:
+    """An executor and its shutdown. `dask` needs `pathfollow[dask]` and a scheduler."""
+    if kind == "local":
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_interrupts)
+        return pool, lambda: pool.shutdown(cancel_futures=True)
+    if kind == "dask":
+        try:
+            from distributed import Client
+        except ImportError:
+            raise InputError.message(
+                "--executor dask needs the optional extra: pip install 'pathfollow[dask]'"
+            ) from None
+        if not scheduler:
+            raise InputError.message(
+                "--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)"
+            )
+        client = Client(scheduler)  # type: ignore[no-untyped-call]
+        return client.get_executor(), client.close  # type: ignore[no-untyped-call]
+    raise ValueError(f"unknown executor {kind!r} (valid: local, dask)")
+
+
+def _ignore_interrupts() -> None:
+    """Worker initializer: Ctrl-C reaches the whole process group, and only the parent
+    should act on it (it cancels what is queued and keeps what has finished)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_jobs(
+    jobs: Sequence[Job], executor: Executor | None, on_row: Callable[[dict[str, Any]], None]
+) -> list[dict[str, Any]]:
+    """Run every job (serially when `executor` is None) and hand each row to `on_row` as
+    soon as its episode finishes; the returned rows are in job order."""
+    if executor is None:
+        rows = []
+        for job in jobs:
+            rows.append(run_job(job))
+            on_row(rows[-1])
+        return rows
+    futures: dict[Future[dict[str, Any]], int] = {
+        executor.submit(run_job, job): i for i, job in enumerate(jobs)
+    }
+    done: dict[int, dict[str, Any]] = {}
+    pending = set(futures)
+    while pending:
+        finished, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)
+        for fut in sorted(finished, key=futures.__getitem__):
+            done[futures[fut]] = fut.result()
+            on_row(done[futures[fut]])
+        interrupt.check()
+    return [done[i] for i in range(len(jobs))]

@@ -1,0 +1,151 @@
+"""The experiment plan: scenarios x boid counts x controllers x paired seeds, and bench.json.
+
+The default reproduces the paper's Tables 2 and 3 (Harsadi et al. 2021): the bundled
+moving and complex environments, controllers pf, dpc and astar, 70 and 90 boids, 100
+runs each. Seeds S .. S+runs-1 are shared by every controller (paired seeds: the same
+seed gives every controller the same world and the same flock), so differences
+between controllers are not differences of luck.
+
+bench.json (docs/cli.md, `pathfollow bench`, output files) records the plan's inputs
+and a sha256 fingerprint of every scenario file, written before the first episode;
+`load_experiment` reads it back for a resumed run and refuses a changed file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pathfollow.base.errors import InputError
+from pathfollow.model.scenario import Scenario, load_scenario, resolve_scenario_path
+
+DEFAULT_SCENARIOS = ("moving", "complex")
+DEFAULT_CONTROLLERS = ("pf", "dpc", "astar")
+DEFAULT_BOIDS = (70, 90)
+DEFAULT_RUNS = 100
+
+MAP_PROBLEM = "#"  # separates map, .scen file and index in a map-problem spec
+
+MANIFEST = "bench.json"  # the experiment of an output directory
+MANIFEST_FORMAT = 1
+EXPERIMENT_KEYS = ("scenarios", "controllers", "boids", "runs", "seed", "latency")
+
+
+@dataclass(frozen=True)
+class Job:
+    scenario_file: str
+    controller: str
+    boids: int
+    seed: int
+    latency: str
+
+
+def expand(spec: str) -> list[str]:
+    """Scenario specs for one --scenarios entry: a scenario file or bundled name as it
+    is, and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
+    found beside the .scen file by its base name)."""
+    if not spec.endswith(".scen"):
+        return [str(resolve_scenario_path(spec))]
+    from pathfollow.io.movingai import load_scen
+
+    scen = Path(spec)
+    problems = load_scen(scen)
+    return [
+        f"{scen.parent / Path(p.map_name).name}{MAP_PROBLEM}{scen}{MAP_PROBLEM}{i}"
+        for i, p in enumerate(problems)
+    ]
+
+
+def load_spec(spec: str, overrides: Sequence[str] = ()) -> Scenario:
+    """The scenario a spec names (see `expand`), with overrides applied."""
+    if MAP_PROBLEM not in spec:
+        return load_scenario(spec, overrides)
+    from pathfollow.io.mapimport import import_map
+    from pathfollow.model.scenario import apply_overrides, parse_scenario
+
+    map_path, scen, index = spec.split(MAP_PROBLEM)
+    _, raw = import_map(map_path, scen, int(index))
+    apply_overrides(raw, overrides, spec)
+    return parse_scenario(raw, spec)
+
+
+def plan(
+    scenarios: Sequence[str],
+    controllers: Sequence[str],
+    boids: Sequence[int],
+    runs: int,
+    seed: int,
+    latency: str,
+) -> list[Job]:
+    """Every episode of the experiment, in a fixed order."""
+    files = [f for s in scenarios for f in expand(s)]
+    return [
+        Job(f, c, b, s, latency)
+        for f in files
+        for b in boids
+        for c in controllers
+        for s in range(seed, seed + runs)
+    ]
+
+
+def fingerprint(spec: str) -> str:
+    """sha256 of the files behind a scenario spec (the map and .scen file of a problem)."""
+    digest = hashlib.sha256()
+    parts = spec.split(MAP_PROBLEM)[:2] if MAP_PROBLEM in spec else [spec]
+    for part in parts:
+        digest.update(Path(part).read_bytes())
+    return digest.hexdigest()
+
+
+def experiment_of(
+    scenarios: Sequence[str],
+    controllers: Sequence[str],
+    boids: Sequence[int],
+    runs: int,
+    seed: int,
+    latency: str,
+) -> dict[str, Any]:
+    """What bench.json records: the plan's inputs and a fingerprint of every file."""
+    files = [f for s in scenarios for f in expand(s)]
+    return {
+        "format": MANIFEST_FORMAT,
+        "scenarios": list(scenarios),
+        "controllers": list(controllers),
+        "boids": list(boids),
+        "runs": runs,
+        "seed": seed,
+        "latency": latency,
+        "fingerprints": {f: fingerprint(f) for f in dict.fromkeys(files)},
+    }
+
+
+def load_experiment(out: Path) -> tuple[dict[str, Any], list[Job]]:
+    """bench.json of `out` and the jobs it plans; refuses a changed scenario file."""
+    path = out / MANIFEST
+    file = str(path)
+    try:
+        experiment = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError.single(
+            file, None, f"not found (is {out} a bench output directory?)"
+        ) from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError.single(file, None, f"unreadable: {exc}") from None
+    if not isinstance(experiment, dict) or experiment.get("format") != MANIFEST_FORMAT:
+        raise InputError.single(file, "format", f"expected {MANIFEST_FORMAT}")
+    missing = [k for k in (*EXPERIMENT_KEYS, "fingerprints") if k not in experiment]
+    if missing:
+        raise InputError.single(file, missing[0], "missing")
+    for spec, digest in experiment["fingerprints"].items():
+        try:
+            same = fingerprint(spec) == digest
+        except OSError:
+            raise InputError.single(file, "fingerprints", f"{spec} is gone") from None
+        if not same:
+            raise InputError.single(file, "fingerprints", f"{spec} changed since the bench started")
+    jobs = plan(*(experiment[k] for k in EXPERIMENT_KEYS))
+    return experiment, jobs
