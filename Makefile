@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test lint bench bench-core bench-pf bench-controllers ablation soak clean
+.PHONY: install demo test coverage lint bench bench-core bench-pf bench-controllers ablation soak clean
 
 install: $(STAMP)
 
@@ -20,7 +20,10 @@ demo: install
 	$(VENV)/bin/pathfollow run scenarios/moving.toml --gif out/demo.gif
 
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
+
+coverage: install
+	$(PY) -m pytest -q -n auto --cov=pathfollow --cov-report=term
 
 lint: install
 	$(VENV)/bin/ruff check pathfollow tests tools
