@@ -1,36 +1,26 @@
 """`pathfollow list` and `pathfollow check`: the fast commands.
 
 Neither imports the simulation (numba, pymunk, pygame): `list` reads the controller
-vocabulary from pathfollow.model.controller_names and checks an optional controller's
-dependency with `importlib.util.find_spec`, without importing a controller module or
-the scenario loader; `check` needs only the loader (pathfollow.model).
+vocabulary from pathfollow.model.controller_names (an optional controller's module is
+looked for, not imported) and the bundled directory from pathfollow.model.paths,
+without importing a controller module or the scenario loader; `check` needs only the
+loader (pathfollow.model).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
-from pathlib import Path
 
 from pathfollow.base.errors import InputError
 from pathfollow.cli.common import EXIT_BAD_INPUT, EXIT_OK
-from pathfollow.model.controller_names import CONTROLLER_NAMES
-
-# The module an optional controller needs (pathfollow.agents.controllers registers it
-# only when the module is found); tests/test_cli.py checks `list` against the registry.
-NEEDS_MODULE = {"astar-orca": "pyrvo"}
-# pathfollow.model.scenario.BUNDLED_DIR, without importing the loader (it imports numpy).
-BUNDLED_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+from pathfollow.model.controller_names import CONTROLLER_NAMES, available
+from pathfollow.model.paths import BUNDLED_DIR
 
 
 def available_controllers() -> list[str]:
     """The controllers this installation can run, sorted, as `controller_names()` says."""
-    return sorted(
-        name
-        for name in CONTROLLER_NAMES
-        if name not in NEEDS_MODULE or importlib.util.find_spec(NEEDS_MODULE[name]) is not None
-    )
+    return sorted(name for name in CONTROLLER_NAMES if available(name))
 
 
 def cmd_list(args: argparse.Namespace) -> int:

@@ -9,6 +9,7 @@ checks that the two lists agree. A new controller is added in both places
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -16,10 +17,18 @@ if TYPE_CHECKING:
     from pathfollow.model.scenario import Scenario
 
 CONTROLLER_NAMES: tuple[str, ...] = ("astar", "astar-orca", "direct", "dpc", "pf", "pf-paper")
-OPTIONAL_CONTROLLERS = {"astar-orca": "orca"}  # name -> the extra it needs (pathfollow[orca])
+# name -> (the extra that installs it, the module it needs): pathfollow[orca] is RVO2.
+OPTIONAL_CONTROLLERS = {"astar-orca": ("orca", "pyrvo")}
 
 # The best controller we have; `run` uses it when neither the file nor a flag names one.
 DEFAULT_CONTROLLER = "pf"
+
+
+def available(name: str) -> bool:
+    """This installation can run `name`: its optional module, if any, is installed
+    (found without importing it)."""
+    needs = OPTIONAL_CONTROLLERS.get(name)
+    return needs is None or importlib.util.find_spec(needs[1]) is not None
 
 
 def controller_names_for(

@@ -12,9 +12,8 @@ from pathfollow.base.errors import Problem as Problem
 from pathfollow.base.errors import ScenarioError as ScenarioError
 from pathfollow.model.loader import parse_scenario
 from pathfollow.model.overrides import apply_overrides
+from pathfollow.model.paths import BUNDLED_DIR
 from pathfollow.model.types import Scenario
-
-BUNDLED_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
 # ----------------------------------------------------------------------------- files
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from pathfollow.base.errors import InputError, Problem, ScenarioError
 from pathfollow.model.files import (
-    BUNDLED_DIR,
     bundled_scenarios,
     load_scenario,
     read_toml,
@@ -19,6 +18,7 @@ from pathfollow.model.files import (
 )
 from pathfollow.model.loader import ANCHORS, parse_scenario
 from pathfollow.model.overrides import apply_overrides
+from pathfollow.model.paths import BUNDLED_DIR
 from pathfollow.model.types import (
     DEFAULT_DT,
     MAX_BOIDS,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 
 from pathfollow.agents.controllers.astar import AStarController
@@ -16,6 +15,7 @@ from pathfollow.model.controller_names import (
     CONTROLLER_NAMES,
     DEFAULT_CONTROLLER,
     OPTIONAL_CONTROLLERS,
+    available,
 )
 
 _REGISTRY: dict[str, Callable[[], Controller]] = {
@@ -26,7 +26,7 @@ _REGISTRY: dict[str, Callable[[], Controller]] = {
     "pf-paper": lambda: PotentialFieldController(PAPER, name="pf-paper"),
 }
 # The engine-style baseline needs the optional extra pathfollow[orca] (RVO2 via pyrvo).
-ORCA_AVAILABLE = importlib.util.find_spec("pyrvo") is not None
+ORCA_AVAILABLE = available("astar-orca")
 if ORCA_AVAILABLE:
     _REGISTRY["astar-orca"] = OrcaController
 assert set(_REGISTRY) <= set(CONTROLLER_NAMES), "register every name in controller_names.py"
@@ -43,7 +43,7 @@ def make_controller(name: str) -> Controller:
         factory = _REGISTRY[name]
     except KeyError:
         if name in OPTIONAL_CONTROLLERS:
-            extra = OPTIONAL_CONTROLLERS[name]
+            extra = OPTIONAL_CONTROLLERS[name][0]
             raise InputError.message(
                 f"{name} needs the optional extra: pip install 'pathfollow[{extra}]'"
             ) from None
