@@ -244,6 +244,8 @@ def test_a_mixed_squad_is_one_plugin_case_each_with_its_own_controller() -> None
     assert "each follower its own controller" in case.describe(scenario)
     checked = run_checked(scenario, case.controller, case.seed)
     assert not checked.failures, checked.message()
+    late = run_checked(scenario, case.controller, case.seed, max_time=0.5)
+    assert "reached after" in late.message() and late.controller == case.label
     assert [f["controller"] for f in checked.result.followers] == ["pf", "astar", ORCA_OR_DPC]
     assert all(f["reached"] for f in checked.result.followers)
     # expect.controllers overrides every follower, and says so

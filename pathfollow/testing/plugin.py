@@ -177,6 +177,8 @@ class ScenarioCase(pytest.Item):
         if not checked.failures:
             return
         lines = [checked.message()]
+        if len(self.scenario.followers) > 1:  # a squad: say who drove whom
+            lines.append(self.case.describe(self.scenario))
         try:
             written = write_artifacts(checked, artifacts_dir(self.config))
         except Exception as exc:  # the check failed either way; say why there is no picture
