@@ -15,6 +15,8 @@ from pathfollow.episode.metrics import EpisodeResult
 from pathfollow.episode.runner import Episode
 from pathfollow.experiments import bench
 
+from helpers import scenario_from
+
 SMALL = dict(
     scenarios=["moving", "complex"],
     controllers=["pf", "dpc", "astar"],
@@ -198,9 +200,8 @@ def test_charged_latency_costs_time() -> None:
     """Charged, the 0.1 s of planning is simulated time the follower spends standing:
     at least five more steps than ideal, where thinking is free."""
     from pathfollow.episode.runner import run_episode
-    from pathfollow.model.scenario import load_scenario
 
-    scenario = load_scenario("moving", ["flock.count=0"])
+    scenario = scenario_from(flock={"count": 0})  # open field: a straight seek
     ideal, _ = run_episode(scenario, SlowPlanner(), 0, latency="ideal")
     charged, _ = run_episode(scenario, SlowPlanner(), 0, latency="charged")
     assert ideal.reached and charged.reached

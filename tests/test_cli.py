@@ -14,6 +14,8 @@ from typing import Any
 import pytest
 
 from pathfollow.cli.main import main
+from pathfollow.model.scenario import load_scenario
+from pathfollow.model.vary import draw
 
 CONTRACT_FIELDS = {
     "scenario",
@@ -118,7 +120,8 @@ def test_trace_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert len(rows) == result["steps"] + 2  # header, start state, one row per step
     assert float(rows[1][0]) == 0.0
     assert float(rows[-1][0]) == pytest.approx(result["steps"] / 60.0)
-    assert [float(v) for v in rows[1][3:5]] == [7.0, 7.0]
+    drawn = draw(load_scenario("moving"), 0).scenario  # moving varies with the seed
+    assert [float(v) for v in rows[1][3:5]] == list(drawn.followers[0].position)
 
 
 def test_failed_run_keeps_the_old_trace(tmp_path: Path) -> None:

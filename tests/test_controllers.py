@@ -63,7 +63,7 @@ def test_astar_reaches_every_bundled_scenario(bundled_path: Path) -> None:
     result, rec = run_episode(scenario, "astar", 0, record_trace=True)
     assert result.reached, f"astar {scenario.name}: {result.final_distance:.2f} away at the end"
     assert not result.tunnelled
-    if scenario.name == "moving":
+    if scenario.name == "corridor":  # moving obstacles, and no [vary]
         _, other = run_episode(scenario, "astar", 1, record_trace=True)
         assert other.rows == rec.rows
 

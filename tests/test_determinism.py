@@ -47,7 +47,7 @@ def test_same_seed_same_boids_and_another_seed_differs() -> None:
 
 
 def test_trace_rows_are_the_steps() -> None:
-    scenario = load_scenario("moving", ["scenario.time_limit=2"])
+    scenario = load_scenario("corridor", ["scenario.time_limit=2"])
     result, rec = run_episode(scenario, "direct", 0, record_trace=True)
     assert len(rec.rows) == result.steps + 1
     assert rec.rows[0][0] == 0.0

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from pathfollow.model.scenario import load_scenario
+from pathfollow.model.vary import draw
 
 pygame = pytest.importorskip("pygame")
 
@@ -20,7 +21,8 @@ def test_keys_drive_the_player(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) 
     from pathfollow.viz.play import play
 
     scenario = load_scenario("complex", ["player.speed=3"])
-    start = scenario.player.position  # (34, 34), open space to its left and below
+    # The episode's world: complex draws its starts from the seed ([vary]).
+    start = draw(scenario, 0).scenario.player.position  # near (34, 34), open to the left
 
     def keys(frame: int) -> None:
         events = {

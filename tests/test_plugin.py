@@ -197,7 +197,7 @@ def test_trace_audit_agrees_with_the_physics_and_catches_tunnelling(tmp_path: Pa
     moving = load_scenario("moving")
     result, recorder = run_episode(moving, "pf", 0, record_trace=True)
     trace.write_text(recorder.trace_csv())
-    clean = testing.audit_trace(moving, trace)
+    clean = testing.audit_trace(moving, trace, seed=0)  # moving varies: the seed's world
     assert clean.tunnel_steps == 0 and clean.max_penetration <= 0.1
 
 

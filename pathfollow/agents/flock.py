@@ -370,7 +370,7 @@ class Flock:
 
     def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         ok = self.field.sample(x, y) >= 2.0 * self.margin
-        rows = obstacle_rows(self.scenario, [ob.path[0] for ob in self.scenario.obstacles])
+        rows = obstacle_rows(self.scenario, [ob.start for ob in self.scenario.obstacles])
         for o in range(rows.shape[0]):
             d = np.array([_obstacle_distance(rows, o, a, b)[0] for a, b in zip(x, y, strict=True)])
             ok &= d >= 2.0 * self.margin

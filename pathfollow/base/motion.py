@@ -1,10 +1,12 @@
 """Scripted waypoint motion at constant speed, for the player and moving obstacles.
 
-Position is a pure function of simulated time (arc length s = speed * t mapped onto
-the polyline), so scripted bodies never drift: the world sets them from the script at
-every substep instead of integrating a velocity. Modes follow docs/format.md:
-"once" walks the waypoints and stands at the last (the player), "bounce" goes back and
-forth (an obstacle with loop = false), "loop" walks the closed polygon forever.
+Position is a pure function of simulated time (arc length s = speed * t mapped onto the
+polyline), so scripted bodies never drift: the world sets them from the script at every
+substep instead of integrating a velocity. Modes follow docs/format.md: "once" walks the
+waypoints and stands at the last (the player), "bounce" goes back and forth (an obstacle
+with loop = false), "loop" walks the closed polygon forever. A script may start `start`
+units along its path (an obstacle's phase) and stand for `delay` seconds before it walks
+(a player who waits); both are format v1.3 keys, drawn per episode by `[vary]`.
 """
 
 from __future__ import annotations
@@ -21,7 +23,16 @@ Mode = Literal["once", "bounce", "loop"]
 
 
 class ScriptedPath:
-    def __init__(self, points: Sequence[Vec], speed: float, mode: Mode) -> None:
+    def __init__(
+        self,
+        points: Sequence[Vec],
+        speed: float,
+        mode: Mode,
+        start: float = 0.0,
+        delay: float = 0.0,
+    ) -> None:
+        self.start = start  # units of arc length already covered at t = 0
+        self.delay = delay  # s standing at the start point before walking
         pts = list(points)
         if mode == "loop" and len(pts) > 1:
             pts.append(pts[0])
@@ -45,7 +56,15 @@ class ScriptedPath:
         length = self.length
         if len(points) == 1 or length <= 0.0 or self.speed <= 0.0:
             return points[0][0], points[0][1], 0.0, 0.0, -1
-        s = self.speed * t
+        if t < self.delay:  # standing where it will start: no velocity, a leg of its own
+            x, y, _, _, _ = self._at(self.start)
+            return x, y, 0.0, 0.0, -2
+        return self._at(self.speed * (t - self.delay) + self.start)
+
+    def _at(self, s: float) -> tuple[float, float, float, float, int]:
+        """Position, velocity and leg id `s` units along the motion."""
+        points = self.points
+        length = self.length
         direction = 1.0
         if self.mode == "once":
             if s >= length:

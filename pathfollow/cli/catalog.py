@@ -32,16 +32,34 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from pathfollow.model.scenario import load_scenario
+    """Validate each file; with --seed, also draw the world that seed runs (format v1.3
+    [vary]) and judge it; with --print, write that world as a plain scenario file."""
+    from pathfollow.model.files import read_toml, resolve_scenario_path
+    from pathfollow.model.loader import parse_scenario
+    from pathfollow.model.toml_text import to_toml
+    from pathfollow.model.vary import draw, drawn_document
 
     status = EXIT_OK
     for name in args.scenarios:
         try:
-            load_scenario(name)
+            raw = read_toml(resolve_scenario_path(name), str(name))
+            scenario = parse_scenario(raw, str(name))
+            seed = scenario.seed if args.seed is None else args.seed
+            drawn = draw(scenario, seed)
         except InputError as exc:
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
             status = EXIT_BAD_INPUT
+            continue
+        if args.print_world:
+            header = f"{name}, seed {seed}" + (
+                f" (drawn from [vary]; {drawn.redraws} redraws)"
+                if scenario.vary is not None
+                else ""
+            )
+            print(to_toml(drawn_document(raw, drawn.scenario), header=header), end="")
+        elif scenario.vary is not None:
+            print(f"{name}: ok (seed {seed}: a legal world after {drawn.redraws} redraws)")
         else:
             print(f"{name}: ok")
     return status

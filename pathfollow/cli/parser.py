@@ -69,6 +69,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run(sub)
     check = sub.add_parser("check", help="validate scenario files")
     check.add_argument("scenarios", nargs="+")
+    check.add_argument(
+        "--seed",
+        type=_seed,
+        default=None,
+        help="also draw the world this seed runs (a [vary] scenario) and check it",
+    )
+    check.add_argument(
+        "--print",
+        action="store_true",
+        dest="print_world",
+        help="write the (drawn) world to stdout as a plain scenario file",
+    )
     sub.add_parser("list", help="list controllers and bundled scenarios")
     _add_bench(sub)
     _add_stress(sub)

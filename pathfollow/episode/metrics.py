@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from pathfollow.base.geometry import Vec
+from pathfollow.model.scenario import Scenario
 from pathfollow.sim.world import World
 
 TRACE_COLUMNS = (
@@ -79,6 +80,7 @@ class EpisodeResult:
     # all at once; path_length: summed; penetration and tunnelling: the worst).
     followers: list[dict[str, Any]] = field(default_factory=list)
     max_follower_overlap: float = 0.0  # units, deepest overlap between squad mates
+    vary_redraws: int = 0  # illegal [vary] draws thrown away before this world (v1.3)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -138,6 +140,7 @@ class Recorder:
 
     def __init__(self, record_trace: bool, squad_size: int = 1) -> None:
         self.record_trace = record_trace
+        self.scenario: Scenario | None = None  # the world recorded, when the runner says
         self.columns = TRACE_COLUMNS + tuple(
             name for i in range(1, squad_size) for name in squad_columns(i)
         )

@@ -28,6 +28,7 @@ from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder
 from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Scenario
+from pathfollow.model.vary import draw
 from pathfollow.sim.world import World
 
 FrameSink = Callable[[Frame], None]
@@ -66,6 +67,7 @@ class Episode:
     controllers: list[Controller]  # one per follower, in squad order
     seed: int
     obstacle_rows: np.ndarray  # the flock kernel's obstacle rows, kept current
+    redraws: int = 0  # illegal [vary] draws thrown away before this episode's world
 
     @property
     def controller(self) -> Controller:
@@ -88,6 +90,8 @@ class Episode:
         instance for a squad of one) or a sequence with one per follower; None keeps
         each follower's own (`controller_names_for`)."""
         seed = scenario.seed if seed is None else seed
+        drawn = draw(scenario, seed)  # the world of this seed, when the file has [vary]
+        scenario = drawn.scenario
         squad = scenario.followers
         rng = np.random.default_rng(seed)
         flock_rng, *controller_rngs = rng.spawn(1 + len(squad))
@@ -110,7 +114,7 @@ class Episode:
         for i, (ctrl, child) in enumerate(zip(controllers, controller_rngs, strict=True)):
             ctrl.reset(scenario, i, child)
         rows = obstacle_rows(scenario, world.obstacle_positions())
-        return cls(scenario, world, flock, controllers, seed, rows)
+        return cls(scenario, world, flock, controllers, seed, rows, drawn.redraws)
 
     def observe(self, i: int) -> Observation:
         """Follower i's view: itself as `follower`, its target (the player or its slot)
@@ -261,6 +265,7 @@ def run_episode(
     world = ep.world
     n = len(ep.controllers)
     rec = Recorder(record_trace, n)
+    rec.scenario = ep.scenario  # the world that ran (its own draw when the file has [vary])
     commands: list[Vec] = [(0.0, 0.0)] * n
     rec.record(world, commands)
     trail: list[Vec] = [world.follower_position]
@@ -335,5 +340,6 @@ def run_episode(
             )
         ],
         max_follower_overlap=rec.max_follower_overlap,
+        vary_redraws=ep.redraws,
     )
     return result, rec

@@ -70,7 +70,7 @@ def check_world_geometry(r: Reader, s: Scenario, follower_keys: Sequence[str]) -
                 break
 
     pieces = s.wall_pieces()
-    starts = [(i, ob.shape.footprint(ob.path[0])) for i, ob in enumerate(s.obstacles)]
+    starts = [(i, ob.shape.footprint(ob.start)) for i, ob in enumerate(s.obstacles)]
     agents: list[tuple[str, Player | Follower]] = [("player", s.player)]
     agents += list(zip(follower_keys, s.followers, strict=True))
     for who, agent in agents:

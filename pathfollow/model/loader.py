@@ -42,6 +42,7 @@ from pathfollow.model.types import (
     PotentialParams,
     Scenario,
     T,
+    Vary,
     Wall,
 )
 
@@ -57,10 +58,11 @@ _TOP = {
     "walls",
     "obstacles",
     "expect",
+    "vary",
 }
 _EXPECT_KEYS = set(Expect.__dataclass_fields__)
 _SCENARIO_KEYS = {"name", "description", "size", "dt", "time_limit", "seed"}
-_PLAYER_KEYS = {"position", "radius", "speed", "path", "loop"}
+_PLAYER_KEYS = {"position", "radius", "speed", "path", "loop", "delay"}
 _FOLLOWER_KEYS = {"position", "radius", "max_speed", "reach_distance", "controller"}
 _FLOCK_KEYS = set(FlockParams.__dataclass_fields__)
 _POTENTIAL_KEYS = set(PotentialParams.__dataclass_fields__)
@@ -126,7 +128,8 @@ def _read_wall(r: Reader, raw: Any, key: str) -> Wall | None:
 
 
 def _read_obstacle(r: Reader, raw: Any, key: str) -> Obstacle | None:
-    table = r.table(raw, key, (*_OBSTACLE_SHAPES, "path", "speed", "loop"), ("path", "speed"))
+    allowed = (*_OBSTACLE_SHAPES, "path", "speed", "loop", "start_offset")
+    table = r.table(raw, key, allowed, ("path", "speed"))
     if table is None:
         return None
     kind = _one_shape(r, table, key, _OBSTACLE_SHAPES)
@@ -147,12 +150,13 @@ def _read_obstacle(r: Reader, raw: Any, key: str) -> Obstacle | None:
     path = r.points(table["path"], f"{key}.path", 2) if "path" in table else None
     speed = r.number(table, "speed", key, low=0.0, low_open=True) if "speed" in table else None
     loop = r.boolean(table, "loop", key, False)
-    if shape is None or path is None or speed is None or loop is None:
+    start_offset = r.number(table, "start_offset", key, 0.0, low=0.0)
+    if shape is None or path is None or speed is None or loop is None or start_offset is None:
         return None
     if path_length(path, loop) <= 0.0:
         r.fail(f"{key}.path", "path has zero length; an obstacle that stands still is a wall")
         return None
-    return Obstacle(shape, path, speed, loop)
+    return Obstacle(shape, path, speed, loop, start_offset)
 
 
 def path_length(points: Sequence[Vec], loop: bool) -> float:
@@ -206,6 +210,40 @@ def _read_follower(r: Reader, raw: Any, key: str, with_offset: bool) -> Follower
     if None in (position, radius, speed, reach) or ("offset" in fo and offset is None):
         return None
     return Follower(position, radius, speed, reach, controller, offset)  # type: ignore[arg-type]
+
+
+_VARY_KEYS = set(Vary.__dataclass_fields__)
+
+
+def _factor_range(r: Reader, table: dict[str, Any], name: str, low_open: bool) -> Vec | None:
+    """A [low, high] range of non-negative numbers (a factor range must be positive)."""
+    key = f"vary.{name}"
+    value = table.get(name)
+    pair = r.pair(value, key) if name in table else getattr(Vary(), name)
+    if pair is None:
+        return None
+    lo, hi = pair
+    if lo > hi or lo < 0.0 or (low_open and lo <= 0.0):
+        bound = "> 0" if low_open else ">= 0"
+        r.fail(key, f"expected [low, high] with {bound} <= low <= high, got {show(value)}")
+        return None
+    return (lo, hi)
+
+
+def _read_vary(r: Reader, raw: Any) -> Vary | None:
+    """Format v1.3 [vary]: what each episode draws from its seed (model/vary.py)."""
+    table = r.table(raw, "vary", _VARY_KEYS)
+    if table is None:
+        return None
+    follower_start = r.number(table, "follower_start", "vary", 0.0, low=0.0)
+    player_start = r.number(table, "player_start", "vary", 0.0, low=0.0)
+    phase = r.boolean(table, "obstacle_phase", "vary", False)
+    speed = _factor_range(r, table, "obstacle_speed", low_open=True)
+    delay = _factor_range(r, table, "player_delay", low_open=False)
+    values = (follower_start, player_start, phase, speed, delay)
+    if any(v is None for v in values):
+        return None
+    return Vary(follower_start, player_start, bool(phase), speed, delay)  # type: ignore[arg-type]
 
 
 def _read_expect(r: Reader, raw: Any) -> Expect | None:
@@ -299,6 +337,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     p_loop = r.boolean(pl, "loop", "player", False)
     if p_loop and p_path == ():
         r.fail("player.loop", "loop = true needs a path")
+    p_delay = r.number(pl, "delay", "player", 0.0, low=0.0)
 
     squad: list[Follower | None] = []
     if "follower" in top:
@@ -334,11 +373,12 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         obstacles = [_read_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs)]
 
     expect = _read_expect(r, top["expect"]) if "expect" in top else None
+    vary = _read_vary(r, top["vary"]) if "vary" in top else None
 
     if r.problems:
         raise ScenarioError(r.problems)
     assert name is not None and size is not None and p_pos is not None
-    assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop)
+    assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop, p_delay)
     assert None not in (flock, potential) and squad and None not in squad
     followers = tuple(f for f in squad if f is not None)
     scenario = Scenario(
@@ -348,7 +388,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         dt=float(dt),  # type: ignore[arg-type]
         time_limit=float(time_limit),  # type: ignore[arg-type]
         seed=int(seed),  # type: ignore[arg-type]
-        player=Player(p_pos, p_radius, p_speed, p_path, bool(p_loop)),  # type: ignore[arg-type]
+        player=Player(p_pos, p_radius, p_speed, p_path, bool(p_loop), p_delay),  # type: ignore[arg-type]
         followers=followers,
         flock=flock,  # type: ignore[arg-type]
         potential=potential,  # type: ignore[arg-type]
@@ -356,6 +396,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         obstacles=tuple(o for o in obstacles if o is not None),
         source=source,
         expect=expect,
+        vary=vary,
     )
     keys = ["follower"] if "follower" in top else [f"followers[{i}]" for i in range(len(followers))]
     check_world_geometry(r, scenario, keys)

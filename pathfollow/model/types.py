@@ -23,7 +23,7 @@ from pathfollow.base.geometry import (
     box_vertices,
     counter_clockwise,
 )
-from pathfollow.base.motion import ScriptedPath
+from pathfollow.base.motion import Mode, ScriptedPath
 
 DEFAULT_DT = 1.0 / 60.0  # s: physics step (docs/format.md, conventions)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
@@ -108,16 +108,24 @@ class CircleShape:
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A kinematic obstacle that follows `path` at `speed`, starting at path[0]."""
+    """A kinematic obstacle that follows `path` at `speed`, starting `start_offset`
+    units along it (path[0] by default)."""
 
     shape: BoxShape | CircleShape
     path: tuple[Vec, ...]
     speed: float  # units/s
     loop: bool  # False: back and forth; True: closed loop
+    start_offset: float = 0.0  # units along the motion at t = 0 (v1.3)
 
     def script(self) -> ScriptedPath:
         """Its motion: where it is at every time (the world snaps it onto this)."""
-        return ScriptedPath(self.path, self.speed, "loop" if self.loop else "bounce")
+        mode: Mode = "loop" if self.loop else "bounce"
+        return ScriptedPath(self.path, self.speed, mode, start=self.start_offset)
+
+    @property
+    def start(self) -> Vec:
+        """Where it is at t = 0."""
+        return self.script().position(0.0)
 
 
 @dataclass(frozen=True)
@@ -127,6 +135,12 @@ class Player:
     speed: float  # units/s
     path: tuple[Vec, ...]  # waypoints walked in order from `position`; () stands still
     loop: bool
+    delay: float = 0.0  # s standing at `position` before walking the path (v1.3)
+
+    def script(self) -> ScriptedPath:
+        """Its scripted walk (when the keyboard does not drive it)."""
+        mode: Mode = "loop" if self.loop else "once"
+        return ScriptedPath((self.position, *self.path), self.speed, mode, delay=self.delay)
 
 
 @dataclass(frozen=True)
@@ -187,6 +201,22 @@ class Expect:
 
 
 @dataclass(frozen=True)
+class Vary:
+    """Format v1.3 `[vary]`: what each episode draws from its seed (model/vary.py).
+    Zero radii, unit factors and a zero delay range draw nothing."""
+
+    follower_start: float = 0.0  # units: each follower starts uniformly in this disc
+    player_start: float = 0.0  # units: the player starts uniformly in this disc
+    obstacle_phase: bool = False  # each obstacle starts at a uniform offset along its path
+    obstacle_speed: Vec = (1.0, 1.0)  # factor range applied to each obstacle's speed
+    player_delay: Vec = (0.0, 0.0)  # s: range of the wait before the player walks
+
+    @property
+    def draws_anything(self) -> bool:
+        return self != Vary()
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     size: Vec  # units: W, H
@@ -202,6 +232,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     source: str = "<memory>"  # the file it came from, for messages
     expect: Expect | None = None  # v1.2 regression expectations
+    vary: Vary | None = None  # v1.3 per-episode draws
 
     def __post_init__(self) -> None:
         if not self.followers:

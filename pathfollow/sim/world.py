@@ -92,10 +92,7 @@ class World:
         self._build_walls()
         self._build_obstacles()
         self._build_followers()
-        p = scenario.player
-        self.player_script = ScriptedPath(
-            (p.position, *p.path), p.speed, "loop" if p.loop else "once"
-        )
+        self.player_script = scenario.player.script()
         # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
         self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
         self._player_sample = self.player_script.sample(0.0)

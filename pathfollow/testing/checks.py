@@ -28,6 +28,7 @@ from pathfollow.episode.metrics import EpisodeResult, Recorder
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Expect, Scenario, load_scenario
+from pathfollow.model.vary import draw
 
 DEFAULT_EXPECT = Expect()
 
@@ -152,8 +153,20 @@ def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[
         return header, [tuple(float(v) for v in row) for row in reader]
 
 
-def audit_trace(scenario: Scenario, trace: Recorder | str | Path) -> TraceAudit:
-    """Penetration and tunnelling of every follower of a trace, from geometry alone."""
+def audit_trace(
+    scenario: Scenario, trace: Recorder | str | Path, seed: int | None = None
+) -> TraceAudit:
+    """Penetration and tunnelling of every follower of a trace, from geometry alone.
+
+    A scenario with `[vary]` is a family of worlds: the audit checks the one the trace
+    ran, the recorder's own, or for a CSV trace the draw of `seed`.
+    """
+    if isinstance(trace, Recorder) and trace.scenario is not None:
+        scenario = trace.scenario
+    elif scenario.vary is not None:
+        if seed is None:
+            raise ValueError("a [vary] scenario's CSV trace needs the seed it ran with")
+        scenario = draw(scenario, seed).scenario
     columns, rows = _trace_columns(trace)
     index = {name: i for i, name in enumerate(columns)}
     squad = scenario.followers

@@ -117,7 +117,7 @@ class OrcaController:
         )
         for ob in scenario.obstacles:
             sim.add_agent(
-                list(ob.path[0]),
+                list(ob.start),
                 NEIGHBOUR_DIST,
                 0,  # obstacle agents heed nobody: they follow their scripts
                 TIME_HORIZON,

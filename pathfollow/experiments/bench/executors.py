@@ -21,12 +21,23 @@ from pathfollow.base.errors import InputError
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments.bench.planning import Job, load_spec
 from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.model.vary import draw
 
 WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
 
 
+@lru_cache(maxsize=4096)
+def _lower_bound(scenario_file: str, seed: int) -> float | None:
+    """The bound of the world this seed runs (its own draw when the file has [vary])."""
+    scenario = load_spec(scenario_file)
+    if scenario.vary is not None:
+        scenario = draw(scenario, seed).scenario
+        return lower_bound_time(scenario)
+    return _static_lower_bound(scenario_file)
+
+
 @lru_cache(maxsize=64)
-def _lower_bound(scenario_file: str) -> float | None:
+def _static_lower_bound(scenario_file: str) -> float | None:
     return lower_bound_time(load_spec(scenario_file))
 
 
@@ -35,7 +46,7 @@ def run_job(job: Job) -> dict[str, Any]:
     scenario = load_spec(job.scenario_file, [f"flock.count={job.boids}"])
     result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
     row = result.to_json()
-    row["lower_bound"] = _lower_bound(job.scenario_file)
+    row["lower_bound"] = _lower_bound(job.scenario_file, job.seed)
     row["latency"] = job.latency
     row["scenario_file"] = job.scenario_file
     return row
