@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "stress": ("experiments", "cmd_stress"),
     "import-map": ("maps", "cmd_import_map"),
     "path": ("maps", "cmd_path"),
+    "generate": ("levels", "cmd_generate"),
     "check": ("catalog", "cmd_check"),
     "list": ("catalog", "cmd_list"),
 }

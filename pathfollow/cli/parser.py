@@ -86,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stress(sub)
     _add_play(sub)
     _add_maps(sub)
+    _add_generate(sub)
     return parser
 
 
@@ -184,6 +185,19 @@ def _add_play(sub: _Subcommands) -> None:
         help="directory for K screenshots (default: here)",
     )
     _map_options(play)
+
+
+def _add_generate(sub: _Subcommands) -> None:
+    gen = sub.add_parser("generate", help="write one world of a generated level family")
+    gen.add_argument(
+        "family",
+        help="clutter, rooms, maze, traps, sweepers, gates, crowds or chase",
+    )
+    gen.add_argument("--seed", type=_seed, default=0, help="which world (default 0)")
+    gen.add_argument(
+        "--difficulty", type=int, default=2, help="1, 2 or 3: the family's knob (default 2)"
+    )
+    gen.add_argument("-o", "--output", type=Path, required=True, help="scenario file to write")
 
 
 def _add_maps(sub: _Subcommands) -> None:

@@ -1,0 +1,113 @@
+"""Generated level families: every world is loader-valid, solvable for the follower's
+radius, pinch-free and a function of (family, seed, difficulty); gates really shut the
+route that is open at the start."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from pathfollow.base.geometry import Capsule
+from pathfollow.cli.main import main
+from pathfollow.experiments.families import (
+    DIFFICULTIES,
+    FAMILIES,
+    gate_pinch_points,
+    generate,
+    reachable,
+)
+from pathfollow.experiments.lower_bound import shortest_path
+from pathfollow.model.scenario import PolylineWall, ScenarioError, load_scenario, parse_scenario
+from pathfollow.model.toml_text import to_toml
+from pathfollow.nav.navfield import NavigationField
+from pathfollow.sim.pinch import pinch_points
+
+SEEDS = range(50)
+
+
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_every_world_is_legal_solvable_and_pinch_free(family: str) -> None:
+    for difficulty in DIFFICULTIES:
+        for seed in SEEDS:
+            made = generate(family, seed, difficulty)
+            where = f"{family} d{difficulty} seed {seed}"
+            text = to_toml(made.raw)
+            again = parse_scenario(tomllib.loads(text), made.scenario.source)
+            assert again == made.scenario, where  # the written file is the same world
+            check = gate_pinch_points if family == "gates" else pinch_points
+            kwargs = {} if family == "gates" else {"exact": False}
+            assert check(made.scenario, **kwargs) == [], where
+            if seed < 2:  # solvable, by the lower bound's own search (0.1-unit grid)
+                static = dataclasses.replace(
+                    made.scenario,
+                    player=dataclasses.replace(
+                        made.scenario.player,
+                        position=(made.scenario.player.path or [made.scenario.player.position])[-1],
+                        path=(),
+                    ),
+                )
+                assert shortest_path(static) is not None, where
+    assert generate(family, 7, 2).raw == generate(family, 7, 2).raw
+    assert generate(family, 7, 2).raw != generate(family, 8, 2).raw
+
+
+def test_difficulty_turns_the_knob() -> None:
+    def size(family: str, d: int) -> float:
+        s = generate(family, 3, d).scenario
+        return len(s.wall_pieces()) + 3 * len(s.obstacles) + len(s.player.path)
+
+    for family in FAMILIES:
+        assert size(family, 3) >= size(family, 1), family
+    assert sum(size(f, 3) > size(f, 1) for f in FAMILIES) >= 6
+
+
+def _route_at_start(scenario):  # type: ignore[no-untyped-def]
+    """The follower's shortest route with every obstacle frozen where it is at t = 0."""
+    frozen = tuple(
+        PolylineWall((ob.start, ob.start), 2.0 * ob.shape.bounding_radius)
+        for ob in scenario.obstacles
+    )
+    static = dataclasses.replace(scenario, obstacles=(), walls=scenario.walls + frozen)
+    f = scenario.followers[0]
+    nav = NavigationField(static, clearance=f.radius, cell=0.25)
+    nav.to(scenario.player.position)
+    return [nav.centre(c) for c in nav.descend(f.position, nav.nx * nav.ny)]
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_gates_shut_the_route_that_is_open_at_the_start(seed: int) -> None:
+    scenario = generate("gates", seed, 2).scenario
+    route = _route_at_start(scenario)
+    radius = scenario.followers[0].radius
+    blockers = []
+    for ob in scenario.obstacles:
+        script = ob.script()
+        shut_at = script.length / ob.speed  # s: the gate reaches its door
+        disc = Capsule(script.position(shut_at), script.position(shut_at), ob.shape.radius)
+        blocked = any(disc.distance_to_segment(p, p) < radius for p in route)
+        open_at_start = all(
+            Capsule(ob.start, ob.start, ob.shape.radius).distance_to_segment(p, p) >= radius
+            for p in route
+        )
+        blockers.append(blocked and open_at_start and 0.5 < shut_at < 10.0)
+    assert any(blockers), "no gate shuts the route that was open at t = 0"
+    # ... and another route stays open with every gate shut
+    shut = tuple(
+        PolylineWall((ob.path[-1], ob.path[-1]), 2.0 * ob.shape.radius) for ob in scenario.obstacles
+    )
+    assert reachable(scenario, shut)
+
+
+def test_generate_writes_a_loadable_file(tmp_path: Path) -> None:
+    out = tmp_path / "maze.toml"
+    assert main(["generate", "maze", "--seed", "4", "--difficulty", "3", "-o", str(out)]) == 0
+    assert load_scenario(out).walls == generate("maze", 4, 3).scenario.walls
+    assert main(["generate", "mazes", "-o", str(out)]) == 2
+    assert main(["generate", "maze", "--difficulty", "4", "-o", str(out)]) == 2
+    with pytest.raises(ScenarioError, match="unknown family"):
+        generate("nope", 0)
+    assert math.isfinite(load_scenario(out).time_limit)
