@@ -72,6 +72,64 @@ def test_every_file_with_the_documented_columns(serial_run: tuple[Path, Any]) ->
     assert (out / "plot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_paired_differences_and_failure_counting_times(serial_run: tuple[Path, Any]) -> None:
+    """paired.json pairs pf with each other controller on the same (varied) worlds;
+    summary.json carries Wilson intervals, medians and failure-counting means."""
+    out, _ = serial_run
+    rows = read_csv(out / "results.csv")
+    pairs = json.loads((out / "paired.json").read_text())
+    assert {(p["scenario"], p["against"]) for p in pairs} == {
+        (s, c) for s in ("moving", "complex") for c in ("dpc", "astar")
+    }
+    for p in pairs:
+
+        def times(controller: str, scenario: str = p["scenario"]) -> dict[int, float]:
+            return {
+                int(r["seed"]): float(
+                    r["time_to_target"] if r["reached"] == "True" else r["sim_time"]
+                )
+                for r in rows
+                if r["scenario"] == scenario and r["controller"] == controller
+            }
+
+        pf, other = times("pf"), times(p["against"])
+        diffs = [pf[s] - other[s] for s in sorted(pf)]
+        assert p["n"] == 2 and p["diff_mean"] == pytest.approx(sum(diffs) / 2)
+        assert p["diff_ci95"] > 0.0  # moving and complex vary with the seed: two worlds
+    md = (out / "summary.md").read_text()
+    assert "paired worlds" in md and "pf - astar" in md
+    for g in json.loads((out / "summary.json").read_text()):
+        low, high = g["reached_ci95"]
+        assert 0.0 <= low <= g["reached_rate"] <= high <= 1.0
+        assert g["time_counting_failures_mean"] >= (g["time_mean"] or 0.0) - 1e-9
+
+
+def test_wilson_and_paired_intervals() -> None:
+    from pathfollow.experiments.bench.stats import paired_difference, wilson
+
+    assert wilson(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    assert wilson(10, 10) == pytest.approx((0.7225, 1.0), abs=1e-4)
+    assert wilson(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    mean, half = paired_difference([3.0, 4.0, 5.0], [2.0, 2.0, 2.0])
+    assert mean == pytest.approx(2.0) and half == pytest.approx(4.303 * 1.0 / 3**0.5)
+
+
+def test_an_unreached_run_counts_as_the_time_limit() -> None:
+    from pathfollow.experiments.bench.report import summarize
+
+    base = {"scenario": "s", "controller": "c", "boids": 0, "latency": "ideal",
+            "path_length": 1.0, "decision_ms_median": 0.0, "max_penetration": 0.0,
+            "lower_bound": None}  # fmt: skip
+    rows = [
+        {**base, "reached": True, "time_to_target": 10.0, "sim_time": 10.0},
+        {**base, "reached": True, "time_to_target": 20.0, "sim_time": 20.0},
+        {**base, "reached": False, "time_to_target": None, "sim_time": 60.0},
+    ]
+    (group,) = summarize(rows)
+    assert group["time_mean"] == 15.0  # reached runs only: flattering
+    assert group["time_counting_failures_mean"] == 30.0 and group["time_median"] == 20.0
+
+
 def test_summary_agrees_with_results_csv(serial_run: tuple[Path, Any]) -> None:
     out, _ = serial_run
     rows = read_csv(out / "results.csv")

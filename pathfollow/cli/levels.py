@@ -20,7 +20,5 @@ def cmd_generate(args: argparse.Namespace) -> int:
     )
     atomic_write_text(args.output, to_toml(made.raw, header=header))
     s = made.scenario
-    print(
-        f"{args.output}: {s.name}, {len(s.walls)} walls, {len(s.obstacles)} moving obstacles"
-    )
+    print(f"{args.output}: {s.name}, {len(s.walls)} walls, {len(s.obstacles)} moving obstacles")
     return EXIT_OK

@@ -74,8 +74,9 @@ def run_bench(
     finally:
         appender.close()
     rows_by_key.update((job_key(job), row) for job, row in zip(todo, fresh, strict=True))
-    summary = summarize(rows_by_key[job_key(job)] for job in jobs)
-    write_summary(summary, out)
+    rows = [rows_by_key[job_key(job)] for job in jobs]
+    summary = summarize(rows)
+    write_summary(summary, out, rows)
     plot(summary, out / "plot.png")
     return summary
 

@@ -16,7 +16,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from pathfollow.experiments.bench.stats import ci95
+from pathfollow.experiments.bench.stats import ci95, paired_difference, wilson
 from pathfollow.io.atomic import atomic_write_text
 
 # The paper's published means (s), Tables 2 and 3: {environment: {(boids, controller): t}}.
@@ -51,6 +51,7 @@ def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
             for r in members
             if r["reached"] and r["lower_bound"]
         ]
+        counted = [counting_time(r) for r in members]
         summary.append(
             {
                 "scenario": scenario,
@@ -59,8 +60,11 @@ def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                 "latency": latency,
                 "runs": len(members),
                 "reached_rate": len(times) / len(members),
+                "reached_ci95": list(wilson(len(times), len(members))),
                 "time_mean": statistics.fmean(times) if times else None,
                 "time_ci95": ci95(times) if len(times) > 1 else None,
+                "time_median": statistics.median(counted),
+                "time_counting_failures_mean": statistics.fmean(counted),
                 "time_lb_ratio_mean": statistics.fmean(ratios) if ratios else None,
                 "path_length_mean": statistics.fmean(float(r["path_length"]) for r in members),
                 "decision_ms_median": statistics.median(
@@ -72,10 +76,84 @@ def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     return summary
 
 
-def write_summary(summary: list[dict[str, Any]], out: Path) -> None:
-    """summary.json and summary.md in `out`."""
+def counting_time(row: dict[str, Any]) -> float:
+    """Seconds to reach the player, an unreached run counting as its whole episode (the
+    time limit): a controller that fails the hard worlds is not made to look faster."""
+    return float(row["time_to_target"]) if row["reached"] else float(row["sim_time"])
+
+
+REFERENCE = "pf"  # the paper's method: every other controller is paired against it
+
+
+def paired(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (scenario, boids, latency): `pf` against each other controller on the same
+    worlds (the same seeds), time of `pf` minus time of the other (s, failures counted
+    as the time limit), with the 95% interval of the mean difference."""
+    cells: dict[tuple[str, int, str], dict[str, dict[int, float]]] = {}
+    for row in rows:
+        key = (row["scenario"], int(row["boids"]), row["latency"])
+        cells.setdefault(key, {}).setdefault(row["controller"], {})[int(row["seed"])] = (
+            counting_time(row)
+        )
+    out = []
+    for (scenario, boids, latency), by_controller in cells.items():
+        mine = by_controller.get(REFERENCE)
+        if mine is None:
+            continue
+        for other, theirs in by_controller.items():
+            if other == REFERENCE:
+                continue
+            seeds = sorted(set(mine) & set(theirs))
+            mean, half = paired_difference([mine[s] for s in seeds], [theirs[s] for s in seeds])
+            out.append(
+                {
+                    "scenario": scenario,
+                    "boids": boids,
+                    "latency": latency,
+                    "controller": REFERENCE,
+                    "against": other,
+                    "n": len(seeds),
+                    "diff_mean": mean,
+                    "diff_ci95": half,
+                }
+            )
+    return out
+
+
+def paired_words(pairs: list[dict[str, Any]]) -> list[str]:
+    """One sentence per pair: which way the difference goes, and whether its 95%
+    interval excludes zero (significant) or not."""
+    lines = []
+    for p in pairs:
+        mean, half = p["diff_mean"], p["diff_ci95"]
+        where = f"{p['scenario']}, {p['boids']} boids, latency {p['latency']}"
+        if math.isnan(mean):
+            continue
+        if math.isnan(half) or (half == 0.0 and mean == 0.0):
+            verdict = "no spread to judge" if math.isnan(half) else "identical on every world"
+            lines.append(f"- {where}: pf - {p['against']} = {mean:+.2f} s ({verdict}).")
+            continue
+        low, high = mean - half, mean + half
+        faster = "faster" if mean < 0 else "slower"
+        if low > 0.0 or high < 0.0:
+            verdict = f"pf is significantly {faster}"
+        else:
+            verdict = "not significant (the interval includes 0)"
+        lines.append(
+            f"- {where}: pf - {p['against']} = {mean:+.2f} s, 95% CI [{low:+.2f}, "
+            f"{high:+.2f}] over {p['n']} paired worlds: {verdict}."
+        )
+    return lines
+
+
+def write_summary(
+    summary: list[dict[str, Any]], out: Path, rows: Iterable[dict[str, Any]] = ()
+) -> None:
+    """summary.json, paired.json and summary.md in `out`."""
+    pairs = paired(rows)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    atomic_write_text(out / "summary.md", summary_markdown(summary))
+    atomic_write_text(out / "paired.json", json.dumps(pairs, indent=2) + "\n")
+    atomic_write_text(out / "summary.md", summary_markdown(summary, pairs))
 
 
 def _fmt(value: float | None, digits: int = 2) -> str:
@@ -86,7 +164,9 @@ def _fmt(value: float | None, digits: int = 2) -> str:
     )
 
 
-def summary_markdown(summary: list[dict[str, Any]]) -> str:
+def summary_markdown(
+    summary: list[dict[str, Any]], pairs: list[dict[str, Any]] | None = None
+) -> str:
     scenarios = list(dict.fromkeys(g["scenario"] for g in summary))
     columns = list(dict.fromkeys((g["boids"], g["controller"]) for g in summary))
     latencies = list(dict.fromkeys(g["latency"] for g in summary))
@@ -128,6 +208,12 @@ def summary_markdown(summary: list[dict[str, Any]]) -> str:
         lines.append(f"| {env} | " + " | ".join(f"{v:.2f}" for v in vals) + " |")
     for title, field, digits in (
         ("Success rate", "reached_rate", 2),
+        (
+            "Mean time counting an unreached run as the time limit (s)",
+            "time_counting_failures_mean",
+            2,
+        ),
+        ("Median time, unreached runs at the time limit (s)", "time_median", 2),
         ("Time / lower bound", "time_lb_ratio_mean", 2),
         ("Decision cost, median ms", "decision_ms_median", 4),
     ):
@@ -147,4 +233,7 @@ def summary_markdown(summary: list[dict[str, Any]]) -> str:
                     for b, c in columns
                 ]
                 lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    if pairs:
+        lines += ["", "## Which is faster: pf against each, paired by world", ""]
+        lines += paired_words(pairs)
     return "\n".join(lines) + "\n"
