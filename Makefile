@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install demo test coverage lint bench bench-core bench-pf bench-controllers ablation soak clean
+.PHONY: install demo test coverage lint bench bench-suite bench-core bench-pf bench-controllers ablation soak clean
 
 install: $(STAMP)
 
@@ -33,6 +33,9 @@ lint: install
 
 bench: install
 	$(PY) tools/results.py
+
+bench-suite: install
+	$(PY) tools/suite.py
 
 bench-core: install
 	$(PY) tools/bench_core.py

@@ -5,6 +5,7 @@ route that is open at the start."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import tomllib
 from pathlib import Path
@@ -111,3 +112,30 @@ def test_generate_writes_a_loadable_file(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="unknown family"):
         generate("nope", 0)
     assert math.isfinite(load_scenario(out).time_limit)
+
+
+def test_a_generated_family_is_a_bench_scenario(tmp_path: Path) -> None:
+    """`gen:FAMILY:D` in a bench: the seed picks the world, so paired seeds are paired
+    worlds; the generator's code is the fingerprint a resume checks."""
+    from pathfollow.experiments import bench
+
+    spec = "gen:gates:2"
+    world = bench.scenario_for(spec, 3)
+    assert world.walls == generate("gates", 3, 2).scenario.walls
+    assert bench.scenario_for(spec, 4).walls != world.walls
+    jobs = bench.plan([spec], ["pf", "astar"], [70], 2, 3, "ideal")
+    summary = bench.run_bench(jobs, tmp_path, workers=1)
+    assert {g["scenario"] for g in summary} == {"gates-d2"} and all(g["runs"] == 2 for g in summary)
+    rows = bench.read_results(tmp_path / "results.csv")
+    assert sorted({r["seed"] for r in rows}) == [3, 4]
+    assert all(r["lower_bound"] is not None and r["lower_bound"] > 0 for r in rows)
+    pairs = json.loads((tmp_path / "paired.json").read_text())
+    assert [(p["against"], p["n"]) for p in pairs] == [("astar", 2)]
+    assert bench.suite_specs("standard")[0] == "gen:clutter:1"
+    assert len(bench.suite_specs("standard")) == 24
+    with pytest.raises(ScenarioError, match="unknown suite"):
+        bench.suite_specs("nope")
+    with pytest.raises(ScenarioError, match="unknown family"):
+        bench.expand("gen:nope:2")
+    assert main(["bench", "--suite", "standard", "--scenarios", "moving", "--out",
+                 str(tmp_path / "x")]) == 2  # fmt: skip

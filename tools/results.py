@@ -104,6 +104,10 @@ what it was.
 
 {bench.speed_markdown(speed)}
 {reading}"""
+    old = (DOCS / "results.md").read_text(encoding="utf-8")
+    begin, end = "<!-- suite:begin -->", "<!-- suite:end -->"
+    if begin in old and end in old:  # keep the suite's section (tools/suite.py writes it)
+        text = text.rstrip() + "\n\n" + old[old.index(begin) : old.index(end) + len(end)] + "\n"
     (DOCS / "results.md").write_text(text, encoding="utf-8")
     print(f"wrote {DOCS / 'results.md'} and {DOCS / 'results.png'}")
 

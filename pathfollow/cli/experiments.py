@@ -19,7 +19,16 @@ from typing import Any
 from pathfollow.base.errors import InputError
 from pathfollow.cli.common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, check_writable_dir
 
-RESUME_CONFLICTS = ("scenarios", "controllers", "boids", "runs", "seed", "latency", "out")
+RESUME_CONFLICTS = (
+    "scenarios",
+    "suite",
+    "controllers",
+    "boids",
+    "runs",
+    "seed",
+    "latency",
+    "out",
+)
 
 
 def _check_executor(args: argparse.Namespace) -> None:
@@ -50,17 +59,27 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return EXIT_OK
     _check_executor(args)
     controllers = args.controllers or list(bench.DEFAULT_CONTROLLERS)
+    scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
+    runs, boids = args.runs or bench.DEFAULT_RUNS, args.boids or list(bench.DEFAULT_BOIDS)
+    if args.suite is not None:  # families x difficulties; the seeds are the worlds
+        from pathfollow.model.controller_names import available
+
+        if args.scenarios:
+            raise InputError.message("bench: give --scenarios or --suite, not both")
+        scenarios = bench.suite_specs(args.suite)
+        _, _, instances, suite_controllers = bench.SUITES[args.suite]
+        controllers = args.controllers or [c for c in suite_controllers if available(c)]
+        runs, boids = args.runs or instances, args.boids or [70]
     for name in controllers:
         make_controller(name)  # unknown names are bad input, before anything runs
-    scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
     for name in scenarios:
         for spec in bench.expand(name):
             bench.load_spec(spec)  # validate every scenario before anything runs
     experiment = (
         scenarios,
         controllers,
-        args.boids or list(bench.DEFAULT_BOIDS),
-        args.runs or bench.DEFAULT_RUNS,
+        boids,
+        runs,
         0 if args.seed is None else args.seed,
         args.latency or "ideal",
     )

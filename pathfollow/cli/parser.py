@@ -135,6 +135,12 @@ def _add_run(sub: _Subcommands) -> None:
 def _add_bench(sub: _Subcommands) -> None:
     bench = sub.add_parser("bench", help="benchmark controllers (docs/cli.md, bench)")
     bench.add_argument("--scenarios", nargs="+", default=None, metavar="FILE")
+    bench.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME",
+        help="a named set of generated families x difficulties x instances (standard)",
+    )
     bench.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
     bench.add_argument("--boids", nargs="+", type=_seed, default=None, metavar="N")
     bench.add_argument("--runs", type=_count_positive, default=None)

@@ -337,7 +337,7 @@ def generate(family: str, seed: int, difficulty: int = 2) -> Generated:
     rng = np.random.default_rng([seed, index, difficulty])
     for attempt in range(MAX_TRIES):
         raw = FAMILIES[family](rng, difficulty)
-        raw["scenario"]["name"] = f"{family}-d{difficulty}-s{seed}"
+        raw["scenario"]["name"] = f"{family}-d{difficulty}"  # one name for the family's worlds
         raw["scenario"]["seed"] = seed
         raw = {k: v for k, v in raw.items() if v != []}
         try:

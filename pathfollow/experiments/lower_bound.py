@@ -26,6 +26,7 @@ from pathfollow.nav.navfield import NavigationField
 from pathfollow.sim.world import CLEARANCE_SLACK, World
 
 FINE_CELL = 0.1  # units
+GRID_MARGIN = 0.02  # units of room the grid path keeps beyond the visibility test's
 MAX_CHAIN_POINTS = 160  # grid-path points the shortest visible chain is chosen from
 
 
@@ -52,7 +53,10 @@ def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
     if math.dist(f.position, goal) <= f.reach_distance:
         return [f.position]
     clearance = max(0.0, f.radius - CLEARANCE_SLACK)  # as the world's line of sight
-    nav = NavigationField(scenario, clearance=clearance, cell=FINE_CELL)
+    # The grid path keeps GRID_MARGIN more room, so that no point of it sits exactly on
+    # the inflated walls the chain's visibility test uses (the distance field is
+    # interpolated; a path hugging a wall end could touch it by a rounding error).
+    nav = NavigationField(scenario, clearance=clearance + GRID_MARGIN, cell=FINE_CELL)
     nav.to(goal)
     start = nav.nearest_free(f.position)
     if not np.isfinite(nav.dist[start]):
@@ -61,7 +65,8 @@ def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
     points = [f.position, *(nav.centre(c) for c in cells[1:]), goal]
     static = dataclasses.replace(scenario, obstacles=(), flock=FlockParams(count=0))
     world = World(static)
-    return _shortest_chain(points, lambda a, b: world.clear_path(a, b, follower))
+    chain = _shortest_chain(points, lambda a, b: world.clear_path(a, b, follower))
+    return chain or None
 
 
 def _shortest_chain(points: list[Vec], clear: Callable[[Vec, Vec], bool]) -> list[Vec]:
@@ -69,9 +74,17 @@ def _shortest_chain(points: list[Vec], clear: Callable[[Vec, Vec], bool]) -> lis
     over at most MAX_CHAIN_POINTS evenly spaced points of the grid path, ends kept).
     Greedy farthest-visible pulling overshoots around round wall ends; this does not."""
     stride = max(1, math.ceil(len(points) / MAX_CHAIN_POINTS))
-    pts = points[::stride]
-    if pts[-1] != points[-1]:
-        pts.append(points[-1])
+    # Samples every `stride` points, but never two that cannot see each other: on a long
+    # winding path an evenly spaced pair can sit either side of a corner, which would
+    # leave the chain unconnected. Neighbouring grid points always see each other.
+    pts = [points[0]]
+    k = 0
+    while k < len(points) - 1:
+        nxt = min(k + stride, len(points) - 1)
+        while nxt > k + 1 and not clear(points[k], points[nxt]):
+            nxt -= 1
+        pts.append(points[nxt])
+        k = nxt
     n = len(pts)
     best = [math.inf] * n
     back = [-1] * n
@@ -81,6 +94,8 @@ def _shortest_chain(points: list[Vec], clear: Callable[[Vec, Vec], bool]) -> lis
             if best[i] + math.dist(pts[i], pts[j]) < best[j] and clear(pts[i], pts[j]):
                 best[j] = best[i] + math.dist(pts[i], pts[j])
                 back[j] = i
+    if not math.isfinite(best[-1]):
+        return []  # not connected by sight: no bound, rather than a false one
     chain = [n - 1]
     while chain[-1] > 0 and back[chain[-1]] >= 0:
         chain.append(back[chain[-1]])

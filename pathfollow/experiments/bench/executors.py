@@ -19,7 +19,7 @@ from typing import Any
 from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
 from pathfollow.episode.runner import run_episode
-from pathfollow.experiments.bench.planning import Job, load_spec
+from pathfollow.experiments.bench.planning import GENERATED, Job, load_spec, scenario_for
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.vary import draw
 
@@ -28,8 +28,11 @@ WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
 
 @lru_cache(maxsize=4096)
 def _lower_bound(scenario_file: str, seed: int) -> float | None:
-    """The bound of the world this seed runs (its own draw when the file has [vary])."""
-    scenario = load_spec(scenario_file)
+    """The bound of the world this seed runs (its own draw when the file has [vary],
+    world `seed` of a generated family)."""
+    scenario = scenario_for(scenario_file, seed)
+    if scenario_file.startswith(GENERATED):
+        return lower_bound_time(scenario)
     if scenario.vary is not None:
         scenario = draw(scenario, seed).scenario
         return lower_bound_time(scenario)
@@ -43,7 +46,7 @@ def _static_lower_bound(scenario_file: str) -> float | None:
 
 def run_job(job: Job) -> dict[str, Any]:
     """One episode as a results.csv row (a plain dict, so it pickles to any worker)."""
-    scenario = load_spec(job.scenario_file, [f"flock.count={job.boids}"])
+    scenario = scenario_for(job.scenario_file, job.seed, [f"flock.count={job.boids}"])
     result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
     row = result.to_json()
     row["lower_bound"] = _lower_bound(job.scenario_file, job.seed)

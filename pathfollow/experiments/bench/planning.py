@@ -29,6 +29,18 @@ DEFAULT_BOIDS = (70, 90)
 DEFAULT_RUNS = 100
 
 MAP_PROBLEM = "#"  # separates map, .scen file and index in a map-problem spec
+GENERATED = "gen:"  # `gen:FAMILY:D`: world S of a generated family is the episode of seed S
+
+# Named suites: (families, difficulties, instances, controllers). `standard` is every
+# family at every difficulty, 25 worlds each, for every controller we have.
+SUITES: dict[str, tuple[tuple[str, ...], tuple[int, ...], int, tuple[str, ...]]] = {
+    "standard": (
+        ("clutter", "rooms", "maze", "traps", "sweepers", "gates", "crowds", "chase"),
+        (1, 2, 3),
+        25,
+        ("pf", "pf-paper", "dpc", "astar", "astar-orca", "direct"),
+    ),
+}
 
 MANIFEST = "bench.json"  # the experiment of an output directory
 MANIFEST_FORMAT = 1
@@ -44,10 +56,32 @@ class Job:
     latency: str
 
 
+def suite_specs(name: str) -> list[str]:
+    """The `gen:FAMILY:D` specs of a named suite."""
+    if name not in SUITES:
+        raise InputError.message(f"unknown suite {name!r} (valid: {', '.join(SUITES)})")
+    families, difficulties, _, _ = SUITES[name]
+    return [f"{GENERATED}{f}:{d}" for f in families for d in difficulties]
+
+
+def _generated(spec: str) -> tuple[str, int]:
+    family, _, difficulty = spec.removeprefix(GENERATED).partition(":")
+    if not difficulty.isdigit():
+        raise InputError.single(spec, None, "expected gen:FAMILY:DIFFICULTY, e.g. gen:gates:2")
+    return family, int(difficulty)
+
+
 def expand(spec: str) -> list[str]:
     """Scenario specs for one --scenarios entry: a scenario file or bundled name as it
-    is, and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
+    is, `gen:FAMILY:D` (a generated family; the episode seed picks the world) as it is,
+    and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
     found beside the .scen file by its base name)."""
+    if spec.startswith(GENERATED):
+        from pathfollow.experiments.families import generate
+
+        family, difficulty = _generated(spec)
+        generate(family, 0, difficulty)  # an unknown family or difficulty fails here
+        return [spec]
     if not spec.endswith(".scen"):
         return [str(resolve_scenario_path(spec))]
     from pathfollow.io.movingai import load_scen
@@ -60,8 +94,24 @@ def expand(spec: str) -> list[str]:
     ]
 
 
+def scenario_for(spec: str, seed: int, overrides: Sequence[str] = ()) -> Scenario:
+    """The scenario an episode of `seed` runs for a spec: world `seed` of a generated
+    family, else the spec's scenario (whose own `[vary]` the runner draws from)."""
+    if not spec.startswith(GENERATED):
+        return load_spec(spec, overrides)
+    from pathfollow.experiments.families import generate
+    from pathfollow.model.scenario import apply_overrides, parse_scenario
+
+    family, difficulty = _generated(spec)
+    raw = generate(family, seed, difficulty).raw
+    apply_overrides(raw, overrides, spec)
+    return parse_scenario(raw, spec)
+
+
 def load_spec(spec: str, overrides: Sequence[str] = ()) -> Scenario:
     """The scenario a spec names (see `expand`), with overrides applied."""
+    if spec.startswith(GENERATED):
+        return scenario_for(spec, 0, overrides)
     if MAP_PROBLEM not in spec:
         return load_scenario(spec, overrides)
     from pathfollow.io.mapimport import import_map
@@ -95,6 +145,10 @@ def plan(
 def fingerprint(spec: str) -> str:
     """sha256 of the files behind a scenario spec (the map and .scen file of a problem)."""
     digest = hashlib.sha256()
+    if spec.startswith(GENERATED):  # the worlds are the generator's: fingerprint its code
+        from pathfollow.experiments import families
+
+        return hashlib.sha256(Path(families.__file__).read_bytes()).hexdigest()
     parts = spec.split(MAP_PROBLEM)[:2] if MAP_PROBLEM in spec else [spec]
     for part in parts:
         digest.update(Path(part).read_bytes())
