@@ -97,7 +97,8 @@ below, so a controller that fails hard worlds does not look fast.
     headline = "\n\n".join(
         [
             f"Standard suite of generated levels (`make bench-suite`, {episodes} episodes, "
-            f"{time.strftime('%Y-%m-%d')}): reached rate, and in docs/results.md the times",
+            f"{time.strftime('%Y-%m-%d')}): the share of episodes that reached the player; "
+            "the times, the paired differences and the reading are in docs/results.md",
             table(summary, controllers, "reached_rate", "{:.2f}"),
         ]
     )
