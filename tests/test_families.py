@@ -139,3 +139,38 @@ def test_a_generated_family_is_a_bench_scenario(tmp_path: Path) -> None:
         bench.expand("gen:nope:2")
     assert main(["bench", "--suite", "standard", "--scenarios", "moving", "--out",
                  str(tmp_path / "x")]) == 2  # fmt: skip
+
+
+def test_difficulty_metrics_rank_open_worlds_below_mazes() -> None:
+    from pathfollow.experiments.difficulty import METRICS, difficulty, spearman
+
+    open_field = difficulty(generate("crowds", 0, 1).scenario)
+    maze = difficulty(generate("maze", 0, 3).scenario)
+    sweepers = difficulty(generate("sweepers", 0, 3).scenario)
+    assert set(open_field) == set(METRICS)
+    assert open_field["difficulty_tortuosity"] == pytest.approx(1.0, abs=0.02)
+    assert maze["difficulty_tortuosity"] > 1.5
+    assert maze["difficulty_visibility"] < open_field["difficulty_visibility"]
+    assert maze["difficulty_characteristic"] < open_field["difficulty_characteristic"]
+    assert maze["difficulty_survivability"] == 1.0 > sweepers["difficulty_survivability"]
+    assert spearman([1, 2, 3, 4], [10, 20, 30, 40]) == pytest.approx(1.0)
+    assert spearman([1, 2, 3, 4], [4, 3, 2, 1]) == pytest.approx(-1.0)
+    assert spearman([1, 1, 2, 3], [1, 2, 3, 4]) == pytest.approx(0.9487, abs=1e-4)
+    assert spearman([1, 1, 1], [1, 2, 3]) is None
+
+
+def test_results_carry_difficulty_and_its_correlations(tmp_path: Path) -> None:
+    from pathfollow.experiments import bench
+    from pathfollow.experiments.difficulty import METRICS, difficulty
+
+    jobs = bench.plan(["gen:maze:1"], ["direct", "astar"], [0], 3, 0, "ideal")
+    bench.run_bench(jobs, tmp_path, workers=1)
+    rows = bench.read_results(tmp_path / "results.csv")
+    first = next(r for r in rows if r["seed"] == 1)
+    assert {k: first[k] for k in METRICS} == difficulty(generate("maze", 1, 1).scenario)
+    table = json.loads((tmp_path / "difficulty.json").read_text())
+    assert {(c["controller"], c["outcome"]) for c in table} >= {("astar", "time_lb_ratio")}
+    assert all(c["n"] <= 3 for c in table)
+    assert (
+        "Spearman correlation of difficulty with reached" in (tmp_path / "summary.md").read_text()
+    )

@@ -18,7 +18,12 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.experiments import bench
-from pathfollow.experiments.bench.report import paired, paired_words
+from pathfollow.experiments.bench.report import (
+    correlation_markdown,
+    correlations,
+    paired,
+    paired_words,
+)
 from pathfollow.experiments.bench.results import read_results
 from pathfollow.model.controller_names import available
 
@@ -90,6 +95,11 @@ below, so a controller that fails hard worlds does not look fast.
             table(summary, controllers, "time_lb_ratio_mean", "{:.2f}"),
             "### pf against A* and A* + ORCA, paired by world",
             "\n".join(paired_words(pairs)),
+            "### Difficulty against outcome (Spearman's rank correlation over all episodes)",
+            "BARN's metrics and survivability along the follower's shortest path "
+            "(`pathfollow/experiments/difficulty.py`); `reached` is 1 or 0, "
+            "`time_lb_ratio` the time over the lower bound of the reached runs.",
+            "\n".join(correlation_markdown(correlations(rows))[1:]).replace("## ", "#### "),
             reading,
         ]
     )

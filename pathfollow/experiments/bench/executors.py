@@ -20,6 +20,7 @@ from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments.bench.planning import GENERATED, Job, load_spec, scenario_for
+from pathfollow.experiments.difficulty import difficulty
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.vary import draw
 
@@ -39,6 +40,15 @@ def _lower_bound(scenario_file: str, seed: int) -> float | None:
     return _static_lower_bound(scenario_file)
 
 
+@lru_cache(maxsize=4096)
+def _difficulty(scenario_file: str, seed: int) -> dict[str, Any]:
+    """The metrics of the world this seed runs (experiments.difficulty)."""
+    scenario = scenario_for(scenario_file, seed)
+    if scenario.vary is not None:
+        scenario = draw(scenario, seed).scenario
+    return difficulty(scenario)
+
+
 @lru_cache(maxsize=64)
 def _static_lower_bound(scenario_file: str) -> float | None:
     return lower_bound_time(load_spec(scenario_file))
@@ -50,6 +60,7 @@ def run_job(job: Job) -> dict[str, Any]:
     result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
     row = result.to_json()
     row["lower_bound"] = _lower_bound(job.scenario_file, job.seed)
+    row.update(_difficulty(job.scenario_file, job.seed))
     row["latency"] = job.latency
     row["scenario_file"] = job.scenario_file
     return row

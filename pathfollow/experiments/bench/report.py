@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.experiments.bench.stats import ci95, paired_difference, wilson
+from pathfollow.experiments.difficulty import METRICS, spearman
 from pathfollow.io.atomic import atomic_write_text
 
 # The paper's published means (s), Tables 2 and 3: {environment: {(boids, controller): t}}.
@@ -146,14 +147,76 @@ def paired_words(pairs: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+OUTCOMES = ("reached", "time_lb_ratio")
+
+
+def correlations(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per controller, Spearman's rank correlation of each difficulty metric with each
+    outcome over the episodes: `reached` (1 or 0) and `time_lb_ratio` (reached runs
+    with a bound)."""
+    by_controller: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        by_controller.setdefault(row["controller"], []).append(row)
+    out = []
+    for controller, members in by_controller.items():
+        for metric in METRICS:
+            for outcome in OUTCOMES:
+                pairs = []
+                for r in members:
+                    x = r.get(metric)
+                    if x is None:
+                        continue
+                    if outcome == "reached":
+                        pairs.append((float(x), 1.0 if r["reached"] else 0.0))
+                    elif r["reached"] and r["lower_bound"]:
+                        ratio = float(r["time_to_target"]) / float(r["lower_bound"])
+                        pairs.append((float(x), ratio))
+                rho = spearman([p[0] for p in pairs], [p[1] for p in pairs])
+                out.append(
+                    {
+                        "controller": controller,
+                        "metric": metric,
+                        "outcome": outcome,
+                        "n": len(pairs),
+                        "spearman": rho,
+                    }
+                )
+    return out
+
+
+def correlation_markdown(table: list[dict[str, Any]]) -> list[str]:
+    controllers = list(dict.fromkeys(c["controller"] for c in table))
+    lines = []
+    for outcome in OUTCOMES:
+        lines += [
+            "",
+            f"## Spearman correlation of difficulty with {outcome}",
+            "",
+            "| metric | " + " | ".join(controllers) + " |",
+            "|---" * (len(controllers) + 1) + "|",
+        ]
+        for metric in METRICS:
+            cells = [
+                _fmt(c["spearman"])
+                for c in table
+                if c["metric"] == metric and c["outcome"] == outcome
+            ]
+            lines.append(f"| {metric.removeprefix('difficulty_')} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def write_summary(
     summary: list[dict[str, Any]], out: Path, rows: Iterable[dict[str, Any]] = ()
 ) -> None:
-    """summary.json, paired.json and summary.md in `out`."""
+    """summary.json, paired.json, difficulty.json and summary.md in `out`."""
+    rows = list(rows)
     pairs = paired(rows)
+    table = correlations(rows)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     atomic_write_text(out / "paired.json", json.dumps(pairs, indent=2) + "\n")
-    atomic_write_text(out / "summary.md", summary_markdown(summary, pairs))
+    atomic_write_text(out / "difficulty.json", json.dumps(table, indent=2) + "\n")
+    text = summary_markdown(summary, pairs) + "\n".join(correlation_markdown(table)) + "\n"
+    atomic_write_text(out / "summary.md", text)
 
 
 def _fmt(value: float | None, digits: int = 2) -> str:

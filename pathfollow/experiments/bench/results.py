@@ -24,9 +24,16 @@ from typing import Any
 from pathfollow.base.errors import InputError
 from pathfollow.episode.metrics import EpisodeResult
 from pathfollow.experiments.bench.planning import Job
+from pathfollow.experiments.difficulty import METRICS
 from pathfollow.io.atomic import atomic_write_text
 
-RESULT_FIELDS = [*EpisodeResult.__dataclass_fields__, "lower_bound", "latency", "scenario_file"]
+RESULT_FIELDS = [
+    *EpisodeResult.__dataclass_fields__,
+    "lower_bound",
+    *METRICS,  # the world's difficulty (experiments.difficulty)
+    "latency",
+    "scenario_file",
+]
 TIMING_FIELDS = {"decision_ms_median", "decision_ms_p95", "wall_s", "realtime_factor"}
 
 
@@ -102,6 +109,7 @@ def _cell_reader(annotation: str) -> Callable[[str], Any]:
 _READERS: dict[str, Callable[[str], Any]] = {
     **{name: _cell_reader(str(f.type)) for name, f in EpisodeResult.__dataclass_fields__.items()},
     "lower_bound": _cell_reader("float | None"),
+    **{name: _cell_reader("float | None") for name in METRICS},
     "latency": str,
     "scenario_file": str,
 }
