@@ -42,11 +42,6 @@ class FrameOptions:
     every: int = 1  # physics steps between frames
 
 
-def controller_for(scenario: Scenario, name: str | None) -> Controller:
-    """The named controller, else the first follower's, else the project default."""
-    return make_controller(controller_names_for(scenario, name)[0])
-
-
 def max_steps(scenario: Scenario) -> int:
     return max(1, math.ceil(scenario.time_limit / scenario.dt - 1e-9))
 
@@ -123,8 +118,7 @@ class Episode:
         (fx, fy), (fvx, fvy) = world.follower_pose(i)
         (px, py), (pvx, pvy) = world.target_of(i), world.player_velocity
         agents = _frozen((fx, fy, fvx, fvy, px, py, pvx, pvy))
-        obstacles = _frozen(world.obstacle_states()).reshape(-1, 4)
-        obstacles.flags.writeable = False
+        obstacles = _frozen(world.obstacle_states()).reshape(-1, 4)  # a read-only view
         boids = self.flock.positions()
         boids.flags.writeable = False
         positions = world.follower_positions()

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from pathfollow.base.errors import InputError
-from pathfollow.base.geometry import Vec, piece_distance
+from pathfollow.base.geometry import Piece, Vec, piece_distance
 from pathfollow.model.scenario import (
     PolylineWall,
     Scenario,
@@ -42,7 +42,7 @@ from pathfollow.model.scenario import (
     parse_scenario,
 )
 from pathfollow.nav.navfield import NavigationField
-from pathfollow.sim.pinch import PINCH_MARGIN, boundary_gap, pinch_points, swept
+from pathfollow.sim.pinch import PINCH_MARGIN, SAMPLE, pinch_points
 
 SIZE = 40.0  # units: every family's world is SIZE x SIZE
 RADIUS = 0.5  # units: the follower's radius
@@ -298,24 +298,20 @@ def reachable(scenario: Scenario, extra_walls: tuple[Any, ...] = ()) -> bool:
 
 
 def gate_pinch_points(scenario: Scenario) -> list[str]:
-    """Pinch points of a `gates` world. A gate must touch its door frame to close the
-    door, so the two wall pieces that frame the door at the end of its path are exempt;
-    every other gap (other walls, the boundary, other sweeps) obeys sim.pinch. A disc
-    pushed into a door frame squeezes a follower out sideways: the frame's ends and the
-    disc meet at points, never between parallel faces that could pin it."""
+    """Pinch points of a `gates` world (sim.pinch, exact). A gate must touch its door
+    frame to close the door, so the wall pieces that frame the door at the end of its
+    path are exempt; every other gap (other walls, the boundary, other sweeps) obeys the
+    rule. A disc pushed into a door frame squeezes a follower out sideways: the frame's
+    ends and the disc meet at points, never between parallel faces that could pin it.
+    The margin is widened by the exact check's sampling slack, so a wall or the boundary
+    must clear the follower's diameter plus PINCH_MARGIN itself."""
     need = 2.0 * max(f.radius for f in scenario.followers) + PINCH_MARGIN
-    found = []
-    for i, ob in enumerate(scenario.obstacles):
-        sweep = swept(ob)
-        if min(boundary_gap(fp, scenario.size) for fp in sweep) < need:
-            found.append(f"obstacles[{i}] passes too close to the boundary")
-        door = ob.path[-1]
-        for j, wall in scenario.wall_pieces():
-            if piece_distance(wall, swept(replace(ob, path=(door, door)))[0]) < 0.5 * need:
-                continue  # its own door frame
-            if min(piece_distance(fp, wall) for fp in sweep) < need:
-                found.append(f"obstacles[{i}] passes too close to walls[{j}]")
-    return found
+    doors = [ob.shape.footprint(ob.path[-1]) for ob in scenario.obstacles]
+
+    def own_frame(i: int, piece: Piece) -> bool:
+        return piece_distance(piece, doors[i]) < 0.5 * need
+
+    return pinch_points(scenario, margin=PINCH_MARGIN + SAMPLE, exempt=own_frame)
 
 
 @dataclass(frozen=True)
@@ -325,14 +321,19 @@ class Generated:
     tries: int  # draws thrown away before this one
 
 
-def generate(family: str, seed: int, difficulty: int = 2) -> Generated:
-    """World `seed` of `family` at `difficulty`: the first draw that is legal, solvable
-    and pinch-free. Bad arguments are the user's mistake; a family that cannot produce
-    a world in MAX_TRIES draws is a bug (RuntimeError)."""
+def check_family(family: str, difficulty: int) -> None:
+    """InputError unless `family` and `difficulty` name a world generator."""
     if family not in FAMILIES:
         raise InputError.message(f"unknown family {family!r} (valid: {', '.join(FAMILIES)})")
     if difficulty not in DIFFICULTIES:
         raise InputError.message(f"--difficulty must be one of 1, 2, 3, got {difficulty}")
+
+
+def generate(family: str, seed: int, difficulty: int = 2) -> Generated:
+    """World `seed` of `family` at `difficulty`: the first draw that is legal, solvable
+    and pinch-free. Bad arguments are the user's mistake; a family that cannot produce
+    a world in MAX_TRIES draws is a bug (RuntimeError)."""
+    check_family(family, difficulty)
     index = list(FAMILIES).index(family)
     rng = np.random.default_rng([seed, index, difficulty])
     for attempt in range(MAX_TRIES):

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 
 from pathfollow.base.geometry import Capsule, Piece, piece_distance
 from pathfollow.model.scenario import Obstacle, Scenario
@@ -49,9 +50,15 @@ def capsule_sweep(ob: Obstacle) -> list[Piece]:
     return [Capsule(a, b, r) for a, b in itertools.pairwise(points)]
 
 
-def pinch_points(scenario: Scenario, margin: float = PINCH_MARGIN, exact: bool = True) -> list[str]:
+def pinch_points(
+    scenario: Scenario,
+    margin: float = PINCH_MARGIN,
+    exact: bool = True,
+    exempt: Callable[[int, Piece], bool] | None = None,
+) -> list[str]:
     """Every gap narrower than the widest follower plus `margin`, one line each; an
-    empty list means no moving obstacle can crush a follower."""
+    empty list means no moving obstacle can crush a follower. `exempt(i, piece)` names
+    wall pieces obstacle i may come close to by design (a gate's own door frame)."""
     need = 2.0 * max(f.radius for f in scenario.followers) + margin  # units
     walls = scenario.wall_pieces()
     sweeps = [swept(ob) if exact else capsule_sweep(ob) for ob in scenario.obstacles]
@@ -62,6 +69,8 @@ def pinch_points(scenario: Scenario, margin: float = PINCH_MARGIN, exact: bool =
         if gap < need - slack:
             found.append(f"obstacles[{i}] passes {gap:.3f} from the boundary")
         for j, wall in walls:
+            if exempt is not None and exempt(i, wall):
+                continue
             gap = min(piece_distance(fp, wall) for fp in sweep)
             if gap < need - slack:
                 found.append(f"obstacles[{i}] passes {gap:.3f} from walls[{j}]")

@@ -19,39 +19,27 @@ from typing import Any
 from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
 from pathfollow.episode.runner import run_episode
-from pathfollow.experiments.bench.planning import GENERATED, Job, load_spec, scenario_for
+from pathfollow.experiments.bench.planning import Job, scenario_for
 from pathfollow.experiments.difficulty import difficulty
 from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.model.scenario import Scenario
 from pathfollow.model.vary import draw
 
 WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
 
 
 @lru_cache(maxsize=4096)
-def _lower_bound(scenario_file: str, seed: int) -> float | None:
-    """The bound of the world this seed runs (its own draw when the file has [vary],
-    world `seed` of a generated family)."""
-    scenario = scenario_for(scenario_file, seed)
-    if scenario_file.startswith(GENERATED):
-        return lower_bound_time(scenario)
-    if scenario.vary is not None:
-        scenario = draw(scenario, seed).scenario
-        return lower_bound_time(scenario)
-    return _static_lower_bound(scenario_file)
+def _world(scenario_file: str, seed: int) -> Scenario:
+    """The world episode `seed` of a spec runs: world `seed` of a generated family, or
+    the spec's scenario as its `[vary]` draws it for the seed (itself without one)."""
+    return draw(scenario_for(scenario_file, seed), seed).scenario
 
 
-@lru_cache(maxsize=4096)
-def _difficulty(scenario_file: str, seed: int) -> dict[str, Any]:
-    """The metrics of the world this seed runs (experiments.difficulty)."""
-    scenario = scenario_for(scenario_file, seed)
-    if scenario.vary is not None:
-        scenario = draw(scenario, seed).scenario
-    return difficulty(scenario)
-
-
-@lru_cache(maxsize=64)
-def _static_lower_bound(scenario_file: str) -> float | None:
-    return lower_bound_time(load_spec(scenario_file))
+@lru_cache(maxsize=256)
+def _measures(world: Scenario) -> tuple[float | None, dict[str, Any]]:
+    """Lower bound and difficulty metrics of a world, once per distinct world (a file
+    without `[vary]` is one world whatever the seed)."""
+    return lower_bound_time(world), difficulty(world)
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -59,8 +47,9 @@ def run_job(job: Job) -> dict[str, Any]:
     scenario = scenario_for(job.scenario_file, job.seed, [f"flock.count={job.boids}"])
     result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
     row = result.to_json()
-    row["lower_bound"] = _lower_bound(job.scenario_file, job.seed)
-    row.update(_difficulty(job.scenario_file, job.seed))
+    bound, metrics = _measures(_world(job.scenario_file, job.seed))
+    row["lower_bound"] = bound
+    row.update(metrics)
     row["latency"] = job.latency
     row["scenario_file"] = job.scenario_file
     return row

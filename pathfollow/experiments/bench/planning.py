@@ -77,10 +77,9 @@ def expand(spec: str) -> list[str]:
     and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
     found beside the .scen file by its base name)."""
     if spec.startswith(GENERATED):
-        from pathfollow.experiments.families import generate
+        from pathfollow.experiments.families import check_family
 
-        family, difficulty = _generated(spec)
-        generate(family, 0, difficulty)  # an unknown family or difficulty fails here
+        check_family(*_generated(spec))
         return [spec]
     if not spec.endswith(".scen"):
         return [str(resolve_scenario_path(spec))]
