@@ -295,3 +295,122 @@ def test_a_whole_scen_file_is_benchmarked(tmp_path: Path) -> None:
     summary = bench.run_bench(jobs, tmp_path / "out", workers=1)
     assert {g["scenario"] for g in summary} == {"t-0", "t-1"}
     assert all(g["reached_rate"] == 1.0 for g in summary)
+
+
+def episode(spec: str, controller: str, seed: int, reached: bool, **metrics: Any) -> dict[str, Any]:
+    """A results row with what the bins read: a 10 s run over a 5 s bound when reached."""
+    return {"scenario": spec.replace("gen:", "").replace(":", "-d"), "scenario_file": spec,
+            "controller": controller, "seed": seed, "reached": reached,
+            "time_to_target": 10.0 if reached else None, "lower_bound": 5.0,
+            "sim_time": 60.0, **metrics}  # fmt: skip
+
+
+def cell(bins: list[dict[str, Any]], metric: str, label: str, controller: str) -> dict[str, Any]:
+    (entry,) = [
+        b for b in bins if (b["metric"], b["bin"], b["controller"]) == (metric, label, controller)
+    ]
+    return entry
+
+
+def test_outcome_by_tortuosity_tercile_over_distinct_worlds() -> None:
+    """`weak` fails only the three most tortuous of nine worlds: its high bin is worse
+    than its low one. Three extra controllers run only the three least tortuous worlds,
+    so counting episodes would put a cut among them; counting worlds gives 3 / 3 / 3."""
+    from pathfollow.experiments.bench.bins import difficulty_bins
+
+    rows = []
+    for seed in range(9):
+        tortuosity = {"difficulty_tortuosity": 1.0 + 0.1 * seed}
+        rows.append(episode("a.toml", "good", seed, True, **tortuosity))
+        rows.append(episode("a.toml", "weak", seed, seed < 6, **tortuosity))
+        if seed < 3:
+            rows += [episode("a.toml", f"extra{k}", seed, True, **tortuosity) for k in range(3)]
+    bins = difficulty_bins(rows)
+    tort = [b for b in bins if b["metric"] == "difficulty_tortuosity"]
+    assert [b["bin"] for b in tort if b["controller"] == "weak"] == ["low", "mid", "high"]
+    assert all(b["worlds"] == 3 for b in tort)
+    low, high = (cell(bins, "difficulty_tortuosity", x, "weak") for x in ("low", "high"))
+    assert (low["low"], low["high"]) == pytest.approx((1.0, 1.2))
+    assert (high["low"], high["high"]) == pytest.approx((1.6, 1.8))
+    assert high["reached_rate"] == 0.0 < low["reached_rate"] == 1.0
+    assert high["time_lb_ratio_mean"] is None and low["time_lb_ratio_mean"] == 2.0
+    assert cell(bins, "difficulty_tortuosity", "high", "good")["reached_rate"] == 1.0
+    assert cell(bins, "difficulty_tortuosity", "low", "extra0")["n"] == 3
+    assert cell(bins, "difficulty_tortuosity", "high", "extra0")["reached_rate"] is None
+    assert not any(b["metric"] == "generator_difficulty" for b in bins)  # no gen: spec
+    assert not any(b["metric"] == "difficulty_clearance" for b in bins)  # no value at all
+
+
+def test_ties_share_a_bin_and_few_values_give_few_bins() -> None:
+    from pathfollow.experiments.bench.bins import tercile_bins
+
+    def split(values: list[float]) -> list[tuple[str, list[float]]]:
+        worlds = {("s", i): v for i, v in enumerate(values)}
+        return [(label, sorted(worlds[w] for w in ws)) for label, ws in tercile_bins(worlds)]
+
+    assert split([1, 1, 1, 1, 2, 3]) == [("low", [1] * 4), ("mid", [2]), ("high", [3])]
+    # Cuts nearest 7/3 and 14/3 worlds below them: after 1 (1 below), after 3 (5 below).
+    assert split([3, 1, 2, 2, 2, 5, 4]) == [
+        ("low", [1]),
+        ("mid", [2, 2, 2, 3]),
+        ("high", [4, 5]),
+    ]
+    assert split([2, 1, 2]) == [("low", [1]), ("high", [2, 2])]
+    assert split([7, 7]) == [("all", [7, 7])]
+    assert split([]) == []
+
+
+def test_generated_specs_are_binned_by_their_difficulty_knob() -> None:
+    """gen:FAMILY:D worlds get `generator_difficulty` bins, families pooled; a fixed
+    file has none; a missing, None or empty metric leaves the world out of that metric."""
+    from pathfollow.experiments.bench.bins import bins_markdown, difficulty_bins
+
+    rows = []
+    for seed in range(2):
+        for d in (1, 3):
+            for family in ("maze", "clutter"):
+                spec = f"gen:{family}:{d}"
+                rows.append(episode(spec, "pf", seed, True, difficulty_tortuosity=float(d)))
+                rows.append(episode(spec, "direct", seed, d == 1, difficulty_tortuosity=float(d)))
+    rows.append(episode("fixed.toml", "pf", 0, True, difficulty_tortuosity=None))
+    rows.append(episode("fixed.toml", "direct", 0, True, difficulty_tortuosity=""))
+    rows.append(episode("other.toml", "pf", 0, True))
+    bins = difficulty_bins(rows)
+    knob = [b for b in bins if b["metric"] == "generator_difficulty"]
+    assert [(b["bin"], b["controller"]) for b in knob] == [
+        ("1", "pf"), ("1", "direct"), ("3", "pf"), ("3", "direct")
+    ]  # fmt: skip
+    assert all(b["worlds"] == 4 and b["n"] == 4 for b in knob)  # 2 families x 2 seeds
+    assert cell(bins, "generator_difficulty", "3", "direct")["reached_rate"] == 0.0
+    assert cell(bins, "generator_difficulty", "1", "direct")["reached_rate"] == 1.0
+    tort = {b["bin"]: b["worlds"] for b in bins if b["metric"] == "difficulty_tortuosity"}
+    assert tort == {"low": 4, "high": 4}  # two distinct values; the fixed files left out
+    md = "\n".join(bins_markdown(bins))
+    assert "## Outcome by difficulty bin" in md and "### generator_difficulty" in md
+    assert "| 3 | 3 | 4 | 100% / 2.00 | 0% / - |" in md
+
+
+def test_difficulty_bins_json_after_a_resume_round_trip(
+    serial_run: tuple[Path, Any], tmp_path: Path
+) -> None:
+    """difficulty_bins.json equals the bins of results.csv read back (the resume path),
+    every field is documented, and plot.png grows a second row of panels."""
+    from pathfollow.experiments.bench.bins import difficulty_bins
+
+    out, summary = serial_run
+    written = json.loads((out / "difficulty_bins.json").read_text())
+    rows = bench.read_results(out / "results.csv")
+    assert written == difficulty_bins(rows)
+    assert {b["metric"] for b in written} >= {"difficulty_tortuosity"}
+    assert {b["controller"] for b in written} == {"pf", "dpc", "astar"}
+    cli = (Path(__file__).resolve().parent.parent / "docs" / "cli.md").read_text()
+    assert all(f"`{field}`" in cli for field in written[0]), written[0]
+    assert "difficulty_bins.json" in cli and "Outcome by difficulty bin" in cli
+    assert "## Outcome by difficulty bin" in (out / "summary.md").read_text()
+
+    def height(png: Path) -> int:
+        return int.from_bytes(png.read_bytes()[20:24], "big")  # the IHDR chunk
+
+    bench.plot(summary, tmp_path / "bars.png")
+    bench.plot(summary, tmp_path / "both.png", written)
+    assert height(tmp_path / "both.png") > 1.5 * height(tmp_path / "bars.png")

@@ -137,7 +137,10 @@ def _bench_finish(args: argparse.Namespace, out: Path, work: Callable[[], Any]) 
         print(json.dumps(summary))
     else:
         print(bench.summary_markdown(summary), end="")
-        print(f"results: {out}/results.csv, summary.json, paired.json, summary.md, plot.png")
+        print(
+            f"results: {out}/results.csv, summary.json, paired.json, difficulty.json, "
+            "difficulty_bins.json, summary.md, plot.png"
+        )
     return EXIT_OK
 
 

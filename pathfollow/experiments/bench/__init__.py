@@ -8,6 +8,7 @@ seeds; means carry a 95% confidence interval from Student's t. One job per modul
 - `stats`: the Student's t table and the 95% interval of a mean;
 - `results`: results.csv writing and reading, and which rows a resume keeps;
 - `report`: the summary groups, summary.json and summary.md beside the paper's tables;
+- `bins`: difficulty_bins.json, outcomes per controller by difficulty bin;
 - `plotting`: plot.png (matplotlib, imported only when a plot is drawn);
 - `progress`: the progress bar on stderr;
 - `driver`: `run_bench` and `resume`, from the plan to every output file;
@@ -57,6 +58,7 @@ _MODULES = {
         "row_key",
     ),
     "report": ("PAPER_TABLES", "summarize", "summary_markdown", "write_summary"),
+    "bins": ("difficulty_bins",),
     "plotting": ("plot",),
     "progress": ("Progress",),
     "driver": ("resume", "run_bench"),
@@ -86,6 +88,7 @@ __all__ = [
     "Progress",
     "ci95",
     "default_jobs",
+    "difficulty_bins",
     "expand",
     "experiment_of",
     "fingerprint",
@@ -112,6 +115,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
+    from pathfollow.experiments.bench.bins import difficulty_bins
     from pathfollow.experiments.bench.driver import resume, run_bench
     from pathfollow.experiments.bench.executors import (
         WAKE_S,

@@ -2,8 +2,9 @@
 
 Outputs (in `out`, formats in docs/cli.md, `pathfollow bench`): bench.json (the
 experiment, written before the first episode), results.csv (one row per episode,
-appended and flushed as each episode finishes), summary.json, summary.md (the
-paper-style table beside the published one) and plot.png.
+appended and flushed as each episode finishes), summary.json, paired.json,
+difficulty.json, difficulty_bins.json, summary.md (the paper-style table beside the
+published one) and plot.png.
 
 Interruption and resumption: Ctrl-C (or SIGTERM) stops the run; every finished episode
 is already on disk, and a half-written last line, should the process die mid-write, is
@@ -20,6 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from pathfollow.experiments.bench.bins import difficulty_bins
 from pathfollow.experiments.bench.executors import make_executor, run_jobs
 from pathfollow.experiments.bench.planning import MANIFEST, Job, load_experiment
 from pathfollow.experiments.bench.plotting import plot
@@ -77,7 +79,7 @@ def run_bench(
     rows = [rows_by_key[job_key(job)] for job in jobs]
     summary = summarize(rows)
     write_summary(summary, out, rows)
-    plot(summary, out / "plot.png")
+    plot(summary, out / "plot.png", difficulty_bins(rows))
     return summary
 
 

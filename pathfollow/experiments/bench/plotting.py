@@ -1,23 +1,29 @@
 """plot.png: grouped bars of mean time to target with 95% whiskers, the paper's means as markers.
 
-One panel per scenario, one bar per boids x controller and latency, the published
-means of Harsadi et al. 2021 (Tables 2 and 3) as black diamonds (docs/cli.md,
-`pathfollow bench`, output files). matplotlib (Agg backend) is imported only when a
-plot is drawn, so importing the bench costs no matplotlib.
+First row: one panel per scenario, one bar per boids x controller and latency, the
+published means of Harsadi et al. 2021 (Tables 2 and 3) as black diamonds. Second row,
+when some world has difficulty bins (`bins`): reached rate and time over the lower
+bound against the generator's difficulty knob (or, with no generated world, the
+tortuosity tercile), one line per controller (docs/cli.md, `pathfollow bench`, output
+files). matplotlib (Agg backend) is imported only when a plot is drawn, so importing
+the bench costs no matplotlib.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from pathfollow.experiments.bench.bins import GENERATOR, plotted_metric, value_range
 from pathfollow.experiments.bench.report import PAPER_TABLES
 from pathfollow.io.atomic import atomic_write
 
 
-def plot(summary: list[dict[str, Any]], path: Path) -> None:
-    """Grouped bars of mean time with 95% whiskers; the paper's means as markers."""
+def plot(summary: list[dict[str, Any]], path: Path, bins: Sequence[dict[str, Any]] = ()) -> None:
+    """Grouped bars of mean time with 95% whiskers, the paper's means as markers; below
+    them, with difficulty `bins` (`bins.difficulty_bins`), outcome against difficulty."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -26,7 +32,13 @@ def plot(summary: list[dict[str, Any]], path: Path) -> None:
     latencies = list(dict.fromkeys(g["latency"] for g in summary))
     scenarios = list(dict.fromkeys(g["scenario"] for g in summary))
     columns = list(dict.fromkeys((g["boids"], g["controller"]) for g in summary))
-    fig, axes = plt.subplots(1, len(scenarios), figsize=(5.5 * len(scenarios), 4.2), squeeze=False)
+    metric = plotted_metric(list(bins))
+    wide = 5.5 * max(len(scenarios), 2 if metric else 1)
+    fig = plt.figure(figsize=(wide, 8.4 if metric else 4.2), layout="constrained")
+    grid = fig.add_gridspec(2 if metric else 1, 1)
+    top = fig.add_subfigure(grid[0])
+    bottom = fig.add_subfigure(grid[1]) if metric else None
+    axes = top.subplots(1, len(scenarios), squeeze=False)
     width = 0.8 / max(1, len(latencies))
     for ax, scenario in zip(axes[0], scenarios, strict=True):
         for li, latency in enumerate(latencies):
@@ -64,6 +76,41 @@ def plot(summary: list[dict[str, Any]], path: Path) -> None:
         ax.set_title(scenario)
         ax.set_ylabel("mean time to target (s)")
     axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
+    if metric and bottom is not None:
+        _outcome_panels(bottom, [b for b in bins if b["metric"] == metric], metric)
     atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=110), sync=False)
     plt.close(fig)
+
+
+def _outcome_panels(fig: Any, bins: list[dict[str, Any]], metric: str) -> None:
+    """Reached rate and mean time / lower bound per bin of `metric`, one line per
+    controller (a gap where a bin has no value)."""
+    labels = list(dict.fromkeys(b["bin"] for b in bins))
+    ranges = {b["bin"]: (b["low"], b["high"]) for b in bins}
+    ticks = [
+        label if metric == GENERATOR else f"{label}\n{value_range(*ranges[label])}"
+        for label in labels
+    ]
+    name = (
+        "generator difficulty"
+        if metric == GENERATOR
+        else f"{metric.removeprefix('difficulty_')} tercile"
+    )
+    controllers = list(dict.fromkeys(b["controller"] for b in bins))
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    for ax, field, ylabel in zip(
+        axes,
+        ("reached_rate", "time_lb_ratio_mean"),
+        ("reached rate", "mean time / lower bound (reached)"),
+        strict=True,
+    ):
+        for controller in controllers:
+            cell = {b["bin"]: b[field] for b in bins if b["controller"] == controller}
+            ys = [math.nan if cell.get(label) is None else cell[label] for label in labels]
+            ax.plot(range(len(labels)), ys, marker="o", label=controller)
+        ax.set_xticks(range(len(labels)), ticks, fontsize=8)
+        ax.set_xlabel(name)
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{ylabel} by {name}")
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[0].legend(fontsize=8)

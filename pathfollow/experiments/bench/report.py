@@ -4,7 +4,8 @@ One group per (scenario, controller, boids, latency), in plan order, with the fi
 of docs/cli.md (`pathfollow bench`, output files). summary.md has, per latency, the
 mean time to target +- its 95% confidence interval (Student's t, see `stats`), the
 paper's published means (Harsadi et al. 2021, Tables 2 and 3) for comparison, then
-success rate, time / lower bound and median decision cost tables.
+success rate, time / lower bound and median decision cost tables, the difficulty
+correlations and the outcome by difficulty bin (`bins`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from pathfollow.experiments.bench.bins import bins_markdown, difficulty_bins
 from pathfollow.experiments.bench.stats import ci95, paired_difference, wilson
 from pathfollow.experiments.difficulty import METRICS, spearman
 from pathfollow.io.atomic import atomic_write_text
@@ -208,14 +210,18 @@ def correlation_markdown(table: list[dict[str, Any]]) -> list[str]:
 def write_summary(
     summary: list[dict[str, Any]], out: Path, rows: Iterable[dict[str, Any]] = ()
 ) -> None:
-    """summary.json, paired.json, difficulty.json and summary.md in `out`."""
+    """summary.json, paired.json, difficulty.json, difficulty_bins.json and summary.md
+    in `out`."""
     rows = list(rows)
     pairs = paired(rows)
     table = correlations(rows)
+    bins = difficulty_bins(rows)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     atomic_write_text(out / "paired.json", json.dumps(pairs, indent=2) + "\n")
     atomic_write_text(out / "difficulty.json", json.dumps(table, indent=2) + "\n")
-    text = summary_markdown(summary, pairs) + "\n".join(correlation_markdown(table)) + "\n"
+    atomic_write_text(out / "difficulty_bins.json", json.dumps(bins, indent=2) + "\n")
+    sections = correlation_markdown(table) + bins_markdown(bins)
+    text = summary_markdown(summary, pairs) + "\n".join(sections) + "\n"
     atomic_write_text(out / "summary.md", text)
 
 
