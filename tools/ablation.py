@@ -28,6 +28,8 @@ VARIANTS: dict[str, PfOptions] = {
     "no full_speed": dataclasses.replace(PfOptions(), full_speed=False),
     "no avoid_moving": dataclasses.replace(PfOptions(), avoid_moving=False),
     "no stall_recovery": dataclasses.replace(PfOptions(), stall_recovery=False),
+    "no live_field": dataclasses.replace(PfOptions(), live_field=False),
+    "no home_step": dataclasses.replace(PfOptions(), home_step=False),
     "largest beta, no stall_recovery": dataclasses.replace(
         PfOptions(), cost_to_go=False, stall_recovery=False
     ),

@@ -6,14 +6,16 @@ an occupancy grid (walls inflated by the follower radius) get their shortest 8-c
 path length to the goal cell, by Dijkstra's algorithm with no corner cutting (diagonal
 cost sqrt(2) cells, as in the MovingAI convention). `pf` uses it to rank boid waypoints
 by cost-to-go, which removes the classic APF failure in U-shaped traps and behind long
-walls (docs/pf.md). Moving obstacles are not in the grid: they are dynamic
-and handled by line of sight and local avoidance.
+walls (docs/pf.md). The static field holds the walls only; `restrict` lets a controller
+search a copy with some cells blocked, such as the current footprints of the moving
+obstacles (`pf`'s live field: a door a gate has shut is no longer the way).
 
 The search is one numba-compiled function over flat arrays and a binary heap.
 """
 
 from __future__ import annotations
 
+import copy
 import heapq
 
 import numba
@@ -21,7 +23,7 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.nav.navgrid import move, static_grid
+from pathfollow.nav.navgrid import Grid, move, static_grid
 
 DEFAULT_CELL = 0.5  # units
 
@@ -86,6 +88,24 @@ class NavigationField:
 
     def nearest_free(self, p: Vec) -> int:
         return self.grid.nearest_free(p)
+
+    def copy(self) -> NavigationField:
+        """A field over the same grid that can be pointed and restricted on its own
+        (`to` and `restrict` replace arrays, never write into shared ones)."""
+        return copy.copy(self)
+
+    def restrict(self, free: np.ndarray) -> None:
+        """Search over `free` (the static free cells with some blocked, e.g. by moving
+        obstacles' current footprints, `WorldGrid.grid`) from now on; the next `to`
+        recomputes the field when the cells differ from those it was computed on."""
+        if not np.array_equal(free, self.free):
+            self.free = free
+            self.grid = Grid(free.reshape(self.ny, self.nx), self.cell)
+            self._goal_cell = -1
+
+    def reachable_from(self, p: Vec) -> bool:
+        """True when the goal the field points at can be reached from p's free cell."""
+        return bool(np.isfinite(self.dist[self.nearest_free(p)]))
 
     def to(self, goal: Vec) -> bool:
         """Point the field at `goal`; True when it had to be recomputed."""

@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 from pathfollow.base.geometry import Vec
-from pathfollow.model.scenario import BoxShape, Scenario
+from pathfollow.model.scenario import BoxShape, CircleShape, Scenario
 from pathfollow.nav.box_distance import box_distances
 from pathfollow.nav.distance_field import wall_distance_field
 
@@ -169,34 +169,50 @@ def static_grid(scenario: Scenario, cell: float, clearance: float) -> Grid:
 class WorldGrid:
     """Occupancy grid of a scenario: static walls once, moving obstacles per call."""
 
-    def __init__(self, scenario: Scenario, cell: float, clearance: float) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        cell: float,
+        clearance: float,
+        static_free: np.ndarray | None = None,
+    ) -> None:
+        """`static_free`: the static grid's free cells when the caller has them already."""
         self.scenario = scenario
         self.cell = cell
         self.clearance = clearance
         self.cx, self.cy = cell_centres(scenario, cell)
         self.ny, self.nx = self.cx.shape
-        self.static_free = static_grid(scenario, cell, clearance).free.reshape(self.cx.shape)
+        if static_free is None:
+            static_free = static_grid(scenario, cell, clearance).free
+        self.static_free = static_free.reshape(self.cx.shape)
 
-    def grid(self, obstacle_positions: list[Vec]) -> Grid:
-        """The grid with the moving obstacles at `obstacle_positions` marked blocked."""
+    def grid(self, obstacle_positions: list[Vec], include: list[bool] | None = None) -> Grid:
+        """The grid with the moving obstacles at `obstacle_positions` marked blocked
+        (only those whose `include` flag is set, when given)."""
         free = self.static_free.copy()
-        r = self.clearance
-        for ob, (ox, oy) in zip(self.scenario.obstacles, obstacle_positions, strict=True):
-            shape = ob.shape
-            extent = shape.bounding_radius + r
-            i0 = max(0, int((ox - extent) / self.cell))
-            i1 = min(self.nx, int((ox + extent) / self.cell) + 1)
-            j0 = max(0, int((oy - extent) / self.cell))
-            j1 = min(self.ny, int((oy + extent) / self.cell) + 1)
-            if i0 >= i1 or j0 >= j1:
-                continue
-            px = self.cx[j0:j1, i0:i1] - ox
-            py = self.cy[j0:j1, i0:i1] - oy
-            if isinstance(shape, BoxShape):
-                c, s = math.cos(shape.angle), math.sin(shape.angle)
-                hx, hy = shape.size[0] / 2, shape.size[1] / 2
-                blocked = box_distances(px, py, c, s, hx, hy) < r
-            else:
-                blocked = np.hypot(px, py) < shape.radius + r
-            free[j0:j1, i0:i1] &= ~blocked
+        for k, (ob, (ox, oy)) in enumerate(
+            zip(self.scenario.obstacles, obstacle_positions, strict=True)
+        ):
+            if include is None or include[k]:
+                self._block(free, ob.shape, ox, oy)
         return Grid(free, self.cell)
+
+    def _block(self, free: np.ndarray, shape: BoxShape | CircleShape, ox: float, oy: float) -> None:
+        """Mark the cells within `clearance` of `shape` centred at (ox, oy) blocked."""
+        r = self.clearance
+        extent = shape.bounding_radius + r
+        i0 = max(0, int((ox - extent) / self.cell))
+        i1 = min(self.nx, int((ox + extent) / self.cell) + 1)
+        j0 = max(0, int((oy - extent) / self.cell))
+        j1 = min(self.ny, int((oy + extent) / self.cell) + 1)
+        if i0 >= i1 or j0 >= j1:
+            return
+        px = self.cx[j0:j1, i0:i1] - ox
+        py = self.cy[j0:j1, i0:i1] - oy
+        if isinstance(shape, BoxShape):
+            c, s = math.cos(shape.angle), math.sin(shape.angle)
+            hx, hy = shape.size[0] / 2, shape.size[1] / 2
+            blocked = box_distances(px, py, c, s, hx, hy) < r
+        else:
+            blocked = np.hypot(px, py) < shape.radius + r
+        free[j0:j1, i0:i1] &= ~blocked

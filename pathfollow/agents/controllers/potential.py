@@ -36,10 +36,26 @@ ablation in docs/pf.md:
    episode and lets a walking player keep ahead of it.
 4. `avoid_moving`: a velocity-obstacle check over sampled velocities (Fiorini and
    Shiller, IJRR 17(7), 1998) steers around moving obstacles predicted to come within
-   reach in the next `HORIZON_S`, so the follower is not struck or pinched.
+   reach in the next `HORIZON_S`, so the follower is not struck or pinched
+   (avoidance.py; a box is judged by the discs that cover it, not by its bounding
+   circle, so a long blocker does not keep the follower a half-length away).
 5. `stall_recovery`: if the distance to the player has not shrunk by 0.5 units in
    1.5 s (recovery.py), the follower drops its waypoint and follows the navigation
    field's path alone for 1 s.
+6. `live_field`: where obstacles move, the cost-to-go is recomputed every
+   `LIVE_REFRESH_S` over the static walls plus the current footprints of the
+   obstacles slower than `LINGER_SPEED` of the follower's speed (inflated by the
+   follower radius, as `astar` plans), so a door a slow or stopped gate keeps shut is
+   no longer the way and a longer open route wins. Faster obstacles will have moved on
+   by the time the follower gets there and are left to (4): blocking them too sent
+   the follower after a box moving its way on moving.toml (7.3 s -> 9.6 s, seed 0).
+   Where the footprints cut the follower off from the player altogether (a blocker
+   across the only corridor), the static field is used and the follower waits.
+7. `home_step`: when no point of the downhill path is in sight (the follower
+pressed against a wall end closer than its clearance, where every swept test hits),
+the home step (`recovery.home_step`) back to its own cell's centre stands in for it, so
+it is neither lured back by a boid behind it nor sent straight at the player into the
+same wall (that held it for the whole episode in 7 of 75 suite mazes).
 """
 
 from __future__ import annotations
@@ -49,19 +65,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pathfollow.agents.controllers.avoidance import (
+    HORIZON_S,
+    contact_time,
+    covering_discs,
+    first_contact,
+)
 from pathfollow.agents.controllers.base import agent_points, seek
-from pathfollow.agents.controllers.recovery import StallWatch, visible_path_point
+from pathfollow.agents.controllers.recovery import StallWatch, home_step, visible_path_point
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navfield import NavigationField
+from pathfollow.nav.navgrid import WorldGrid
 
 REVIEW_S = 0.25  # s between reviews of a held waypoint (pf)
 MAX_VISIBILITY_CHECKS = 48  # boid line-of-sight tests per waypoint choice
-HORIZON_S = 1.0  # s: how far ahead moving obstacles are predicted
-AVOID_MARGIN = 0.3  # units of extra clearance kept from moving obstacles
+AVOID_MARGIN = 0.15  # units of extra clearance kept from moving obstacles
 SENSE_RANGE = 6.0  # units beyond an obstacle's extent at which it is considered
-HEADINGS = 24  # sampled directions for the velocity-obstacle check
+HEADINGS = 48  # sampled directions for the velocity-obstacle check
+LIVE_REFRESH_S = 0.25  # s between recomputations of the live cost-to-go (pf)
+LINGER_SPEED = 0.25  # of max_speed: slower obstacles are blocked in the live field
 
 
 @dataclass(frozen=True)
@@ -73,10 +97,18 @@ class PfOptions:
     full_speed: bool = True
     avoid_moving: bool = True
     stall_recovery: bool = True
+    live_field: bool = True  # the cost-to-go sees slow obstacles' current footprints
+    home_step: bool = True  # nothing in sight: step back to the cell centre
 
 
 PAPER = PfOptions(
-    cost_to_go=False, boids=True, full_speed=False, avoid_moving=False, stall_recovery=False
+    cost_to_go=False,
+    boids=True,
+    full_speed=False,
+    avoid_moving=False,
+    stall_recovery=False,
+    live_field=False,
+    home_step=False,
 )
 
 
@@ -104,19 +136,33 @@ class PotentialFieldController:
         self.stall = StallWatch(near=2.0 * self.reach_waypoint)
         self.command = (0.0, 0.0)
         self.nav: NavigationField | None = None
+        self.live: NavigationField | None = None  # the static field minus moving footprints
+        self.next_refresh = 0.0  # s: when the live field is next recomputed
         if self.options.cost_to_go or self.options.stall_recovery:
             self.nav = NavigationField(scenario, clearance=me.radius)
+            if self.options.live_field and scenario.obstacles:
+                self.live = self.nav.copy()
+                self.footprints = WorldGrid(
+                    scenario, self.nav.cell, me.radius, static_free=self.nav.free
+                )
         reach = []  # units: centre distance at which an obstacle touches our margin
-        for ob in scenario.obstacles:
+        owner, offsets, disc_reach = [], [], []  # the discs covering each obstacle
+        for k, ob in enumerate(scenario.obstacles):
             reach.append(ob.shape.bounding_radius + self.radius + AVOID_MARGIN)
+            for dx, dy, r in covering_discs(ob.shape):
+                owner.append(k)
+                offsets.append((dx, dy))
+                disc_reach.append(r + self.radius + AVOID_MARGIN)
         self.obstacle_reach = reach
-        speeds = self.max_speed * np.array([1.0, 0.6, 0.3])
+        self.disc_owner = np.array(owner, dtype=np.intp)
+        self.disc_offset = np.array(offsets, dtype=np.float64).reshape(-1, 2)
+        self.disc_reach = np.array(disc_reach, dtype=np.float64)
+        speeds = self.max_speed * np.array([1.0, 0.8, 0.6, 0.4, 0.2])
         angles = np.arange(HEADINGS) * (2.0 * math.pi / HEADINGS)
         self.velocity_samples = np.concatenate(
             [np.column_stack((s * np.cos(angles), s * np.sin(angles))) for s in speeds]
             + [np.zeros((1, 2))]
         )
-        self.obstacle_reach_array = np.array(reach, dtype=np.float64)
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoint, "force": self.command}
@@ -144,7 +190,8 @@ class PotentialFieldController:
         else:
             recovering = self.stall.recovering(t)
             if self.options.cost_to_go or recovering:
-                self._update_fixed_waypoint(obs, world, f, p, t, recovering)
+                nav = self._field(obs, f, p, t)
+                self._update_fixed_waypoint(obs, world, nav, f, p, t, recovering)
             else:
                 self._update_boid_waypoint(obs, world, f, p)
             target = self.waypoint if self.waypoint is not None else p
@@ -196,8 +243,38 @@ class PotentialFieldController:
 
     # pf: fixed waypoints ranked by cost-to-go -----------------------------------
 
+    def _field(self, obs: Observation, f: Vec, p: Vec, t: float) -> NavigationField | None:
+        """The cost-to-go to rank by: the live field (moving obstacles' footprints as at
+        its last refresh blocked) where it reaches the follower, else the static one."""
+        live = self.live
+        if live is None:
+            return self.nav
+        if t >= self.next_refresh:
+            self.next_refresh = t + LIVE_REFRESH_S
+            positions = [(float(x), float(y)) for x, y in obs.obstacles.tolist()]
+            live.restrict(self.footprints.grid(positions, self._lingering(obs)).free)
+        live.to(p)
+        return live if live.reachable_from(f) else self.nav
+
+    def _lingering(self, obs: Observation) -> list[bool]:
+        """Which obstacles to plan around as if they stood still: those slower than
+        `LINGER_SPEED` of the follower's speed, a shut gate (at rest) above all. A
+        faster one will have moved on by the time the follower gets there; planning
+        around where it is now only sends the follower after it (it shadows a blocker
+        that moves its way), so it is left to the local avoidance."""
+        limit = LINGER_SPEED * self.max_speed
+        speeds = np.hypot(obs.obstacle_velocities[:, 0], obs.obstacle_velocities[:, 1])
+        return [speed < limit for speed in speeds.tolist()]
+
     def _update_fixed_waypoint(
-        self, obs: Observation, world: Sensing, f: Vec, p: Vec, t: float, recovering: bool
+        self,
+        obs: Observation,
+        world: Sensing,
+        nav: NavigationField | None,
+        f: Vec,
+        p: Vec,
+        t: float,
+        recovering: bool,
     ) -> None:
         wp = self.waypoint
         keep = (
@@ -210,27 +287,37 @@ class PotentialFieldController:
             return
         self.next_review = t + REVIEW_S
         use_boids = self.options.boids and not recovering
-        self.waypoint = self._best_point(obs, world, f, p, boids=use_boids)
+        self.waypoint = self._best_point(obs, world, nav, f, p, boids=use_boids)
 
     def _best_point(
-        self, obs: Observation, world: Sensing, f: Vec, p: Vec, boids: bool
+        self,
+        obs: Observation,
+        world: Sensing,
+        nav: NavigationField | None,
+        f: Vec,
+        p: Vec,
+        boids: bool,
     ) -> Vec | None:
         """The visible point with the lowest estimated cost |F - A| + cost(A).
 
         First the navigation field's downhill path is scanned from the follower until
         it goes out of sight (a farther visible point on it is never worse, by the
-        triangle inequality); then only boids that could beat that are checked for
-        visibility, best first.
+        triangle inequality); with none in sight, the home step (`home_step`) stands
+        in for it, so a follower pressed against a wall is not lured back by a boid
+        behind it. Then only boids that could beat that are checked for visibility,
+        best first.
         """
         best: Vec | None = None
         best_score = math.inf
-        if self.nav is not None:
-            best = visible_path_point(self.nav, world, f, p)
+        if nav is not None:
+            best = visible_path_point(nav, world, f, p)
+            if best is None and self.options.home_step:
+                best = home_step(nav, world, f, p, self.radius)
             if best is not None:
-                best_score = self._scores(np.array([best]), f, p)[0]
+                best_score = self._scores(np.array([best]), nav, f, p)[0]
         if boids and obs.boids.shape[0]:
             points = obs.boids
-            score = self._scores(points, f, p)
+            score = self._scores(points, nav, f, p)
             to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
             better = (score < best_score) & (to_follower > self.reach_waypoint)
             order = np.flatnonzero(better)[np.argsort(score[better], kind="stable")]
@@ -240,14 +327,14 @@ class PotentialFieldController:
                     return q
         return best
 
-    def _scores(self, points: np.ndarray, f: Vec, p: Vec) -> np.ndarray:
+    def _scores(
+        self, points: np.ndarray, nav: NavigationField | None, f: Vec, p: Vec
+    ) -> np.ndarray:
         to_follower = np.hypot(points[:, 0] - f[0], points[:, 1] - f[1])
         to_player = np.hypot(points[:, 0] - p[0], points[:, 1] - p[1])
         beta = cosine_law_angles(math.dist(f, p), to_player, to_follower)
-        if self.nav is not None:
-            score = to_follower + self.nav.cost(points)
-        else:
-            score = to_follower + to_player
+        to_go = nav.cost(points) if nav is not None else to_player
+        score = to_follower + to_go
         result: np.ndarray = score + 1e-3 * beta  # the paper's angle breaks ties
         return result
 
@@ -268,16 +355,17 @@ class PotentialFieldController:
             near.append(i)
             if not threatened:
                 threatened = (
-                    _contact_time(desired[0] - ovx, desired[1] - ovy, dx, dy, reach) < HORIZON_S
+                    contact_time(desired[0] - ovx, desired[1] - ovy, dx, dy, reach) < HORIZON_S
                 )
-        if not threatened:
+        if not threatened:  # judged on bounding circles: safe then is safe for sure
             return desired
-        rel = obs.obstacles[near] - obs.follower
-        ob_v = obs.obstacle_velocities[near]
-        reach_near = self.obstacle_reach_array[near]
+        discs = np.flatnonzero(np.isin(self.disc_owner, near))
+        owners = self.disc_owner[discs]
+        rel = obs.obstacles[owners] + self.disc_offset[discs] - obs.follower
+        ob_v = obs.obstacle_velocities[owners]
         want = np.array(desired)
         cand = self.velocity_samples
-        contact = _first_contact(cand, rel, ob_v, reach_near)
+        contact = first_contact(cand, rel, ob_v, self.disc_reach[discs])
         # Prefer safe velocities close to the desired one; unsafe ones by later contact.
         cost = np.hypot(*(cand - want).T) + 3.0 * self.max_speed * np.maximum(
             0.0, 1.0 - contact / HORIZON_S
@@ -288,43 +376,3 @@ class PotentialFieldController:
             if (v[0] == 0.0 and v[1] == 0.0) or world.clear_path(f, ahead):
                 return v
         return desired
-
-
-def _contact_time(ux: float, uy: float, dx: float, dy: float, reach: float) -> float:
-    """First time (s) at which a point at offset (dx, dy), approached at relative
-    velocity (ux, uy), comes within `reach`; inf if never (scalar `_first_contact`)."""
-    dd = dx * dx + dy * dy
-    r2 = reach * reach
-    if dd < r2:
-        return 0.0
-    uu = ux * ux + uy * uy
-    ud = ux * dx + uy * dy
-    if uu <= 1e-12 or ud <= 0.0:
-        return math.inf
-    disc = ud * ud - uu * (dd - r2)
-    if disc < 0.0:
-        return math.inf
-    return (ud - math.sqrt(disc)) / uu
-
-
-def _first_contact(
-    velocities: np.ndarray, rel: np.ndarray, ob_v: np.ndarray, reach: np.ndarray
-) -> np.ndarray:
-    """For each candidate velocity (K, 2), the first time (s, capped at HORIZON_S) at
-    which any obstacle (relative centre rel (M, 2), velocity ob_v, contact distance
-    reach) comes within reach, moving in straight lines."""
-    u = velocities[:, None, :] - ob_v[None, :, :]  # (K, M, 2) our velocity relative to it
-    d = rel[None, :, :]  # (1, M, 2)
-    uu = np.sum(u * u, axis=2)
-    ud = np.sum(u * d, axis=2)
-    dd = np.sum(d * d, axis=2)
-    r2 = reach[None, :] ** 2
-    # |d - u t|^2 = r^2  ->  uu t^2 - 2 ud t + (dd - r2) = 0 ; earliest root in [0, H]
-    disc = ud * ud - uu * (dd - r2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t_hit = np.where(uu > 1e-12, (ud - np.sqrt(np.maximum(disc, 0.0))) / uu, np.inf)
-    t_hit = np.where(disc < 0.0, np.inf, t_hit)
-    inside = dd < r2
-    t_hit = np.where(inside, 0.0, np.where(t_hit < 0.0, np.inf, t_hit))
-    first: np.ndarray = np.minimum(t_hit.min(axis=1), HORIZON_S)
-    return first

@@ -11,6 +11,7 @@ follower can see, which always makes progress around static walls.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 
 from pathfollow.agents.observation import Sensing
@@ -21,6 +22,8 @@ STALL_WINDOW_S = 1.5  # s
 STALL_PROGRESS = 0.5  # units the distance to the player must shrink per window
 RECOVERY_S = 1.0  # s spent on the navigation path after a stall
 DESCENT_CELLS = 80  # navigation-field cells looked ahead for path waypoints
+HOME_TOLERANCE = 0.25  # cells: closer than this to its cell centre, the follower is home
+HOME_PROBE = 0.5  # of the follower radius: the disc a home step must clear
 
 
 class StallWatch:
@@ -56,7 +59,8 @@ def visible_path_point(nav: NavigationField, world: Sensing, f: Vec, p: Vec) -> 
     nav.to(p)
     best: Vec | None = None
     misses = 0
-    for c in nav.descend(f, DESCENT_CELLS)[1:]:
+    path = nav.descend(f, DESCENT_CELLS)
+    for c in path[1:]:
         q = nav.centre(c)
         if world.clear_path(f, q):
             best, misses = q, 0
@@ -65,3 +69,22 @@ def visible_path_point(nav: NavigationField, world: Sensing, f: Vec, p: Vec) -> 
         else:
             misses += 1
     return best
+
+
+def home_step(nav: NavigationField, world: Sensing, f: Vec, p: Vec, radius: float) -> Vec | None:
+    """Where to go when no point of the downhill path is in sight: the follower is
+    pressed against a wall closer than its clearance, and a swept test from inside an
+    inflated wall always hits. Heading for the player would press it deeper into the
+    same wall, so it steps back to the centre of its own free cell, whose clearance the
+    grid guarantees, or, already there, on to the next downhill cell. That step is
+    taken only when a disc of half the follower's `radius` can make it: what blocks
+    the way is then only the follower's own margin, not a moving obstacle standing in
+    it (a gate in its door), which the static field knows nothing of. None otherwise,
+    at the goal's cell, or where the goal is unreachable."""
+    nav.to(p)
+    path = nav.descend(f, 1)
+    if len(path) < 2:
+        return None
+    home = nav.centre(path[0])
+    step = home if math.dist(f, home) > HOME_TOLERANCE * nav.cell else nav.centre(path[1])
+    return step if world.line_of_sight(f, step, HOME_PROBE * radius) else None
