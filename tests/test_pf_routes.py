@@ -95,3 +95,32 @@ def test_covering_discs_hold_the_box_and_are_tighter_than_its_circle(shape: BoxS
     if max(w, h) > 1.5 * min(w, h):
         assert max(r for _, _, r in discs) < 0.8 * shape.bounding_radius
     assert covering_discs(CircleShape(1.5)) == [(0.0, 0.0, 1.5)]
+
+
+def test_intercept_meets_a_walking_target_and_leaves_a_standing_one() -> None:
+    from pathfollow.agents.controllers.intercept import LEAD_S, intercept_point
+
+    f, p, v, speed = (0.0, 0.0), (10.0, 0.0), (0.0, 1.0), 5.0
+    q = intercept_point(f, p, v, speed)
+    t = (q[1] - p[1]) / v[1]  # the target's time to get there
+    assert 0.0 < t <= LEAD_S
+    if t < LEAD_S:  # uncapped: the pursuer arrives at the same moment
+        assert math.dist(f, q) == pytest.approx(speed * t)
+    assert intercept_point(f, p, (0.0, 0.0), speed) == p
+    assert intercept_point(f, p, (20.0, 0.0), speed) == p  # it outruns the pursuer
+
+
+def test_pf_heads_off_a_player_walking_across_its_way() -> None:
+    # An open field; the player walks across the follower's line of sight: lead pursuit
+    # gets there sooner than heading for where the player is now.
+    scenario = scenario_from(
+        scenario={"name": "cross", "size": [40.0, 40.0], "time_limit": 30.0},
+        player={"position": [30.0, 5.0], "path": [[30.0, 5.0], [30.0, 35.0]], "speed": 3.0},
+        follower={"position": [5.0, 20.0]},
+    )
+    lead, _ = run_episode(scenario, "pf", 0)
+    pursue = PotentialFieldController(dataclasses.replace(PfOptions(), intercept=False))
+    behind, _ = run_episode(scenario, pursue, 0)
+    assert lead.reached and behind.reached
+    assert lead.time_to_target is not None and behind.time_to_target is not None
+    assert lead.time_to_target < behind.time_to_target - 0.2, (lead, behind)

@@ -30,6 +30,7 @@ VARIANTS: dict[str, PfOptions] = {
     "no stall_recovery": dataclasses.replace(PfOptions(), stall_recovery=False),
     "no live_field": dataclasses.replace(PfOptions(), live_field=False),
     "no home_step": dataclasses.replace(PfOptions(), home_step=False),
+    "no intercept": dataclasses.replace(PfOptions(), intercept=False),
     "largest beta, no stall_recovery": dataclasses.replace(
         PfOptions(), cost_to_go=False, stall_recovery=False
     ),

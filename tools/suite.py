@@ -18,11 +18,13 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.experiments import bench
+from pathfollow.experiments.bench.bins import bins_markdown, difficulty_bins
 from pathfollow.experiments.bench.report import (
     correlation_markdown,
     correlations,
     paired,
     paired_words,
+    summarize,
 )
 from pathfollow.experiments.bench.results import read_results
 from pathfollow.model.controller_names import available
@@ -48,6 +50,13 @@ def table(summary: list[dict[str, Any]], controllers: list[str], field: str, fmt
     return "\n".join(lines)
 
 
+def bins_section(rows: list[dict[str, Any]]) -> list[str]:
+    """The difficulty-bin tables of the knob, tortuosity and survivability."""
+    keep = ("generator_difficulty", "difficulty_tortuosity", "difficulty_survivability")
+    bins = [b for b in difficulty_bins(rows) if b["metric"] in keep]
+    return [line.replace("### ", "#### ") for line in bins_markdown(bins)[4:]]
+
+
 def replace_block(path: Path, text: str) -> None:
     old = path.read_text(encoding="utf-8")
     block = f"{BEGIN}\n{text.rstrip()}\n{END}"
@@ -59,16 +68,25 @@ def replace_block(path: Path, text: str) -> None:
 
 
 def main() -> None:
-    instances = int(sys.argv[1]) if len(sys.argv) > 1 else None
+    """`tools/suite.py [INSTANCES]` runs the suite and writes the sections;
+    `tools/suite.py --rewrite MINUTES` writes them again from out/suite/results.csv (a
+    run that took MINUTES), e.g. after the reading changed."""
+    rewrite = len(sys.argv) > 2 and sys.argv[1] == "--rewrite"
+    instances = int(sys.argv[1]) if len(sys.argv) > 1 and not rewrite else None
     families, difficulties, default_instances, wanted = bench.SUITES["standard"]
     runs = instances or default_instances
     controllers = [c for c in wanted if available(c)]
     out = ROOT / "out" / "suite"
     jobs = bench.plan(bench.suite_specs("standard"), controllers, [70], runs, 0, "ideal")
-    started = time.perf_counter()
-    summary = bench.run_bench(jobs, out, bench.default_jobs())
-    minutes = (time.perf_counter() - started) / 60.0
-    rows = read_results(out / "results.csv")
+    if rewrite:
+        minutes = float(sys.argv[2])
+        rows = read_results(out / "results.csv")
+        summary = summarize(rows)
+    else:
+        started = time.perf_counter()
+        summary = bench.run_bench(jobs, out, bench.default_jobs())
+        minutes = (time.perf_counter() - started) / 60.0
+        rows = read_results(out / "results.csv")
     pairs = [p for p in paired(rows) if p["against"] in ("astar-orca", "astar")]
     reading_file = ROOT / "tools" / "suite_reading.md"
     reading = reading_file.read_text(encoding="utf-8") if reading_file.exists() else ""
@@ -100,6 +118,11 @@ below, so a controller that fails hard worlds does not look fast.
             "(`pathfollow/experiments/difficulty.py`); `reached` is 1 or 0, "
             "`time_lb_ratio` the time over the lower bound of the reached runs.",
             "\n".join(correlation_markdown(correlations(rows))[1:]).replace("## ", "#### "),
+            "### Outcome by difficulty bin: reached % / time over the lower bound",
+            "Per generator knob D (families pooled) and per tercile of tortuosity and "
+            "survivability over the distinct worlds (`experiments/bench/bins.py`; every "
+            "metric is in out/suite/summary.md and difficulty_bins.json).",
+            "\n".join(bins_section(rows)),
             reading,
         ]
     )

@@ -43,6 +43,11 @@ def agent_points(obs: Observation) -> tuple[Vec, Vec]:
     )
 
 
+def agent_velocity(obs: Observation) -> Vec:
+    """The player's (the target's) velocity as a plain float pair, units/s."""
+    return (float(obs.player_velocity[0]), float(obs.player_velocity[1]))
+
+
 def seek(f: Vec, target: Vec, speed: float) -> Vec:
     """Velocity of magnitude `speed` from f toward target (Reynolds' "seek"); zero on it."""
     dx, dy = target[0] - f[0], target[1] - f[1]

@@ -51,6 +51,10 @@ ablation in docs/pf.md:
    the follower after a box moving its way on moving.toml (7.3 s -> 9.6 s, seed 0).
    Where the footprints cut the follower off from the player altogether (a blocker
    across the only corridor), the static field is used and the follower waits.
+8. `intercept`: with a walking player in sight, the follower heads for the point where
+   it meets the player if both keep their velocities (intercept.py; lead pursuit,
+   capped at `LEAD_S` ahead) rather than for where the player is now, which draws a
+   pursuit curve behind a player walking across its way.
 7. `home_step`: when no point of the downhill path is in sight (the follower
 pressed against a wall end closer than its clearance, where every swept test hits),
 the home step (`recovery.home_step`) back to its own cell's centre stands in for it, so
@@ -71,7 +75,8 @@ from pathfollow.agents.controllers.avoidance import (
     covering_discs,
     first_contact,
 )
-from pathfollow.agents.controllers.base import agent_points, seek
+from pathfollow.agents.controllers.base import agent_points, agent_velocity, seek
+from pathfollow.agents.controllers.intercept import intercept_point
 from pathfollow.agents.controllers.recovery import StallWatch, home_step, visible_path_point
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
@@ -99,6 +104,7 @@ class PfOptions:
     stall_recovery: bool = True
     live_field: bool = True  # the cost-to-go sees slow obstacles' current footprints
     home_step: bool = True  # nothing in sight: step back to the cell centre
+    intercept: bool = True  # a walking player in sight: head for where it will be
 
 
 PAPER = PfOptions(
@@ -109,6 +115,7 @@ PAPER = PfOptions(
     stall_recovery=False,
     live_field=False,
     home_step=False,
+    intercept=False,
 )
 
 
@@ -187,6 +194,10 @@ class PotentialFieldController:
         if world.clear_path(f, p):
             self.waypoint, self.waypoint_boid = None, -1
             target = p
+            if self.options.intercept:
+                ahead = intercept_point(f, p, agent_velocity(obs), self.max_speed)
+                if ahead != p and world.clear_path(f, ahead):
+                    target = ahead
         else:
             recovering = self.stall.recovering(t)
             if self.options.cost_to_go or recovering:
