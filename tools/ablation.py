@@ -2,7 +2,8 @@
 
 For each variant (pf, pf with one departure switched off, pf-paper) and each bundled
 scenario: success rate over seeds 0..RUNS-1 at 70 and 90 boids, mean time to target of
-the successful runs, and its ratio to the lower bound where the player stands still.
+the successful runs, and the mean ratio of each run's time to the lower bound of the
+world its seed drew, where the player stands still.
 Prints Markdown; docs/pf.md quotes one run. Run with `make ablation`.
 """
 
@@ -17,6 +18,7 @@ from pathfollow.agents.controllers.potential import PAPER, PfOptions, PotentialF
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import bundled_scenarios, load_scenario
+from pathfollow.model.vary import draw
 
 RUNS = 10  # seeds per scenario and boid count
 BOIDS = (70, 90)
@@ -41,7 +43,12 @@ VARIANTS: dict[str, PfOptions] = {
 def main() -> None:
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else RUNS
     scenarios = [load_scenario(p) for p in bundled_scenarios()]
-    bounds = {s.name: lower_bound_time(s) for s in scenarios}
+    # The bound of the world each seed runs (its own draw when the file has [vary]).
+    bounds = {
+        (s.name, seed): lower_bound_time(draw(s, seed).scenario)
+        for s in scenarios
+        for seed in range(runs)
+    }
     started = time.time()
     header = "| variant | " + " | ".join(s.name for s in scenarios) + " | all |"
     print(
@@ -54,7 +61,7 @@ def main() -> None:
         cells = []
         reached_all = total_all = 0
         for base in scenarios:
-            times = []
+            times, ratios = [], []
             reached = total = 0
             for boids in BOIDS:
                 s = load_scenario(base.source, [f"flock.count={boids}"])
@@ -65,20 +72,26 @@ def main() -> None:
                     if result.reached and not result.tunnelled:
                         reached += 1
                         times.append(result.time_to_target or 0.0)
+                        bound = bounds[(base.name, seed)]
+                        if bound:
+                            ratios.append(times[-1] / bound)
             reached_all += reached
             total_all += total
             cell = f"{100 * reached / total:.0f}%"
             if times:
                 mean = statistics.fmean(times)
-                lb = bounds[base.name]
-                cell += f", {mean:.2f}" + (f" ({mean / lb:.2f}x)" if lb else "")
+                cell += f", {mean:.2f}"
+                if ratios:
+                    cell += f" ({statistics.fmean(ratios):.2f}x)"
             cells.append(cell)
         print(
             f"| {label} | " + " | ".join(cells) + f" | {100 * reached_all / total_all:.0f}% |",
             flush=True,
         )
-    lbs = ", ".join(f"{k} {v:.2f} s" for k, v in bounds.items() if v is not None)
-    print(f"\nLower bounds: {lbs}. Wall time {time.time() - started:.0f} s.")
+    print(
+        f"\nEach ratio is the mean over reached runs of time / the lower bound of the "
+        f"world that seed ran ([vary] draws one per seed). Wall time {time.time() - started:.0f} s."
+    )
 
 
 if __name__ == "__main__":
