@@ -17,6 +17,7 @@ import time
 from pathfollow.episode.runner import Episode, run_episode
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import bundled_scenarios, load_scenario
+from pathfollow.model.vary import draw
 
 FLOCK_SIZES = (70, 90, 1000, 5000)
 EPISODE_SIZES = (90, 1000)
@@ -74,15 +75,18 @@ def main() -> None:
     print("|---|---|---|---|")
     for path in bundled_scenarios():
         scenario = load_scenario(path)
-        bound = lower_bound_time(scenario)
-        if bound is None:
+        # Each seed's own world ([vary] draws one per seed) and its bound.
+        bounds = [lower_bound_time(draw(scenario, s).scenario) for s in QUALITY_SEEDS]
+        if None in bounds:
             continue
-        times = [run_episode(scenario, "pf", s)[0].time_to_target for s in QUALITY_SEEDS]
-        done = [t for t in times if t is not None]
-        mean = statistics.fmean(done) if done else float("nan")
+        runs = [run_episode(scenario, "pf", s)[0].time_to_target for s in QUALITY_SEEDS]
+        done = [(t, b) for t, b in zip(runs, bounds, strict=True) if t is not None and b]
+        mean = statistics.fmean(t for t, _ in done) if done else float("nan")
+        ratio = statistics.fmean(t / b for t, b in done) if done else float("nan")
+        bound = statistics.fmean(b for b in bounds if b is not None)
         print(
             f"| {scenario.name} | {bound:.2f} s | {mean:.2f} s "
-            f"({len(done)}/{len(times)} reached) | {mean / bound:.2f} |",
+            f"({len(done)}/{len(runs)} reached) | {ratio:.2f} |",
             flush=True,
         )
 
