@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 
 demo: install
 	mkdir -p out
-	$(VENV)/bin/pathfollow run scenarios/moving.toml --gif out/demo.gif
+	$(VENV)/bin/pathfollow run scenarios/follow_patrol.toml --time-limit 20 --gif out/demo.gif
 
 test: install
 	$(PY) -m pytest -q -n auto

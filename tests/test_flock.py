@@ -345,7 +345,7 @@ def test_cell_list_finds_every_neighbour(size: float, n: int, spread: float) -> 
     """The kernel's cell list gives the same step as all-pairs neighbour search."""
     scenario = scenario_from(
         scenario={"name": "cells", "size": [size, size]},
-        player={"position": [size / 2, size / 2]},
+        player={"position": [size / 2 + 2.0, size / 2]},  # clear of the follower's disc
         follower={"position": [size / 2, size / 2]},
         flock={"count": 0, "swarm_radius": 10.0 * size},
     )
@@ -911,7 +911,7 @@ def test_a_tight_room_still_gets_all_its_boids() -> None:
     ]
     scenario = scenario_from(
         follower={"position": [20.0, 20.0]},
-        player={"position": [20.3, 20.3], "radius": 0.2},
+        player={"position": [20.55, 20.55], "radius": 0.2},  # clear of the follower
         walls=walls,
         flock={"count": 70},
     )

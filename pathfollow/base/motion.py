@@ -6,7 +6,9 @@ substep instead of integrating a velocity. Modes follow docs/format.md: "once" w
 waypoints and stands at the last (the player), "bounce" goes back and forth (an obstacle
 with loop = false), "loop" walks the closed polygon forever. A script may start `start`
 units along its path (an obstacle's phase) and stand for `delay` seconds before it walks
-(a player who waits); both are format v1.3 keys, drawn per episode by `[vary]`.
+(a player who waits); both are format v1.3 keys, drawn per episode by `[vary]`. A
+`pause` (format v1.4, the player's) stands that many seconds at every waypoint it
+reaches: a player who stops and starts.
 """
 
 from __future__ import annotations
@@ -30,9 +32,11 @@ class ScriptedPath:
         mode: Mode,
         start: float = 0.0,
         delay: float = 0.0,
+        pause: float = 0.0,
     ) -> None:
         self.start = start  # units of arc length already covered at t = 0
         self.delay = delay  # s standing at the start point before walking
+        self.pause = pause  # s standing at each waypoint reached ("once" and "loop")
         pts = list(points)
         if mode == "loop" and len(pts) > 1:
             pts.append(pts[0])
@@ -44,6 +48,13 @@ class ScriptedPath:
             cumulative.append(cumulative[-1] + math.dist(a, b))
         self._cumulative = cumulative
         self.length = cumulative[-1]  # units
+        # With pauses: when each leg starts walking (s after the delay), one more entry
+        # for the end of the last leg's pause (the period of a loop).
+        legs = [b - a for a, b in itertools.pairwise(cumulative)]
+        starts = [0.0]
+        for seg in legs:
+            starts.append(starts[-1] + (seg / speed if speed > 0.0 else 0.0) + pause)
+        self._leg_starts = starts
 
     def sample(self, t: float) -> tuple[float, float, float, float, int]:
         """Position, velocity and leg id at time t.
@@ -59,7 +70,26 @@ class ScriptedPath:
         if t < self.delay:  # standing where it will start: no velocity, a leg of its own
             x, y, _, _, _ = self._at(self.start)
             return x, y, 0.0, 0.0, -2
+        if self.pause > 0.0 and self.mode != "bounce":
+            return self._paused(t - self.delay)
         return self._at(self.speed * (t - self.delay) + self.start)
+
+    def _paused(self, t: float) -> tuple[float, float, float, float, int]:
+        """Position, velocity and leg id t s into a walk that pauses at each waypoint:
+        walking leg i, or standing at its end (leg id -3 - i)."""
+        starts = self._leg_starts
+        if self.mode == "loop":
+            t = math.fmod(t, starts[-1])
+        elif t >= starts[-1]:
+            end = self.points[-1]
+            return end[0], end[1], 0.0, 0.0, -1
+        i = max(0, min(bisect.bisect_right(starts, t) - 1, len(self.points) - 2))
+        walking = t - starts[i]
+        seg = self._cumulative[i + 1] - self._cumulative[i]
+        if walking * self.speed >= seg:  # at the waypoint, pausing
+            (x, y) = self.points[i + 1]
+            return x, y, 0.0, 0.0, -3 - i
+        return self._at(self._cumulative[i] + walking * self.speed)
 
     def _at(self, s: float) -> tuple[float, float, float, float, int]:
         """Position, velocity and leg id `s` units along the motion."""

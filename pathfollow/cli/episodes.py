@@ -27,6 +27,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"flock.count={args.boids}")
     if args.time_limit is not None:
         overrides.append(f"scenario.time_limit={args.time_limit}")
+    if args.mode is not None:
+        overrides.append(f"scenario.mode={args.mode}")
     scenario = load_world(args.scenario, overrides, args.scen, args.index, args.cell)
     _check_controllers(scenario, args.controller)
     for flag, path in (("--gif", args.gif), ("--trace", args.trace)):
@@ -84,6 +86,14 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"realtime x{result.realtime_factor:.0f}, "
             f"decision median {result.decision_ms_median:.4f} ms"
         )
+        if result.mode == "follow" and result.follow_in_range is not None:
+            print(
+                f"  follow: in range {100 * result.follow_in_range:.1f} %, mean distance "
+                f"{result.follow_mean_distance or 0.0:.2f}, longest lag "
+                f"{result.follow_max_lag or 0.0:.2f} s, player contacts "
+                f"{result.player_contacts}, heading reversals "
+                f"{result.heading_reversals_per_min or 0.0:.1f}/min"
+            )
         for label, path in (("gif", args.gif), ("frames", args.frames), ("trace", args.trace)):
             if path is not None:
                 print(f"  {label}: {path}")

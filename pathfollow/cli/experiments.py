@@ -82,6 +82,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         runs,
         0 if args.seed is None else args.seed,
         args.latency or "ideal",
+        args.mode or "",
     )
     jobs = bench.plan(*experiment)
     return _bench_finish(

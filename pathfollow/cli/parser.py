@@ -100,6 +100,12 @@ def _add_run(sub: _Subcommands) -> None:
         "--time-limit", type=str, help="seconds; short for --set scenario.time_limit=S"
     )
     run.add_argument(
+        "--mode",
+        choices=("reach", "follow"),
+        help="end at the first reach, or keep following to the time limit; short for "
+        "--set scenario.mode=MODE",
+    )
+    run.add_argument(
         "--set",
         action="append",
         default=[],
@@ -153,6 +159,11 @@ def _add_bench(sub: _Subcommands) -> None:
         type=_count_positive,
         default=None,
         help="worker processes (default: the CPU count)",
+    )
+    bench.add_argument(
+        "--mode",
+        choices=("reach", "follow"),
+        help="every scenario in this mode (default: each scenario's [scenario] mode)",
     )
     bench.add_argument("--executor", choices=("local", "dask"), default="local")
     bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")

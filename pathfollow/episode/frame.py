@@ -26,3 +26,4 @@ class Frame:
     force: Vec | None = None  # the controller's command (units/s), drawn as an arrow
     finished: bool = False  # last frame of the episode: caption says reached / not reached
     others: tuple[Vec, ...] = ()  # units: the squad's other followers, in order
+    following: bool = False  # follow mode: after the reach the caption says FOLLOWING

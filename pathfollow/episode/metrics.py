@@ -81,6 +81,17 @@ class EpisodeResult:
     followers: list[dict[str, Any]] = field(default_factory=list)
     max_follower_overlap: float = 0.0  # units, deepest overlap between squad mates
     vary_redraws: int = 0  # illegal [vary] draws thrown away before this world (v1.3)
+    # Follow mode (v1.4, episode/follow.py): None where there was no follow phase.
+    mode: str = "reach"
+    follow_in_range: float | None = None  # share of the follow phase within range
+    follow_mean_distance: float | None = None  # units, to the target in the follow phase
+    follow_max_lag: float | None = None  # s: the longest stretch out of range
+    player_contacts: int = 0  # contact begin events with the player's body
+    heading_reversals_per_min: float | None = None  # turns > 90 degrees while moving
+    sharp_turns_per_min: float | None = None  # turns > 60 degrees while moving
+    rest_speed_mean: float | None = None  # units/s while the player has stood >= 1 s
+    min_player_gap: float | None = None  # units: least centre distance minus the radii
+    path_efficiency: float | None = None  # follower path length / player path length
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

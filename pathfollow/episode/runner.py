@@ -12,6 +12,7 @@ scenario and seed give a bit-identical trace.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -19,11 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pathfollow.agents.arrival import arrive
 from pathfollow.agents.controllers import Controller, make_controller
 from pathfollow.agents.flock import Flock, obstacle_rows
 from pathfollow.agents.observation import NO_POINTS, Observation
 from pathfollow.base import interrupt
 from pathfollow.base.geometry import Vec
+from pathfollow.episode.follow import FollowWatch
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder
 from pathfollow.model.controller_names import controller_names_for, squad_label
@@ -79,12 +82,18 @@ class Episode:
         scenario: Scenario,
         controller: ControllerChoice | Sequence[ControllerChoice] = None,
         seed: int | None = None,
+        mode: str | None = None,
     ) -> Episode:
         """Build the world, the flock and the controllers, and reset each controller
         for its follower. `controller` is one choice for every follower (a name, or an
         instance for a squad of one) or a sequence with one per follower; None keeps
-        each follower's own (`controller_names_for`)."""
+        each follower's own (`controller_names_for`). `mode` overrides the scenario's
+        `[scenario] mode` ("reach" or "follow")."""
         seed = scenario.seed if seed is None else seed
+        if mode is not None and mode != scenario.mode:
+            if mode not in ("reach", "follow"):
+                raise ValueError(f"mode must be reach or follow, got {mode!r}")
+            scenario = dataclasses.replace(scenario, mode=mode)
         drawn = draw(scenario, seed)  # the world of this seed, when the file has [vary]
         scenario = drawn.scenario
         squad = scenario.followers
@@ -156,13 +165,21 @@ class Episode:
 
     def decide(self, decision_times: list[float] | None = None) -> list[Vec]:
         """Every controller's command for the current state (squad mates kept apart);
-        each decision's wall time (s) is appended to `decision_times` when given."""
+        each decision's wall time (s) is appended to `decision_times` when given. In
+        follow mode each command passes through arrival and station-keeping
+        (agents/arrival.py) once the follower is near its target and sees it."""
         clock = time.perf_counter
         decided = []
+        following = self.scenario.mode == "follow"
+        squad = self.scenario.followers
         for i, ctrl in enumerate(self.controllers):
             obs = self.observe(i)
             t0 = clock()
-            decided.append(ctrl.act(obs))
+            command = ctrl.act(obs)
+            if following:
+                f = squad[i]
+                command = arrive(obs, command, f.max_speed, f.keep_distance)
+            decided.append(command)
             if decision_times is not None:
                 decision_times.append(clock() - t0)
         return keep_apart(decided, self.world) if len(decided) > 1 else decided
@@ -230,6 +247,7 @@ def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fr
         waypoint=hints.get("waypoint"),
         force=hints.get("force"),
         finished=finished,
+        following=ep.scenario.mode == "follow",
     )
 
 
@@ -238,12 +256,18 @@ def run_episode(
     controller: Controller | str | None = None,
     seed: int | None = None,
     *,
-    stop_on_reach: bool = True,
+    stop_on_reach: bool | None = None,
     record_trace: bool = False,
     frames: FrameOptions | None = None,
     latency: str = "ideal",
+    mode: str | None = None,
 ) -> tuple[EpisodeResult, Recorder]:
     """Run to the time limit or until reached; return the result and its recorder.
+
+    `mode` overrides the scenario's (`reach` or `follow`); `stop_on_reach` defaults to
+    the mode's: a reach episode ends at the first reach, a follow episode runs on to
+    the time limit with arrival and station-keeping, and its result carries the follow
+    metrics (episode/follow.py).
 
     `latency="charged"` spends each decision's measured wall time as simulated time
     (docs/cli.md, `bench --latency`): the wall time is owed, and for every whole `dt` owed one
@@ -255,13 +279,16 @@ def run_episode(
     charged = latency == "charged"
     owed = 0.0  # s of simulated time the controller's thinking still owes
     wall_start = time.perf_counter()
-    ep = Episode.start(scenario, controller, seed)
+    ep = Episode.start(scenario, controller, seed, mode)
+    if stop_on_reach is None:
+        stop_on_reach = ep.scenario.mode == "reach"
     world = ep.world
     n = len(ep.controllers)
     rec = Recorder(record_trace, n)
     rec.scenario = ep.scenario  # the world that ran (its own draw when the file has [vary])
     commands: list[Vec] = [(0.0, 0.0)] * n
     rec.record(world, commands)
+    watch = FollowWatch(world)
     trail: list[Vec] = [world.follower_position]
     reached = ep.reached()
     time_to_target = 0.0 if reached else None
@@ -280,6 +307,7 @@ def run_episode(
             owed += sum(spent) if charged else 0.0
         ep.advance(commands)
         rec.record(world, commands)
+        watch.record(world)
         now = ep.within_reach()
         if not reached and all(now):
             reached = True
@@ -293,6 +321,8 @@ def run_episode(
         frames.sink(frame_of(ep, trail, reached, finished=True))
     wall_s = time.perf_counter() - wall_start
     median_ms, p95_ms = rec.decision_ms()
+    follow = watch.results(world, [m.path_length for m in rec.followers])
+    members = follow.pop("members")
     result = EpisodeResult(
         scenario=scenario.name,
         controller=ep.label,
@@ -328,12 +358,15 @@ def run_episode(
                 "max_penetration": m.max_penetration,
                 "tunnelled": m.tunnel_steps > 0,
                 "final_distance": math.dist(p, world.target_of(i)),
+                **member,
             }
-            for i, (ctrl, m, p) in enumerate(
-                zip(ep.controllers, rec.followers, world.follower_positions(), strict=True)
+            for i, (ctrl, m, p, member) in enumerate(
+                zip(ep.controllers, rec.followers, world.follower_positions(), members, strict=True)
             )
         ],
         max_follower_overlap=rec.max_follower_overlap,
         vary_redraws=ep.redraws,
+        mode=ep.scenario.mode,
+        **follow,
     )
     return result, rec

@@ -87,6 +87,25 @@ def check_world_geometry(r: Reader, s: Scenario, follower_keys: Sequence[str]) -
         if hit is not None:
             r.fail(f"{who}.position", f"the {who} at {p} starts overlapping obstacles[{hit}]")
 
+    body = s.player.radius
+    for who, f in zip(follower_keys, s.followers, strict=True):
+        touching = f.radius + body  # units: centres closer than this overlap
+        if math.dist(f.position, s.player.position) < touching:
+            r.fail(f"{who}.position", "starts overlapping the player")
+        slot = math.hypot(*f.offset) if f.offset is not None else 0.0
+        if f.reach_distance + slot <= touching:
+            r.fail(
+                f"{who}.reach_distance",
+                f"{f.reach_distance:g} can never be reached: the player's body keeps the "
+                f"follower's centre {touching:g} units from the player's (the radii added)",
+            )
+        if f.follow_distance is not None and f.follow_distance + slot < touching:
+            r.fail(
+                f"{who}.follow_distance",
+                f"{f.follow_distance:g} lies inside the player's body: at least {touching:g} "
+                "(the follower's and the player's radii added)",
+            )
+
     for i, first in enumerate(s.followers):
         for j, second in enumerate(s.followers[:i]):
             if math.dist(first.position, second.position) < first.radius + second.radius:

@@ -61,9 +61,17 @@ _TOP = {
     "vary",
 }
 _EXPECT_KEYS = set(Expect.__dataclass_fields__)
-_SCENARIO_KEYS = {"name", "description", "size", "dt", "time_limit", "seed"}
-_PLAYER_KEYS = {"position", "radius", "speed", "path", "loop", "delay"}
-_FOLLOWER_KEYS = {"position", "radius", "max_speed", "reach_distance", "controller"}
+_SCENARIO_KEYS = {"name", "description", "size", "dt", "time_limit", "seed", "mode"}
+MODES = ("reach", "follow")  # [scenario] mode (v1.4)
+_PLAYER_KEYS = {"position", "radius", "speed", "path", "loop", "delay", "pause"}
+_FOLLOWER_KEYS = {
+    "position",
+    "radius",
+    "max_speed",
+    "reach_distance",
+    "follow_distance",
+    "controller",
+}
 _FLOCK_KEYS = set(FlockParams.__dataclass_fields__)
 _POTENTIAL_KEYS = set(PotentialParams.__dataclass_fields__)
 _POSITIVE_PARAMS = {
@@ -203,13 +211,14 @@ def _read_follower(r: Reader, raw: Any, key: str, with_offset: bool) -> Follower
     radius = r.number(fo, "radius", key, 0.5, low=0.0, low_open=True)
     speed = r.number(fo, "max_speed", key, 5.0, low=0.0, low_open=True)
     reach = r.number(fo, "reach_distance", key, 1.5, low=0.0, low_open=True)
+    follow = r.number(fo, "follow_distance", key, None, low=0.0, low_open=True)
     controller = r.string(fo, "controller", key, None)
     offset = r.pair(fo["offset"], f"{key}.offset") if "offset" in fo else None
     if controller is not None:
         check_controller(r, controller, f"{key}.controller")
     if None in (position, radius, speed, reach) or ("offset" in fo and offset is None):
         return None
-    return Follower(position, radius, speed, reach, controller, offset)  # type: ignore[arg-type]
+    return Follower(position, radius, speed, reach, controller, offset, follow)  # type: ignore[arg-type]
 
 
 _VARY_KEYS = set(Vary.__dataclass_fields__)
@@ -287,6 +296,8 @@ def _read_expect(r: Reader, raw: Any) -> Expect | None:
         ok = False
     max_penetration = r.number(ex, "max_penetration", "expect", 0.1, low=0.0)
     no_tunnelling = r.boolean(ex, "no_tunnelling", "expect", True)
+    in_range = r.number(ex, "min_follow_in_range", "expect", None, low=0.0, high=1.0)
+    reversals = r.number(ex, "max_heading_reversals_per_min", "expect", None, low=0.0)
     if not ok or None in (reached, max_penetration, no_tunnelling):
         return None
     return Expect(
@@ -296,6 +307,8 @@ def _read_expect(r: Reader, raw: Any) -> Expect | None:
         max_time,
         float(max_penetration),  # type: ignore[arg-type]
         bool(no_tunnelling),
+        in_range,
+        reversals,
     )
 
 
@@ -325,6 +338,9 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     dt = r.number(meta, "dt", "scenario", DEFAULT_DT, low=0.0, low_open=True, high=MAX_DT)
     time_limit = r.number(meta, "time_limit", "scenario", 60.0, low=0.0, low_open=True)
     seed = r.integer(meta, "seed", "scenario", 0, low=0, high=2**63 - 1)
+    mode = r.string(meta, "mode", "scenario", "reach")
+    if mode is not None and mode not in MODES:
+        r.fail("scenario.mode", f"expected one of {', '.join(MODES)}, got {mode!r}")
     if dt is not None and time_limit is not None and time_limit / dt > MAX_STEPS:
         r.fail("scenario.time_limit", f"time_limit / dt exceeds {MAX_STEPS:g} steps")
         time_limit = None
@@ -338,6 +354,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     if p_loop and p_path == ():
         r.fail("player.loop", "loop = true needs a path")
     p_delay = r.number(pl, "delay", "player", 0.0, low=0.0)
+    p_pause = r.number(pl, "pause", "player", 0.0, low=0.0)
 
     squad: list[Follower | None] = []
     if "follower" in top:
@@ -378,7 +395,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     if r.problems:
         raise ScenarioError(r.problems)
     assert name is not None and size is not None and p_pos is not None
-    assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop, p_delay)
+    assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop, p_delay, p_pause)
     assert None not in (flock, potential) and squad and None not in squad
     followers = tuple(f for f in squad if f is not None)
     scenario = Scenario(
@@ -388,7 +405,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         dt=float(dt),  # type: ignore[arg-type]
         time_limit=float(time_limit),  # type: ignore[arg-type]
         seed=int(seed),  # type: ignore[arg-type]
-        player=Player(p_pos, p_radius, p_speed, p_path, bool(p_loop), p_delay),  # type: ignore[arg-type]
+        player=Player(p_pos, p_radius, p_speed, p_path, bool(p_loop), p_delay, p_pause),  # type: ignore[arg-type]
         followers=followers,
         flock=flock,  # type: ignore[arg-type]
         potential=potential,  # type: ignore[arg-type]
@@ -397,6 +414,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         source=source,
         expect=expect,
         vary=vary,
+        mode=mode if mode in MODES else "reach",
     )
     keys = ["follower"] if "follower" in top else [f"followers[{i}]" for i in range(len(followers))]
     check_world_geometry(r, scenario, keys)

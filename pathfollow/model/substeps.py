@@ -45,16 +45,19 @@ def min_half_width(vertices: tuple[Vec, ...]) -> float:
 
 def closing_speed(scenario: Scenario) -> float:
     """Units/s: the fastest two moving bodies can approach each other. A follower meets
-    a wall (its own speed), an obstacle (both speeds) or a squad mate (both speeds)."""
+    a wall (its own speed), an obstacle, the walking player or a squad mate (both
+    speeds). The player is driven by hand only in `play`, at its own speed."""
     speeds = sorted((f.max_speed for f in scenario.followers), reverse=True)
     fastest_obstacle = max((ob.speed for ob in scenario.obstacles), default=0.0)
     mates = speeds[0] + speeds[1] if len(speeds) > 1 else 0.0
-    return max(speeds[0] + fastest_obstacle, mates)
+    player = scenario.player.speed if scenario.player.path else 0.0  # a body since v1.4
+    return max(speeds[0] + max(fastest_obstacle, player), mates)
 
 
 def thinnest_feature(scenario: Scenario) -> float:
-    """Units: the smallest follower radius, wall half-thickness or obstacle half-extent."""
-    thin = [BOUNDARY_RADIUS, *(f.radius for f in scenario.followers)]
+    """Units: the smallest follower or player radius, wall half-thickness or obstacle
+    half-extent."""
+    thin = [BOUNDARY_RADIUS, scenario.player.radius, *(f.radius for f in scenario.followers)]
     for _, piece in scenario.wall_pieces():
         thin.append(piece.radius if isinstance(piece, Capsule) else min_half_width(piece.vertices))
     for ob in scenario.obstacles:

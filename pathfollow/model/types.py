@@ -136,11 +136,14 @@ class Player:
     path: tuple[Vec, ...]  # waypoints walked in order from `position`; () stands still
     loop: bool
     delay: float = 0.0  # s standing at `position` before walking the path (v1.3)
+    pause: float = 0.0  # s standing at each waypoint it reaches (v1.4)
 
     def script(self) -> ScriptedPath:
         """Its scripted walk (when the keyboard does not drive it)."""
         mode: Mode = "loop" if self.loop else "once"
-        return ScriptedPath((self.position, *self.path), self.speed, mode, delay=self.delay)
+        return ScriptedPath(
+            (self.position, *self.path), self.speed, mode, delay=self.delay, pause=self.pause
+        )
 
 
 @dataclass(frozen=True)
@@ -151,6 +154,12 @@ class Follower:
     reach_distance: float  # units, centre to centre
     controller: str | None
     offset: Vec | None = None  # units: formation slot relative to the player (v1.1)
+    follow_distance: float | None = None  # units, centre to its target; None: reach (v1.4)
+
+    @property
+    def keep_distance(self) -> float:
+        """Units, centre to its target: where it holds while following (follow mode)."""
+        return self.reach_distance if self.follow_distance is None else self.follow_distance
 
 
 @dataclass(frozen=True)
@@ -198,6 +207,8 @@ class Expect:
     max_time: float | None = None  # s of simulated time to reach the player
     max_penetration: float = 0.1  # units
     no_tunnelling: bool = True
+    min_follow_in_range: float | None = None  # share of the follow phase in range (v1.4)
+    max_heading_reversals_per_min: float | None = None  # while moving (v1.4)
 
 
 @dataclass(frozen=True)
@@ -233,6 +244,7 @@ class Scenario:
     source: str = "<memory>"  # the file it came from, for messages
     expect: Expect | None = None  # v1.2 regression expectations
     vary: Vary | None = None  # v1.3 per-episode draws
+    mode: str = "reach"  # v1.4: "reach" ends at the first reach, "follow" runs on
 
     def __post_init__(self) -> None:
         if not self.followers:

@@ -2,9 +2,11 @@
 
 Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
 for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
-their script exactly, the scripted player (not a physical body: the follower never
-pushes it), and every follower of the squad, a dynamic circle driven by its
-controller's velocity command and by collision response only. The flock is not part
+their script exactly, the player (a kinematic circle moved exactly along its script,
+or by the keyboard in `play`: followers collide with it and cannot push it; walls and
+obstacles never touch it, its script being checked against the walls), and every
+follower of the squad, a dynamic circle driven by its controller's velocity command
+and by collision response only. The flock is not part
 of the physics: the episode steps it beside the world (pathfollow.episode.runner).
 
 `World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
@@ -35,7 +37,8 @@ from pathfollow.model.substeps import BOUNDARY_RADIUS, substeps_for
 from pathfollow.nav.distance_field import wall_distance_field
 
 # Collision types and query categories.
-WALL, OBSTACLE, FOLLOWER = 1, 2, 3
+WALL, OBSTACLE, FOLLOWER, PLAYER = 1, 2, 3, 4
+# The player shares the followers' category: no query looks for either.
 CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
 CAT_QUERY = 0b1000  # the category of clearance queries
 FIRST_CLEARANCE_BIT = 4  # inflated copies for distinct radii take bits 4, 5, ...
@@ -93,6 +96,7 @@ class World:
         self._build_obstacles()
         self._build_followers()
         self.player_script = scenario.player.script()
+        self._build_player()
         # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
         self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
         self._player_sample = self.player_script.sample(0.0)
@@ -107,11 +111,16 @@ class World:
         self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
+        self.player_contacts = 0  # contact begin events with the player's body
+        self.step_player_overlap = 0.0  # units, deepest follower-player overlap
         self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
         self.space.on_collision(
             FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
         )
         self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
+        self.space.on_collision(
+            FOLLOWER, PLAYER, begin=self._on_player_begin, pre_solve=self._on_player_contact
+        )
 
     # ------------------------------------------------------------------ construction
 
@@ -216,6 +225,19 @@ class World:
                 else pymunk.ShapeFilter(categories=CAT_QUERY, mask=1 << (FIRST_CLEARANCE_BIT + k))
             )
 
+    def _build_player(self) -> None:
+        """The player's kinematic circle at its script's start."""
+        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        body.position = self.player_script.position(0.0)
+        shape = pymunk.Circle(body, self.scenario.player.radius)
+        shape.collision_type = PLAYER
+        shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self.space.add(body, shape)
+        self.player_body = body
+        self.shape_labels[shape] = "player"
+
     # ------------------------------------------------------------------ collisions
 
     def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
@@ -242,6 +264,15 @@ class World:
         if depth > self.step_penetration:
             self.step_penetration = depth
             self.step_penetration_label = self.shape_labels.get(other, "?")
+
+    def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.player_contacts += 1
+
+    def _on_player_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        points = arbiter.contact_point_set.points
+        if points:
+            depth = -min(p.distance for p in points)
+            self.step_player_overlap = max(self.step_player_overlap, depth)
 
     def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         points = arbiter.contact_point_set.points
@@ -296,9 +327,23 @@ class World:
         n = len(self.follower_bodies)
         self.step_penetrations = [0.0] * n
         self.step_follower_overlap = 0.0
+        self.step_player_overlap = 0.0
         t0 = self.t
         t1 = (self.steps + 1) * self.dt
         h = self.h
+        # The player's sample at the end of the step, and how its body gets there: at
+        # one velocity when it stays on one straight leg (or is driven), else set from
+        # the script on every substep, as the obstacles are.
+        x0, y0, _, _, leg0 = self._player_sample
+        if self.player_command is None:
+            player_next = self.player_script.sample(t1)
+        else:
+            player_next = self._driven_player(*self.player_command)
+        player_turns = self.player_command is None and player_next[4] != leg0
+        if not player_turns:
+            velocity = ((player_next[0] - x0) / self.dt, (player_next[1] - y0) / self.dt)
+            if self.player_body.velocity != velocity:
+                self.player_body.velocity = velocity
         # Obstacles on one straight leg for the whole step move linearly: one velocity
         # does it. Those that turn within the step are set from the script per substep.
         turning: list[tuple[ScriptedPath, pymunk.Body]] = []
@@ -324,6 +369,9 @@ class World:
         hops: list[list[pymunk.Vec2d]] = [[start] for start in starts]
         inv_h = 1.0 / h  # 1/s: force per unit of velocity error and of mass
         for k in range(self.substeps):
+            if player_turns:
+                turning.append((self.player_script, self.player_body))
+                player_turns = False  # set from the script with the turning obstacles
             for script, ob_body in turning:
                 ts = t0 + k * h
                 xa, ya, _, _, _ = script.sample(ts)
@@ -354,10 +402,8 @@ class World:
         for ob_body, (x1, y1, _, _, _) in zip(self.obstacle_bodies, samples, strict=True):
             ob_body.position = (x1, y1)
         self._obstacle_samples = samples
-        if self.player_command is None:
-            self._player_sample = self.player_script.sample(t1)
-        else:
-            self._player_sample = self._driven_player(*self.player_command)
+        self._player_sample = player_next
+        self.player_body.position = player_next[:2]
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,

@@ -18,6 +18,7 @@ obstacle). It reads a `Recorder` or a trace CSV written by `pathfollow run --tra
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -140,6 +141,7 @@ class TraceAudit:
     tunnel_steps: int
     first_tunnel_time: float | None  # s
     rows: int
+    max_player_overlap: float = 0.0  # units: deepest follower-player overlap (v1.4 body)
 
 
 def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[float, ...]]]:
@@ -156,7 +158,8 @@ def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[
 def audit_trace(
     scenario: Scenario, trace: Recorder | str | Path, seed: int | None = None
 ) -> TraceAudit:
-    """Penetration and tunnelling of every follower of a trace, from geometry alone.
+    """Penetration and tunnelling of every follower of a trace, and its deepest overlap
+    with the player's body, from geometry alone.
 
     A scenario with `[vary]` is a family of worlds: the audit checks the one the trace
     ran, the recorder's own, or for a CSV trace the draw of `seed`.
@@ -176,6 +179,9 @@ def audit_trace(
     walls = solid_pieces(scenario, None)  # built once; obstacles move, so per row
     scripts = [(f"obstacles[{i}]", ob, ob.script()) for i, ob in enumerate(scenario.obstacles)]
     deepest, when, into = 0.0, None, None
+    player_overlap = 0.0
+    body = scenario.player.radius
+    px, py = index["player_x"], index["player_y"]
     tunnels, first_tunnel = 0, None
     previous: list[Vec] | None = None
     t_previous = 0.0
@@ -187,7 +193,9 @@ def audit_trace(
         solids = walls + footprints
         now = [(row[ix], row[iy]) for ix, iy in xy]
         tunnelled = False
+        player = (row[px], row[py])
         for k, (p, follower) in enumerate(zip(now, squad, strict=True)):
+            player_overlap = max(player_overlap, follower.radius + body - math.dist(p, player))
             depth, label = _deepest(solids, scenario.size, p, follower.radius)
             if depth > deepest:
                 deepest, when, into = depth, t, label
@@ -201,7 +209,7 @@ def audit_trace(
             tunnels += 1
             first_tunnel = t if first_tunnel is None else first_tunnel
         previous = now
-    return TraceAudit(deepest, when, into, tunnels, first_tunnel, len(rows))
+    return TraceAudit(deepest, when, into, tunnels, first_tunnel, len(rows), player_overlap)
 
 
 # ----------------------------------------------------------------------------- checks
@@ -303,6 +311,39 @@ def check(
                 float(first or 0.0),
             )
         )
+    failures += _follow_failures(result, expect)
+    return failures
+
+
+def _follow_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
+    """The follow-mode expectations (v1.4): share of the follow phase in range, and
+    heading reversals per minute while moving."""
+    failures = []
+    end = result.sim_time
+    if expect.min_follow_in_range is not None:
+        share = result.follow_in_range
+        if share is None or share < expect.min_follow_in_range:
+            shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
+            failures.append(
+                Failure(
+                    "min_follow_in_range",
+                    f"in range for {shown} of the follow phase "
+                    f"(longest lag {result.follow_max_lag or 0.0:.2f} s), "
+                    f"expected >= {expect.min_follow_in_range:g}",
+                    end,
+                )
+            )
+    if expect.max_heading_reversals_per_min is not None:
+        rate = result.heading_reversals_per_min
+        if rate is not None and rate > expect.max_heading_reversals_per_min:
+            failures.append(
+                Failure(
+                    "max_heading_reversals_per_min",
+                    f"{rate:.1f} heading reversals a minute while moving, "
+                    f"expected <= {expect.max_heading_reversals_per_min:g}",
+                    end,
+                )
+            )
     return failures
 
 
@@ -327,7 +368,8 @@ def run_and_check(
 ) -> EpisodeResult:
     """Run a scenario and return the result, or raise AssertionError saying which
     expectation failed with the measured value. Keyword expectations (`reached`,
-    `max_time`, `max_penetration`, `no_tunnelling`) override the file's [expect]."""
+    `max_time`, `max_penetration`, `no_tunnelling`, `min_follow_in_range`,
+    `max_heading_reversals_per_min`) override the file's [expect]."""
     scenario = (
         path_or_scenario
         if isinstance(path_or_scenario, Scenario)

@@ -324,7 +324,7 @@ class Renderer:
         if frame.controller:
             parts.append(self._text(frame.controller, Ink.OUTLINE))
         if frame.reached:
-            parts.append(self._text("REACHED", Ink.REACHED))
+            parts.append(self._text("FOLLOWING" if frame.following else "REACHED", Ink.REACHED))
         elif frame.finished:
             parts.append(self._text("NOT REACHED", Ink.NOT_REACHED))
         assert self._font is not None

@@ -45,13 +45,16 @@ def _measures(world: Scenario) -> tuple[float | None, dict[str, Any]]:
 def run_job(job: Job) -> dict[str, Any]:
     """One episode as a results.csv row (a plain dict, so it pickles to any worker)."""
     scenario = scenario_for(job.scenario_file, job.seed, [f"flock.count={job.boids}"])
-    result, _ = run_episode(scenario, job.controller, job.seed, latency=job.latency)
+    result, _ = run_episode(
+        scenario, job.controller, job.seed, latency=job.latency, mode=job.mode or None
+    )
     row = result.to_json()
     bound, metrics = _measures(_world(job.scenario_file, job.seed))
     row["lower_bound"] = bound
     row.update(metrics)
     row["latency"] = job.latency
     row["scenario_file"] = job.scenario_file
+    row["mode_override"] = job.mode
     return row
 
 

@@ -54,6 +54,7 @@ class Job:
     boids: int
     seed: int
     latency: str
+    mode: str = ""  # "reach" or "follow" for every scenario; "": each scenario's own
 
 
 def suite_specs(name: str) -> list[str]:
@@ -129,11 +130,12 @@ def plan(
     runs: int,
     seed: int,
     latency: str,
+    mode: str = "",
 ) -> list[Job]:
     """Every episode of the experiment, in a fixed order."""
     files = [f for s in scenarios for f in expand(s)]
     return [
-        Job(f, c, b, s, latency)
+        Job(f, c, b, s, latency, mode)
         for f in files
         for b in boids
         for c in controllers
@@ -161,6 +163,7 @@ def experiment_of(
     runs: int,
     seed: int,
     latency: str,
+    mode: str = "",
 ) -> dict[str, Any]:
     """What bench.json records: the plan's inputs and a fingerprint of every file."""
     files = [f for s in scenarios for f in expand(s)]
@@ -172,6 +175,7 @@ def experiment_of(
         "runs": runs,
         "seed": seed,
         "latency": latency,
+        "mode": mode,
         "fingerprints": {f: fingerprint(f) for f in dict.fromkeys(files)},
     }
 
@@ -200,5 +204,7 @@ def load_experiment(out: Path) -> tuple[dict[str, Any], list[Job]]:
             raise InputError.single(file, "fingerprints", f"{spec} is gone") from None
         if not same:
             raise InputError.single(file, "fingerprints", f"{spec} changed since the bench started")
-    jobs = plan(*(experiment[k] for k in EXPERIMENT_KEYS))
+    scenarios, controllers, boids, runs, seed, latency = (experiment[k] for k in EXPERIMENT_KEYS)
+    mode = str(experiment.get("mode", ""))  # absent from bench.json before format v1.4
+    jobs = plan(scenarios, controllers, boids, runs, seed, latency, mode)
     return experiment, jobs

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import math
 import statistics
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -74,9 +74,33 @@ def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                     float(r["decision_ms_median"]) for r in members
                 ),
                 "max_penetration": max(float(r["max_penetration"]) for r in members),
+                **follow_means(members),
             }
         )
     return summary
+
+
+FOLLOW_FIELDS = (  # results fields of follow mode (episode/follow.py), averaged per group
+    "follow_in_range",
+    "follow_mean_distance",
+    "follow_max_lag",
+    "player_contacts",
+    "heading_reversals_per_min",
+    "sharp_turns_per_min",
+    "rest_speed_mean",
+    "min_player_gap",
+    "path_efficiency",
+)
+
+
+def follow_means(members: list[dict[str, Any]]) -> dict[str, float | None]:
+    """`FIELD_mean` of each follow field over the episodes that have it (None with
+    none: a reach-mode group has only `min_player_gap` and `player_contacts`)."""
+    out: dict[str, float | None] = {}
+    for name in FOLLOW_FIELDS:
+        values = [float(v) for r in members if (v := r.get(name)) not in (None, "")]
+        out[f"{name}_mean"] = statistics.fmean(values) if values else None
+    return out
 
 
 def counting_time(row: dict[str, Any]) -> float:
@@ -91,13 +115,23 @@ REFERENCE = "pf"  # the paper's method: every other controller is paired against
 def paired(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per (scenario, boids, latency): `pf` against each other controller on the same
     worlds (the same seeds), time of `pf` minus time of the other (s, failures counted
-    as the time limit), with the 95% interval of the mean difference."""
+    as the time limit), with the 95% interval of the mean difference; for follow-mode
+    episodes also the difference in `follow_in_range` (metric `follow_in_range`)."""
+    rows = list(rows)
+    out = _paired(rows, "time", counting_time)
+    following = [r for r in rows if r.get("follow_in_range") not in (None, "")]
+    if following:
+        out += _paired(following, "follow_in_range", lambda r: float(r["follow_in_range"]))
+    return out
+
+
+def _paired(
+    rows: list[dict[str, Any]], metric: str, value: Callable[[dict[str, Any]], float]
+) -> list[dict[str, Any]]:
     cells: dict[tuple[str, int, str], dict[str, dict[int, float]]] = {}
     for row in rows:
         key = (row["scenario"], int(row["boids"]), row["latency"])
-        cells.setdefault(key, {}).setdefault(row["controller"], {})[int(row["seed"])] = (
-            counting_time(row)
-        )
+        cells.setdefault(key, {}).setdefault(row["controller"], {})[int(row["seed"])] = value(row)
     out = []
     for (scenario, boids, latency), by_controller in cells.items():
         mine = by_controller.get(REFERENCE)
@@ -113,6 +147,7 @@ def paired(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                     "scenario": scenario,
                     "boids": boids,
                     "latency": latency,
+                    "metric": metric,
                     "controller": REFERENCE,
                     "against": other,
                     "n": len(seeds),
@@ -129,21 +164,26 @@ def paired_words(pairs: list[dict[str, Any]]) -> list[str]:
     lines = []
     for p in pairs:
         mean, half = p["diff_mean"], p["diff_ci95"]
+        metric = p.get("metric", "time")
+        unit, what = (" s", "") if metric == "time" else ("", f" in {metric}")
         where = f"{p['scenario']}, {p['boids']} boids, latency {p['latency']}"
         if math.isnan(mean):
             continue
         if math.isnan(half) or (half == 0.0 and mean == 0.0):
             verdict = "no spread to judge" if math.isnan(half) else "identical on every world"
-            lines.append(f"- {where}: pf - {p['against']} = {mean:+.2f} s ({verdict}).")
+            lines.append(f"- {where}: pf - {p['against']}{what} = {mean:+.2f}{unit} ({verdict}).")
             continue
         low, high = mean - half, mean + half
-        faster = "faster" if mean < 0 else "slower"
+        if metric == "time":
+            better = "faster" if mean < 0 else "slower"
+        else:  # a share in range: more is better
+            better = "more in range" if mean > 0 else "less in range"
         if low > 0.0 or high < 0.0:
-            verdict = f"pf is significantly {faster}"
+            verdict = f"pf is significantly {better}"
         else:
             verdict = "not significant (the interval includes 0)"
         lines.append(
-            f"- {where}: pf - {p['against']} = {mean:+.2f} s, 95% CI [{low:+.2f}, "
+            f"- {where}: pf - {p['against']}{what} = {mean:+.2f}{unit}, 95% CI [{low:+.2f}, "
             f"{high:+.2f}] over {p['n']} paired worlds: {verdict}."
         )
     return lines

@@ -8,7 +8,7 @@ read back bit for bit) and the per-follower list of a squad is JSON.
 Interruption and resumption: every finished episode is already on disk, since each row
 is flushed as it is written, and a half-written last line, should the process die
 mid-write, is dropped when the run resumes. Rows match the plan's jobs on `row_key` =
-`job_key` (scenario file, controller, boids, seed, latency); `kept_rows` picks the
+`job_key` (scenario file, controller, boids, seed, latency, mode override); `kept_rows` picks the
 first row of each planned job, so a resumed run summarizes exactly the plan.
 """
 
@@ -33,6 +33,7 @@ RESULT_FIELDS = [
     *METRICS,  # the world's difficulty (experiments.difficulty)
     "latency",
     "scenario_file",
+    "mode_override",  # bench --mode: "reach" or "follow" for every scenario; "": their own
 ]
 TIMING_FIELDS = {"decision_ms_median", "decision_ms_p95", "wall_s", "realtime_factor"}
 
@@ -48,6 +49,7 @@ def row_key(row: dict[str, Any]) -> tuple[Any, ...]:
         int(row["boids"]),
         int(row["seed"]),
         row["latency"],
+        row.get("mode_override") or "",
     )
 
 
@@ -112,6 +114,7 @@ _READERS: dict[str, Callable[[str], Any]] = {
     **{name: _cell_reader("float | None") for name in METRICS},
     "latency": str,
     "scenario_file": str,
+    "mode_override": str,
 }
 
 

@@ -1,0 +1,71 @@
+"""Arrival and station-keeping: how every follower walks with the player in follow mode.
+
+A controller's command is built to get to the player fast; once there it keeps pushing
+at full speed into the target, which (with the player a body since format v1.4) makes
+the follower press against the player and jitter. Near the target and in clear sight of
+it, the command is replaced by Reynolds' "arrival" ("Steering Behaviors For Autonomous
+Characters", GDC 1999): the desired velocity is the target's own velocity plus a pull
+toward it that fades to zero at the follow distance. So a follower arriving at a
+standing player slows down and stops at the follow distance without overshoot, holds
+still there (no command at all, so nothing to oscillate), trails a walking player at
+the follow distance with the player's own velocity, and sets off again as soon as
+the player walks away. Pushed closer than the follow distance by more than BACK_SLACK
+(a blocker shoved it against the player, or the player walked into it), it steps
+back, where the way back is clear (it never backs into walls to make room); within
+BACK_SLACK it holds. Out of sight of the target, or farther than the braking zone, the
+controller's command stands: navigation is the controller's job.
+
+The pull is the speed from which a constant deceleration a stops the follower exactly
+at the follow distance, sqrt(2 a (d - follow)), with a = max_speed / BRAKE_S (it could
+stop from full speed in BRAKE_S); so the braking zone is max_speed * BRAKE_S / 2 deep
+(1.25 units at 5 units/s) and arriving costs about BRAKE_S / 2 more than running in at
+full speed. Reynolds' linear ramp (speed proportional to the distance left) only tends
+to the follow distance, and a long ramp costs seconds. The pull never drops below
+CREEP_SPEED outside the follow distance, so the discrete steps get there, and the
+follower then holds, at most CREEP_SPEED * dt inside it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pathfollow.agents.observation import Observation
+from pathfollow.base.geometry import Vec
+
+BRAKE_S = 0.5  # s: the braking distance is what max speed covers in this time
+HOLD_SPEED = 1e-9  # units/s: a target slower than this counts as standing
+CREEP_SPEED = 0.1  # units/s: the least closing speed, so the follow distance is reached
+BACK_SLACK = 0.25  # units: closer than follow distance minus this, the follower steps back
+BACK_PROBE = 0.5  # units: how much clear way behind it a step back needs
+
+
+def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: float) -> Vec:
+    """The command that walks with the target: `command` where navigation is needed,
+    else the arrival law above (units/s, at most max_speed)."""
+    fx, fy = float(obs.follower[0]), float(obs.follower[1])
+    tx, ty = float(obs.player[0]), float(obs.player[1])
+    vx, vy = float(obs.player_velocity[0]), float(obs.player_velocity[1])
+    dx, dy = tx - fx, ty - fy
+    d = math.hypot(dx, dy)
+    decel = max_speed / BRAKE_S  # units/s^2
+    zone = 0.5 * max_speed * BRAKE_S  # units: where braking from full speed begins
+    if d > follow_distance + zone or not obs.sensing.clear_path((fx, fy), (tx, ty)):
+        return command
+    gap = d - follow_distance  # units still to close (negative: too close)
+    pull = 0.0  # units/s toward the target
+    if gap > 0.0:
+        pull = min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * gap)))
+    elif gap < -BACK_SLACK and d > 1e-12:
+        # Pushed up against the target (by an obstacle, or the player walked into it):
+        # step back to the follow distance where the way back is clear.
+        back = (fx - dx / d * BACK_PROBE, fy - dy / d * BACK_PROBE)
+        if obs.sensing.clear_path((fx, fy), back):
+            pull = -min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * (-gap - BACK_SLACK))))
+    if d > 1e-12:
+        vx, vy = vx + pull * dx / d, vy + pull * dy / d
+    speed = math.hypot(vx, vy)
+    if speed > max_speed:
+        vx, vy = vx * max_speed / speed, vy * max_speed / speed
+    elif speed < HOLD_SPEED:
+        return (0.0, 0.0)
+    return (vx, vy)

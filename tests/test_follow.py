@@ -1,0 +1,238 @@
+"""Follow mode (issue 15): the player is a body, followers arrive and keep station, and
+the follow metrics say so. The bounds are checked from the trace positions alone
+(`trace_measures`), not from the project's own numbers."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from pathfollow.episode.runner import run_episode
+from pathfollow.model.scenario import Scenario, load_scenario
+from pathfollow.sim.world import World
+from pathfollow.testing import audit_trace
+
+from helpers import scenario_from
+
+CONTROLLERS = ["pf", "astar", "astar-orca", "dpc"]
+CONTACT_TOLERANCE = 0.05  # units a follower may press into the player's body
+
+
+def trace_measures(scenario: Scenario, rows: list[tuple[float, ...]]) -> dict[str, float]:
+    """The issue's bounds, from a single follower's trace rows alone."""
+    a = np.array(rows)
+    t, player, follower, velocity = a[:, 0], a[:, 1:3], a[:, 3:5], a[:, 5:7]
+    f = scenario.followers[0]
+    d = np.hypot(*(follower - player).T)
+    reached = np.flatnonzero(d <= f.reach_distance)
+    assert reached.size, "never reached the player"
+    after = slice(int(reached[0]), None)
+    in_range = float(np.mean(d[after] <= f.keep_distance + 1.0))
+    speed = np.hypot(*velocity.T)
+    moving = (speed[1:] > 0.2) & (speed[:-1] > 0.2)
+    dots = np.sum(velocity[1:] * velocity[:-1], axis=1)
+    cos = dots / np.maximum(speed[1:] * speed[:-1], 1e-12)
+    sharp = moving & (cos < 0.5)  # more than 60 degrees
+    minutes = (t[-1] - t[int(reached[0])]) / 60.0
+    standing = np.hypot(*np.diff(player, axis=0).T) < 1e-12
+    still_for = np.zeros(len(t))
+    for k in range(1, len(t)):
+        still_for[k] = still_for[k - 1] + (t[k] - t[k - 1]) if standing[k - 1] else 0.0
+    resting = still_for >= 1.0
+    resting[: int(reached[0]) + 1] = False
+    return {
+        "min_gap": float(np.min(d)) - f.radius - scenario.player.radius,
+        "in_range": in_range,
+        "sharp_per_min": float(np.sum(sharp[int(reached[0]) :])) / max(minutes, 1e-9),
+        "rest_speed": float(np.mean(speed[resting])) if resting.any() else 0.0,
+    }
+
+
+def follow_run(scenario: Scenario, controller: str) -> tuple[Any, dict[str, float]]:
+    result, recorder = run_episode(scenario, controller, 0, mode="follow", record_trace=True)
+    return result, trace_measures(scenario, recorder.rows)
+
+
+@pytest.mark.parametrize("name", ["moving", "complex"])
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_followers_come_to_rest_beside_a_standing_player(name: str, controller: str) -> None:
+    scenario = dataclasses.replace(load_scenario(name), time_limit=60.0)
+    result, m = follow_run(scenario, controller)
+    assert m["min_gap"] >= -CONTACT_TOLERANCE, m
+    assert m["in_range"] >= 0.95, m
+    assert m["rest_speed"] <= 0.2, m
+    # The project's own numbers agree with the trace.
+    assert result.follow_in_range == pytest.approx(m["in_range"], abs=0.01)
+    assert result.min_player_gap == pytest.approx(m["min_gap"], abs=1e-9)
+
+
+def patrol_crossed_by_a_blocker() -> Scenario:
+    """A loop round a block that a moving disc crosses, in a world of our own."""
+    return scenario_from(
+        scenario={"name": "patrol_x", "size": [36.0, 36.0], "time_limit": 45.0},
+        player={
+            "position": [8.0, 8.0],
+            "speed": 2.0,
+            "path": [[28.0, 8.0], [28.0, 28.0], [8.0, 28.0]],
+            "loop": True,
+        },
+        follower={"position": [3.0, 3.0]},
+        walls=[{"box": {"center": [18.0, 18.0], "size": [10.0, 10.0]}}],
+        obstacles=[{"circle": {"radius": 1.0}, "path": [[31.5, 3.0], [31.5, 33.0]], "speed": 1.5}],
+    )
+
+
+def walk_that_ends_standing() -> Scenario:
+    return scenario_from(
+        scenario={"name": "walk_stop", "size": [40.0, 30.0], "time_limit": 40.0},
+        player={"position": [5.0, 25.0], "speed": 2.5, "path": [[20.0, 25.0], [34.0, 6.0]]},
+        follower={"position": [3.0, 5.0]},
+        walls=[{"polyline": [[14.0, 5.0], [14.0, 20.0]], "thickness": 0.6}],
+    )
+
+
+@pytest.mark.parametrize("world", [patrol_crossed_by_a_blocker, walk_that_ends_standing])
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_walking_with_the_player_is_smooth(world: Any, controller: str) -> None:
+    scenario = world()
+    result, m = follow_run(scenario, controller)
+    assert m["sharp_per_min"] <= 30.0, m
+    assert m["min_gap"] >= -CONTACT_TOLERANCE, m
+    assert m["in_range"] >= 0.9, m
+    assert m["rest_speed"] <= 0.2, m
+    assert not result.tunnelled
+
+
+def test_a_follower_cannot_push_or_enter_the_player() -> None:
+    scenario = scenario_from(
+        scenario={"name": "ram", "size": [20.0, 20.0]},
+        player={"position": [10.0, 10.0]},
+        follower={"position": [4.0, 10.0], "max_speed": 20.0},
+    )
+    world = World(scenario)
+    closest = math.inf
+    for _ in range(120):  # 2 s straight at the player at 20 units/s
+        world.step((20.0, 0.0))
+        closest = min(closest, math.dist(world.follower_position, world.player_position))
+        assert world.player_position == (10.0, 10.0)  # a script, not pushed
+    assert closest >= 1.0 - CONTACT_TOLERANCE
+    assert world.player_contacts == 1
+
+
+def test_the_audit_finds_overlap_with_the_player_from_the_trace() -> None:
+    scenario = dataclasses.replace(load_scenario("moving"), time_limit=20.0)
+    _, recorder = run_episode(scenario, "direct", 0, mode="follow", record_trace=True)
+    audit = audit_trace(scenario, recorder, 0)
+    assert audit.max_player_overlap <= CONTACT_TOLERANCE
+    # A doctored trace with the follower on the player's centre is caught.
+    rows = [(*r[:3], r[1], r[2], *r[5:]) for r in recorder.rows]
+    recorder.rows = rows
+    assert audit_trace(scenario, recorder, 0).max_player_overlap == pytest.approx(1.0)
+
+
+def test_reach_mode_still_ends_at_the_first_reach_and_follow_runs_on() -> None:
+    scenario = load_scenario("moving")
+    reach, _ = run_episode(scenario, "pf", 0)
+    follow, _ = run_episode(scenario, "pf", 0, mode="follow")
+    assert reach.mode == "reach" and reach.sim_time == reach.time_to_target
+    assert follow.mode == "follow" and follow.sim_time == pytest.approx(scenario.time_limit)
+    assert reach.follow_in_range is None and follow.follow_in_range is not None
+
+
+def test_a_pausing_player_stands_at_each_waypoint() -> None:
+    player = {
+        "position": [10.0, 10.0],
+        "speed": 2.0,
+        "pause": 3.0,
+        "path": [[14.0, 10.0], [14.0, 14.0]],
+    }
+    scenario = scenario_from(player=player)
+    script = scenario.player.script()
+    assert script.position(1.0) == pytest.approx((12.0, 10.0))
+    assert script.position(2.5) == (14.0, 10.0) and script.velocity(2.5) == (0.0, 0.0)
+    assert script.position(4.9) == (14.0, 10.0)
+    assert script.position(6.0) == pytest.approx((14.0, 12.0))  # walking on after 3 s
+    looped = dataclasses.replace(scenario.player, loop=True).script()
+    back = 14.0 - math.sqrt(2.0)  # 1 s (2 units) down the diagonal home after two pauses
+    assert looped.position(2.0 + 3.0 + 2.0 + 3.0 + 1.0) == pytest.approx((back, back))
+
+
+def test_a_squad_walks_with_the_player_in_its_formation_slots() -> None:
+    from pathfollow.model.scenario import parse_scenario
+
+    raw = {
+        "scenario": {"name": "squad_follow", "size": [36.0, 36.0], "time_limit": 40.0},
+        "player": {
+            "position": [8.0, 8.0],
+            "speed": 2.0,
+            "path": [[28.0, 8.0], [28.0, 28.0], [8.0, 28.0]],
+            "loop": True,
+        },
+        "followers": [
+            {"position": [3.0, 3.0], "offset": [-1.5, -1.5], "reach_distance": 0.6},
+            {"position": [3.0, 6.0], "offset": [1.5, -1.5], "reach_distance": 0.6},
+        ],
+        "walls": [{"box": {"center": [18.0, 18.0], "size": [10.0, 10.0]}}],
+    }
+    scenario = parse_scenario(raw, "squad.toml")
+    result, _ = run_episode(scenario, "pf", 0, mode="follow")
+    assert result.follow_in_range is not None and result.follow_in_range >= 0.95
+    assert result.min_player_gap is not None and result.min_player_gap >= -CONTACT_TOLERANCE
+    assert result.sharp_turns_per_min is not None and result.sharp_turns_per_min <= 30.0
+    assert all(m["follow_in_range"] >= 0.95 for m in result.followers)
+
+
+def test_follow_expectations_fail_with_the_measured_value() -> None:
+    from pathfollow.testing import run_and_check
+
+    with pytest.raises(AssertionError, match="no follow phase"):
+        run_and_check(load_scenario("moving"), "pf", 0, min_follow_in_range=0.5)  # reach mode
+    scenario = dataclasses.replace(load_scenario("follow_patrol"), time_limit=15.0)
+    with pytest.raises(AssertionError, match=r"heading reversals a minute while moving"):
+        run_and_check(scenario, "pf", 0, max_heading_reversals_per_min=-1.0)
+    run_and_check(scenario, "pf", 0)  # the file's own bounds hold
+
+
+@pytest.mark.parametrize(
+    ("follower", "key", "reason"),
+    [
+        ({"position": [35.5, 35.0]}, "follower.position", "starts overlapping the player"),
+        (
+            {"position": [5.0, 5.0], "reach_distance": 0.9},
+            "follower.reach_distance",
+            "can never be reached",
+        ),
+        (
+            {"position": [5.0, 5.0], "follow_distance": 0.6},
+            "follower.follow_distance",
+            "inside the player's body",
+        ),
+    ],
+)
+def test_the_player_body_rules(follower: dict[str, Any], key: str, reason: str) -> None:
+    from pathfollow.model.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match=f"{key}: .*{reason}"):
+        scenario_from(follower=follower)
+
+
+def test_bench_mode_follow_writes_the_follow_metrics(tmp_path: Any) -> None:
+    from pathfollow.experiments import bench
+    from pathfollow.experiments.bench.results import read_results
+
+    jobs = bench.plan(["follow_stop_start"], ["pf", "astar"], [0], 2, 0, "ideal", "follow")
+    summary = bench.run_bench(jobs, tmp_path, 1)
+    rows = read_results(tmp_path / "results.csv")
+    assert {r["mode"] for r in rows} == {"follow"} and {r["mode_override"] for r in rows} == {
+        "follow"
+    }
+    assert all(r["follow_in_range"] is not None for r in rows)
+    assert all(g["follow_in_range_mean"] is not None for g in summary)
+    import json
+
+    pairs = json.loads((tmp_path / "paired.json").read_text())
+    assert {p["metric"] for p in pairs} == {"time", "follow_in_range"}
