@@ -93,7 +93,7 @@ def play(
     # Real time at `fps`; one physics step per frame when running flat out (fps 0).
     steps_per_frame = max(1, round(1.0 / (fps * scenario.dt))) if fps > 0 else 1
     session = PlaySession()
-    ep = Episode.start(scenario, controller, seed)
+    ep = Episode.start(scenario, controller, seed, "follow")  # a companion walks with you
     trail: list[Vec] = [ep.world.follower_position]
     held: set[int] = set()
     clock = pygame.time.Clock()
@@ -118,7 +118,9 @@ def play(
                 elif event.key == pygame.K_n:
                     single_step = True
                 elif event.key == pygame.K_r:
-                    ep = Episode.start(scenario, controller, seed)
+                    ep = Episode.start(
+                        scenario, controller, seed, "follow"
+                    )  # a companion walks with you
                     trail = [ep.world.follower_position]
                 elif event.key == pygame.K_k:
                     shot = screenshot_dir / f"pathfollow_{len(session.screenshots):03d}.png"
