@@ -163,16 +163,24 @@ class Episode:
     def reached(self) -> bool:
         return all(self.within_reach())
 
-    def decide(self, decision_times: list[float] | None = None) -> list[Vec]:
+    def decide(
+        self, decision_times: list[float] | None = None, fixed: dict[int, Vec] | None = None
+    ) -> list[Vec]:
         """Every controller's command for the current state (squad mates kept apart);
         each decision's wall time (s) is appended to `decision_times` when given. In
         follow mode each command passes through arrival and station-keeping
-        (agents/arrival.py) once the follower is near its target and sees it."""
+        (agents/arrival.py) once the follower is near its target and sees it.
+        `fixed` gives some followers' commands directly (a learned policy's, in
+        pathfollow.envs): their controllers are not asked, and only squad spacing
+        applies to them."""
         clock = time.perf_counter
         decided = []
         following = self.scenario.mode == "follow"
         squad = self.scenario.followers
         for i, ctrl in enumerate(self.controllers):
+            if fixed is not None and i in fixed:  # commanded from outside (a policy)
+                decided.append(fixed[i])
+                continue
             obs = self.observe(i)
             t0 = clock()
             command = ctrl.act(obs)
@@ -320,6 +328,21 @@ def run_episode(
         trail.append(world.follower_position)
         frames.sink(frame_of(ep, trail, reached, finished=True))
     wall_s = time.perf_counter() - wall_start
+    return result_of(ep, rec, watch, reached, time_to_target, wall_s), rec
+
+
+def result_of(
+    ep: Episode,
+    rec: Recorder,
+    watch: FollowWatch,
+    reached: bool,
+    time_to_target: float | None,
+    wall_s: float,
+) -> EpisodeResult:
+    """The `EpisodeResult` of an episode stepped so far (`run_episode`, and the
+    Gymnasium environment's final `info`)."""
+    scenario = ep.scenario
+    world = ep.world
     median_ms, p95_ms = rec.decision_ms()
     follow = watch.results(world, [m.path_length for m in rec.followers])
     members = follow.pop("members")
@@ -369,4 +392,4 @@ def run_episode(
         mode=ep.scenario.mode,
         **follow,
     )
-    return result, rec
+    return result

@@ -527,6 +527,18 @@ class World:
             return self.line_of_sight(a, b, grow)
         return self.space.segment_query_first(a, b, 0.0, flt) is None
 
+    def ray_distances(self, origin: Vec, directions: np.ndarray, reach: float) -> np.ndarray:
+        """Units along each unit direction (K, 2) from `origin` to the first wall,
+        boundary or obstacle surface, `reach` where nothing is nearer (a range finder)."""
+        out = np.full(len(directions), reach)
+        ox, oy = origin
+        query = self.space.segment_query_first
+        for k, (dx, dy) in enumerate(directions.tolist()):
+            hit = query(origin, (ox + dx * reach, oy + dy * reach), 0.0, SOLID_FILTER)
+            if hit is not None:
+                out[k] = hit.alpha * reach
+        return out
+
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
         reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world

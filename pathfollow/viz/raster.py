@@ -347,6 +347,14 @@ class Renderer:
 
         return pygame.image.tobytes(self._surface, "P")
 
+    def rgb_array(self) -> np.ndarray:
+        """The current image as an (H, W, 3) uint8 RGB array (Gymnasium's rgb_array)."""
+        w, h = self.size
+        index = np.frombuffer(self.indexed_bytes(), dtype=np.uint8).reshape(h, w)
+        colours = np.array(PALETTE, dtype=np.uint8).reshape(-1, 3)
+        rgb: np.ndarray = colours[index]
+        return rgb
+
     def save_png(self, path: str | Path) -> None:
         """Save the current image as an 8-bit palette PNG (atomically)."""
         save_png(path, self.size, self.indexed_bytes())
