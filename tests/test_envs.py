@@ -108,3 +108,52 @@ def test_bad_actions_are_refused() -> None:
     env.reset(seed=0)
     with pytest.raises(ValueError, match="2 finite numbers"):
         env.step(np.array([np.nan, 0.0]))
+
+
+def test_the_squad_env_passes_pettingzoo_s_parallel_api_test() -> None:
+    pytest.importorskip("pettingzoo")
+    from pettingzoo.test import parallel_api_test
+
+    from pathfollow.envs import squad_v0
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parallel_api_test(squad_v0.parallel_env(), num_cycles=100)
+
+
+def test_squad_agents_see_their_mates_and_end_together() -> None:
+    pytest.importorskip("pettingzoo")
+    from pathfollow.envs import squad_v0
+    from pathfollow.model.scenario import parse_scenario
+
+    raw = {
+        "scenario": {"name": "open_squad", "size": [30.0, 30.0], "time_limit": 30.0},
+        "player": {"position": [25.0, 25.0]},
+        "followers": [
+            {"position": [4.0, 4.0], "offset": [-1.6, 0.0], "reach_distance": 0.8},
+            {"position": [4.0, 7.0], "offset": [1.6, 0.0], "reach_distance": 0.8},
+        ],
+        "flock": {"count": 0},
+    }
+    env = squad_v0.parallel_env(scenario=parse_scenario(raw, "open.toml"))
+    obs, _ = env.reset(seed=0)
+    single = FollowEnv(scenario=parse_scenario(raw, "open.toml")).observation_space.shape
+    assert obs["follower_0"].shape[0] == single[0] + 2  # one mate's dx, dy
+    mate = env.layout.slices()["mates"]
+    # follower_1 is 3 units above follower_0: dy / ray_range = 0.3
+    assert obs["follower_0"][mate] == pytest.approx([0.0, 0.3], abs=1e-6)
+    steps, done = 0, False
+    while not done:
+        assert env.episode is not None
+        world = env.episode.world
+        actions = {}
+        for k, agent in enumerate(env.possible_agents):
+            (fx, fy), (tx, ty) = world.follower_positions()[k], world.target_of(k)
+            d = max(np.hypot(tx - fx, ty - fy), 1e-9)
+            actions[agent] = np.array([(tx - fx) / d, (ty - fy) / d], dtype=np.float32)
+        _, rewards, terms, truncs, _ = env.step(actions)
+        assert all(np.isfinite(r) for r in rewards.values())
+        steps += 1
+        done = any(terms.values()) or any(truncs.values())
+    assert all(terms.values()) and not any(truncs.values()) and env.agents == []
+    assert env.episode is not None and env.episode.reached()

@@ -1,0 +1,187 @@
+"""`pathfollow.envs.squad_v0`: a squad as a PettingZoo `ParallelEnv`, one agent per follower.
+
+Agent `follower_k` drives `followers[k]` of the scenario: its action, observation and
+reward are those of `pathfollow/Follow-v0` (follow_env.py) for its own follower and
+its own target (the player, or its formation slot), and its observation ends with its
+mates' relative positions (`mates`, over `ray_range`). Squad spacing applies to the
+agents' commands as it does to controllers'. In reach mode the episode ends for every
+agent at once when the squad has reached (every follower within reach of its target at
+the same moment); it is truncated at the time limit. `parallel_env(...)` makes one;
+without a `scenario` it is the bundled `moving` world with a squad of three in slots
+beside the player.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from pettingzoo import ParallelEnv
+
+from pathfollow.envs.follow_env import (
+    CONTACT_PENALTY,
+    PENETRATION_PENALTY,
+    REACH_BONUS,
+    PolicySlot,
+)
+from pathfollow.envs.observation import Layout, observe
+from pathfollow.episode.follow import IN_RANGE_SLACK
+from pathfollow.episode.runner import Episode, max_steps
+from pathfollow.model.scenario import Scenario, bundled_scenarios, load_scenario, parse_scenario
+from pathfollow.nav.navfield import NavigationField
+
+SQUAD_STARTS = ((0.0, 0.0), (1.3, 0.0), (0.0, 1.3))  # units beside the file's follower
+SQUAD_SLOTS = ((-1.6, 0.0), (1.6, 0.0), (0.0, -1.6))  # units from the player
+
+
+def default_squad() -> Scenario:
+    """The bundled `moving` world with its follower turned into a squad of three."""
+    path = next(p for p in bundled_scenarios() if p.stem == "moving")
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    base = raw.pop("follower")
+    x, y = base["position"]
+    raw["followers"] = [
+        {**base, "position": [x + dx, y + dy], "offset": list(slot), "reach_distance": 0.8}
+        for (dx, dy), slot in zip(SQUAD_STARTS, SQUAD_SLOTS, strict=True)
+    ]
+    return parse_scenario(raw, str(path))
+
+
+class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
+    metadata = {"name": "pathfollow_squad_v0", "render_modes": []}  # noqa: RUF012
+
+    def __init__(
+        self,
+        scenario: str | Path | Scenario | None = None,
+        mode: str = "reach",
+        rays: int = 16,
+        ray_range: float = 10.0,
+        k_obstacles: int = 4,
+        boids: int | None = None,
+        max_episode_seconds: float | None = None,
+    ) -> None:
+        if mode not in ("reach", "follow"):
+            raise ValueError(f"mode must be reach or follow, got {mode!r}")
+        base = (
+            default_squad()
+            if scenario is None
+            else scenario
+            if isinstance(scenario, Scenario)
+            else load_scenario(scenario)
+        )
+        if max_episode_seconds is not None:
+            base = dataclasses.replace(base, time_limit=float(max_episode_seconds))
+        if boids is not None:
+            base = dataclasses.replace(base, flock=dataclasses.replace(base.flock, count=boids))
+        self.base, self.mode = base, mode
+        n = len(base.followers)
+        self.possible_agents = [f"follower_{k}" for k in range(n)]
+        self.agents: list[str] = []
+        self.layout = Layout(rays=rays, ray_range=ray_range, k_obstacles=k_obstacles, mates=n - 1)
+        self.bounds = self.layout.bounds()
+        self.directions = self.layout.directions()
+        self._observation_space = gym.spaces.Box(*self.bounds, dtype=np.float32)
+        self._action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.episode: Episode | None = None
+        self._seed_rng = np.random.default_rng()
+
+    def observation_space(self, agent: str) -> gym.spaces.Space[Any]:
+        return self._observation_space
+
+    def action_space(self, agent: str) -> gym.spaces.Space[Any]:
+        return self._action_space
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        if seed is not None:
+            self._seed_rng = np.random.default_rng(seed)
+        episode_seed = seed if seed is not None else int(self._seed_rng.integers(2**31))
+        n = len(self.possible_agents)
+        ep = Episode.start(self.base, [PolicySlot() for _ in range(n)], episode_seed, self.mode)
+        self.episode = ep
+        self.agents = list(self.possible_agents)
+        self.limit = max_steps(ep.scenario)
+        self.navs = [
+            NavigationField(ep.scenario, clearance=f.radius) for f in ep.scenario.followers
+        ]
+        self.to_go = [self._cost_to_go(k) for k in range(n)]
+        self.reached = ep.reached()
+        self.contacts = self._contacts()
+        return self._observations(), {a: {} for a in self.agents}
+
+    def step(
+        self, actions: dict[str, np.ndarray]
+    ) -> tuple[
+        dict[str, np.ndarray],
+        dict[str, float],
+        dict[str, bool],
+        dict[str, bool],
+        dict[str, dict[str, Any]],
+    ]:
+        ep = self.episode
+        if ep is None or not self.agents:
+            raise RuntimeError("call reset() before step()")
+        fixed = {}
+        for k, agent in enumerate(self.possible_agents):
+            a = np.clip(np.asarray(actions[agent], dtype=np.float64).reshape(2), -1.0, 1.0)
+            speed = ep.scenario.followers[k].max_speed
+            fixed[k] = (float(a[0]) * speed, float(a[1]) * speed)
+        ep.advance(ep.decide(fixed=fixed))
+        newly = not self.reached and ep.reached()
+        self.reached = self.reached or newly
+        world = ep.world
+        contacts = self._contacts()
+        shared = -CONTACT_PENALTY * (contacts - self.contacts) / len(self.agents)
+        self.contacts = contacts
+        rewards = {}
+        for k, agent in enumerate(self.possible_agents):
+            f = ep.scenario.followers[k]
+            r = shared - PENETRATION_PENALTY * world.step_penetrations[k]
+            if self.mode == "follow":
+                near = math.dist(world.follower_positions()[k], world.target_of(k))
+                r += world.dt if self.reached and near <= f.keep_distance + IN_RANGE_SLACK else 0.0
+            else:
+                to_go = self._cost_to_go(k)
+                r += (self.to_go[k] - to_go) / f.max_speed + (REACH_BONUS if newly else 0.0)
+                self.to_go[k] = to_go
+            rewards[agent] = r
+        terminated = self.reached and self.mode == "reach"
+        truncated = not terminated and world.steps >= self.limit
+        observations = self._observations()
+        infos = {a: {"t": world.t, "reached": self.reached} for a in self.agents}
+        terminations = {a: terminated for a in self.agents}
+        truncations = {a: truncated for a in self.agents}
+        if terminated or truncated:
+            self.agents = []
+        return observations, rewards, terminations, truncations, infos
+
+    def _observations(self) -> dict[str, np.ndarray]:
+        assert self.episode is not None
+        return {
+            agent: observe(self.episode, k, self.layout, self.directions, self.bounds)
+            for k, agent in enumerate(self.possible_agents)
+        }
+
+    def _cost_to_go(self, k: int) -> float:
+        assert self.episode is not None
+        world = self.episode.world
+        here, target = world.follower_positions()[k], world.target_of(k)
+        self.navs[k].to(target)
+        cost = float(self.navs[k].cost(np.array([here]))[0])
+        return cost if math.isfinite(cost) else math.dist(here, target)
+
+    def _contacts(self) -> int:
+        assert self.episode is not None
+        w = self.episode.world
+        return w.obstacle_contacts + w.wall_contacts + w.player_contacts
+
+
+def parallel_env(**options: Any) -> SquadEnv:
+    """A new squad environment (PettingZoo's `parallel_env` convention)."""
+    return SquadEnv(**options)
