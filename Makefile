@@ -26,8 +26,8 @@ coverage: install
 	$(PY) -m pytest -q -n auto --cov=pathfollow --cov-report=term
 
 lint: install
-	$(VENV)/bin/ruff check pathfollow tests tools
-	$(VENV)/bin/ruff format --check pathfollow tests tools
+	$(VENV)/bin/ruff check pathfollow tests tools examples
+	$(VENV)/bin/ruff format --check pathfollow tests tools examples
 	$(VENV)/bin/mypy
 	$(VENV)/bin/lint-imports
 
