@@ -112,15 +112,12 @@ class World:
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
         self.player_contacts = 0  # contact begin events with the player's body
-        self.step_player_overlap = 0.0  # units, deepest follower-player overlap
         self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
         self.space.on_collision(
             FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
         )
         self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
-        self.space.on_collision(
-            FOLLOWER, PLAYER, begin=self._on_player_begin, pre_solve=self._on_player_contact
-        )
+        self.space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
 
     # ------------------------------------------------------------------ construction
 
@@ -268,12 +265,6 @@ class World:
     def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         self.player_contacts += 1
 
-    def _on_player_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if points:
-            depth = -min(p.distance for p in points)
-            self.step_player_overlap = max(self.step_player_overlap, depth)
-
     def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         points = arbiter.contact_point_set.points
         if points:
@@ -327,7 +318,6 @@ class World:
         n = len(self.follower_bodies)
         self.step_penetrations = [0.0] * n
         self.step_follower_overlap = 0.0
-        self.step_player_overlap = 0.0
         t0 = self.t
         t1 = (self.steps + 1) * self.dt
         h = self.h
