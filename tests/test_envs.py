@@ -157,3 +157,38 @@ def test_squad_agents_see_their_mates_and_end_together() -> None:
         done = any(terms.values()) or any(truncs.values())
     assert all(terms.values()) and not any(truncs.values()) and env.agents == []
     assert env.episode is not None and env.episode.reached()
+
+
+def test_the_scalar_cost_to_go_equals_the_array_one() -> None:
+    from pathfollow.nav.navfield import NavigationField
+
+    nav = NavigationField(load_scenario("complex"), clearance=0.5)
+    nav.to((31.0, 31.0))
+    points = np.random.default_rng(1).uniform(-1.0, 41.0, size=(500, 2))
+    array = nav.cost(points)
+    scalar = [nav.cost_at((float(x), float(y))) for x, y in points]
+    assert np.array_equal(array, np.array(scalar))  # inf where the array has inf too
+
+
+def test_the_compiled_range_finder_answers_as_pymunk() -> None:
+    import math
+
+    from pathfollow.experiments.families import generate
+    from pathfollow.nav.raycast import RayCaster
+    from pathfollow.sim.world import World
+
+    worlds = [load_scenario(n) for n in ("complex", "moving", "corridor", "u_trap")]
+    worlds += [generate(f, 1, 2).scenario for f in ("maze", "clutter", "sweepers", "crowds")]
+    angles = np.arange(16) * (2.0 * math.pi / 16)
+    directions = np.column_stack((np.cos(angles), np.sin(angles)))
+    rng = np.random.default_rng(0)
+    for scenario in worlds:
+        world, caster = World(scenario), RayCaster(scenario)
+        for _ in range(20):
+            for _ in range(7):
+                world.step((0.0, 0.0))  # the obstacles move on
+            w, h = scenario.size
+            origin = (float(rng.uniform(0.5, w - 0.5)), float(rng.uniform(0.5, h - 0.5)))
+            expected = world.ray_distances(origin, directions, 10.0)
+            got = caster.cast(origin, directions, 10.0, world.obstacle_positions())
+            assert np.allclose(got, expected, rtol=0.0, atol=1e-9), scenario.name

@@ -46,6 +46,7 @@ from pathfollow.experiments.families import generate
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import Scenario, load_scenario
 from pathfollow.nav.navfield import NavigationField
+from pathfollow.nav.raycast import RayCaster
 
 PENETRATION_PENALTY = 10.0  # per unit of the step's deepest overlap
 CONTACT_PENALTY = 0.1  # per new contact
@@ -145,6 +146,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         choices: list[Any] = [PolicySlot(), *([None] * (len(scenario.followers) - 1))]
         ep = Episode.start(scenario, choices, episode_seed, self.mode)
         self.episode = ep
+        self.caster = RayCaster(ep.scenario)
         self.limit = max_steps(ep.scenario)
         self.recorder = Recorder(False, len(ep.controllers))
         self.recorder.scenario = ep.scenario
@@ -163,12 +165,14 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         ep = self.episode
         if ep is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (2,) or not np.all(np.isfinite(a)):
+        try:
+            ax, ay = (float(v) for v in np.ravel(action))
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 2 finite numbers, got {action!r}") from None
+        if not (math.isfinite(ax) and math.isfinite(ay)):
             raise ValueError(f"action must be 2 finite numbers, got {action!r}")
-        a = np.clip(a, -1.0, 1.0)
         speed = ep.scenario.followers[0].max_speed
-        command = (float(a[0]) * speed, float(a[1]) * speed)
+        command = (min(max(ax, -1.0), 1.0) * speed, min(max(ay, -1.0), 1.0) * speed)
         commands = ep.decide(fixed={0: command})
         ep.advance(commands)
         world = ep.world
@@ -196,7 +200,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _observation(self) -> np.ndarray:
         assert self.episode is not None
-        return observe(self.episode, 0, self.layout, self.directions, self.bounds)
+        return observe(self.episode, 0, self.layout, self.directions, self.bounds, self.caster)
 
     def _info(self) -> dict[str, Any]:
         assert self.episode is not None
@@ -211,7 +215,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         assert self.episode is not None
         world = self.episode.world
         self.nav.to(world.target_of(0))
-        cost = float(self.nav.cost(np.array([world.follower_position]))[0])
+        cost = self.nav.cost_at(world.follower_position)
         return (
             cost if math.isfinite(cost) else math.dist(world.follower_position, world.target_of(0))
         )

@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from pathfollow.episode.runner import Episode
+from pathfollow.nav.raycast import RayCaster
 
 PLAYER_SPEED_BOUND = 2.0  # player velocity / max_speed is clipped to this
 
@@ -83,47 +85,49 @@ def observe(
     layout: Layout,
     directions: np.ndarray,
     bounds: tuple[np.ndarray, np.ndarray],
+    caster: RayCaster,
 ) -> np.ndarray:
     """Follower i's observation vector (float32, clipped to `bounds`, which are
-    `layout.bounds()`; `directions` are `layout.directions()`)."""
+    `layout.bounds()`; `directions` are `layout.directions()`; `caster` the episode
+    world's compiled range finder, which answers as `World.ray_distances`)."""
     world = ep.world
     scenario = ep.scenario
-    f = scenario.followers[i]
-    speed = f.max_speed
+    speed = scenario.followers[i].max_speed
     (fx, fy), (fvx, fvy) = world.follower_pose(i)
     px, py = world.target_of(i)
     pvx, pvy = world.player_velocity
     view = math.hypot(*scenario.size)
     reach = layout.ray_range
-    out = np.zeros(layout.size, dtype=np.float64)
-    sl = layout.slices()
-    out[sl["velocity"]] = (fvx / speed, fvy / speed)
-    out[sl["player"]] = ((px - fx) / view, (py - fy) / view)
-    out[sl["player_velocity"]] = (pvx / speed, pvy / speed)
+    parts: list[Any] = [
+        [fvx / speed, fvy / speed, (px - fx) / view, (py - fy) / view, pvx / speed, pvy / speed]
+    ]
     if layout.rays:
-        out[sl["rays"]] = world.ray_distances((fx, fy), directions, reach) / reach
-    if layout.k_obstacles and scenario.obstacles:
-        states = np.array(world.obstacle_states(), dtype=np.float64).reshape(-1, 4)
-        rel = states[:, 0:2] - (fx, fy)
-        order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind="stable")[: layout.k_obstacles]
+        parts.append(caster.cast((fx, fy), directions, reach, world.obstacle_positions()) / reach)
+    if layout.k_obstacles:
         block = np.zeros((layout.k_obstacles, 5))
-        block[: len(order), 0:2] = rel[order] / reach
-        block[: len(order), 2:4] = states[order, 2:4] / speed
-        block[: len(order), 4] = 1.0
-        out[sl["obstacles"]] = block.ravel()
+        if scenario.obstacles:
+            states = world.obstacle_states()
+            near = sorted(
+                states, key=lambda s: (s[0] - fx) * (s[0] - fx) + (s[1] - fy) * (s[1] - fy)
+            )[: layout.k_obstacles]
+            for k, (ox, oy, ovx, ovy) in enumerate(near):
+                block[k] = ((ox - fx) / reach, (oy - fy) / reach, ovx / speed, ovy / speed, 1.0)
+        parts.append(block.ravel())
     if layout.k_boids:
+        block = np.zeros((layout.k_boids, 2))
         boids = ep.flock.positions()
         if len(boids):
             rel = boids - (fx, fy)
             order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind="stable")[: layout.k_boids]
-            block = np.zeros((layout.k_boids, 2))
             block[: len(order)] = rel[order] / reach
-            out[sl["boids"]] = block.ravel()
+        parts.append(block.ravel())
     if layout.mates:
-        others = [p for k, p in enumerate(world.follower_positions()) if k != i][: layout.mates]
         block = np.zeros((layout.mates, 2))
+        others = [p for k, p in enumerate(world.follower_positions()) if k != i][: layout.mates]
         for k, (ox, oy) in enumerate(others):
             block[k] = ((ox - fx) / reach, (oy - fy) / reach)
-        out[sl["mates"]] = block.ravel()
+        parts.append(block.ravel())
     low, high = bounds
-    return np.clip(out, low, high).astype(np.float32)
+    out = np.concatenate(parts).astype(np.float32)
+    clipped: np.ndarray = np.minimum(np.maximum(out, low), high)
+    return clipped

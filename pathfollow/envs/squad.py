@@ -34,6 +34,7 @@ from pathfollow.episode.follow import IN_RANGE_SLACK
 from pathfollow.episode.runner import Episode, max_steps
 from pathfollow.model.scenario import Scenario, bundled_scenarios, load_scenario, parse_scenario
 from pathfollow.nav.navfield import NavigationField
+from pathfollow.nav.raycast import RayCaster
 
 SQUAD_STARTS = ((0.0, 0.0), (1.3, 0.0), (0.0, 1.3))  # units beside the file's follower
 SQUAD_SLOTS = ((-1.6, 0.0), (1.6, 0.0), (0.0, -1.6))  # units from the player
@@ -105,6 +106,7 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         n = len(self.possible_agents)
         ep = Episode.start(self.base, [PolicySlot() for _ in range(n)], episode_seed, self.mode)
         self.episode = ep
+        self.caster = RayCaster(ep.scenario)
         self.agents = list(self.possible_agents)
         self.limit = max_steps(ep.scenario)
         self.navs = [
@@ -164,7 +166,7 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
     def _observations(self) -> dict[str, np.ndarray]:
         assert self.episode is not None
         return {
-            agent: observe(self.episode, k, self.layout, self.directions, self.bounds)
+            agent: observe(self.episode, k, self.layout, self.directions, self.bounds, self.caster)
             for k, agent in enumerate(self.possible_agents)
         }
 
@@ -173,7 +175,7 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         world = self.episode.world
         here, target = world.follower_positions()[k], world.target_of(k)
         self.navs[k].to(target)
-        cost = float(self.navs[k].cost(np.array([here]))[0])
+        cost = self.navs[k].cost_at(here)
         return cost if math.isfinite(cost) else math.dist(here, target)
 
     def _contacts(self) -> int:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import heapq
+import math
 
 import numba
 import numpy as np
@@ -128,6 +129,13 @@ class NavigationField:
         offset = np.hypot(points[:, 0] - cx, points[:, 1] - cy)
         result: np.ndarray = self.dist[j * self.nx + i] + offset
         return result
+
+    def cost_at(self, p: Vec) -> float:
+        """`cost` of one point, without arrays (the learning env asks once a step)."""
+        i = min(max(int(p[0] / self.cell), 0), self.nx - 1)
+        j = min(max(int(p[1] / self.cell), 0), self.ny - 1)
+        offset = math.hypot(p[0] - (i + 0.5) * self.cell, p[1] - (j + 0.5) * self.cell)
+        return float(self.dist[j * self.nx + i]) + offset
 
     def descend(self, start: Vec, steps: int) -> list[int]:
         """Cells visited walking downhill from start's nearest free cell, up to `steps`."""
