@@ -236,3 +236,30 @@ def test_bench_mode_follow_writes_the_follow_metrics(tmp_path: Any) -> None:
 
     pairs = json.loads((tmp_path / "paired.json").read_text())
     assert {p["metric"] for p in pairs} == {"time", "follow_in_range"}
+
+
+def test_run_mode_flag_switches_the_episode_from_the_command_line() -> None:
+    import json
+    import os
+    import subprocess
+    import sys
+
+    def run(*args: str) -> dict[str, Any]:
+        env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
+        proc = subprocess.run(
+            [sys.executable, "-m", "pathfollow", "run", *args, "--json"],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
+        assert proc.returncode == 0, proc.stderr
+        out: dict[str, Any] = json.loads(proc.stdout)
+        return out
+
+    follow = run("moving", "--mode", "follow", "--time-limit", "12")
+    assert follow["mode"] == "follow" and follow["sim_time"] == pytest.approx(12.0)
+    assert follow["follow_in_range"] is not None and follow["follow_in_range"] >= 0.95
+    reach = run("follow_stop_start", "--mode", "reach")  # a follow file run to its reach
+    assert reach["mode"] == "reach" and reach["sim_time"] == reach["time_to_target"]
+    assert reach["follow_in_range"] is None
