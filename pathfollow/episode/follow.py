@@ -52,7 +52,8 @@ class _Member:
     max_lag: float = 0.0
     reversals: int = 0
     sharp: int = 0
-    rest_speeds: list[float] | None = None
+    rest_speed_sum: float = 0.0  # units/s, over the rest steps
+    rest_steps: int = 0
     min_gap: float = math.inf
     last_velocity: Vec | None = None
 
@@ -109,9 +110,8 @@ class FollowWatch:
                     m.sharp += turn < SHARP_COS
             m.last_velocity = velocity
             if resting:
-                if m.rest_speeds is None:
-                    m.rest_speeds = []
-                m.rest_speeds.append(math.hypot(*velocity))
+                m.rest_speed_sum += math.hypot(*velocity)
+                m.rest_steps += 1
 
     def results(self, world: World, path_lengths: list[float]) -> dict[str, Any]:
         """The follow fields of the episode result: the squad's, and per member."""
@@ -120,20 +120,21 @@ class FollowWatch:
         each = []
         following = self.scenario.mode == "follow"
         for m, path in zip(self.members, path_lengths, strict=True):
-            if not following:  # a reach episode has no follow phase: only the gap counts
-                m.steps = 0
+            steps = m.steps if following else 0  # reach mode: no follow phase, only the gap
             lag = m.max_lag
             if m.lag_start is not None:
                 lag = max(lag, t_end - m.lag_start)
-            minutes = m.steps * dt / 60.0
+            minutes = steps * dt / 60.0
             each.append(
                 {
-                    "follow_in_range": m.in_range / m.steps if m.steps else None,
-                    "follow_mean_distance": m.distance_sum / m.steps if m.steps else None,
-                    "follow_max_lag": lag if m.steps else None,
+                    "follow_in_range": m.in_range / steps if steps else None,
+                    "follow_mean_distance": m.distance_sum / steps if steps else None,
+                    "follow_max_lag": lag if steps else None,
                     "heading_reversals_per_min": m.reversals / minutes if minutes else None,
                     "sharp_turns_per_min": m.sharp / minutes if minutes else None,
-                    "rest_speed_mean": statistics.fmean(m.rest_speeds) if m.rest_speeds else None,
+                    "rest_speed_mean": (
+                        m.rest_speed_sum / m.rest_steps if following and m.rest_steps else None
+                    ),
                     "min_player_gap": m.min_gap,
                     "path_efficiency": (
                         path / self.player_path if following and self.player_path > 0 else None
