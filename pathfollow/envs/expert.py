@@ -15,10 +15,9 @@ import math
 
 import numpy as np
 
-from pathfollow.agents.arrival import arrive
 from pathfollow.agents.controllers import make_controller
 from pathfollow.envs.follow_env import FollowEnv
-from pathfollow.episode.runner import Episode
+from pathfollow.episode.runner import Episode, episode_generators
 
 
 def exact_fraction(command: float, speed: float) -> float:
@@ -42,17 +41,13 @@ class ExpertPolicy:
 
     def reset(self, env: FollowEnv) -> None:
         ep = _episode(env)
-        rngs = np.random.default_rng(ep.seed).spawn(1 + len(ep.controllers))
-        self.controller.reset(ep.scenario, 0, rngs[1])
+        generators = episode_generators(ep.seed, len(ep.controllers))
+        self.controller.reset(ep.scenario, 0, generators[1])  # follower 0's, as in a run
 
     def __call__(self, env: FollowEnv) -> np.ndarray:
         ep = _episode(env)
-        obs = ep.observe(0)
-        command = self.controller.act(obs)
-        me = ep.scenario.followers[0]
-        if ep.scenario.mode == "follow":
-            command = arrive(obs, command, me.max_speed, me.keep_distance)
-        speed = me.max_speed
+        command = ep.command_of(self.controller, ep.observe(0))
+        speed = ep.scenario.followers[0].max_speed
         # Clip as the world will, so the action lies in the action space's [-1, 1].
         vx, vy = (float(c) for c in command)
         norm = math.hypot(vx, vy)

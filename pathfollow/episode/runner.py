@@ -55,6 +55,13 @@ def _frozen(values: object) -> np.ndarray:
     return array
 
 
+def episode_generators(seed: int, followers: int) -> list[np.random.Generator]:
+    """The flock's generator, then one per follower's controller: the children of the
+    episode's one generator (module docstring), spawned afresh from the seed."""
+    children: list[np.random.Generator] = np.random.default_rng(seed).spawn(1 + followers)
+    return children
+
+
 @dataclass
 class Episode:
     """The live objects of one episode, exposed for tests and tools that step by hand."""
@@ -97,8 +104,7 @@ class Episode:
         drawn = draw(scenario, seed)  # the world of this seed, when the file has [vary]
         scenario = drawn.scenario
         squad = scenario.followers
-        rng = np.random.default_rng(seed)
-        flock_rng, *controller_rngs = rng.spawn(1 + len(squad))
+        flock_rng, *controller_rngs = episode_generators(seed, len(squad))
         choices: list[ControllerChoice]
         if isinstance(controller, str | None) or not isinstance(controller, Sequence):
             if controller is not None and not isinstance(controller, str) and len(squad) > 1:
@@ -175,22 +181,25 @@ class Episode:
         applies to them."""
         clock = time.perf_counter
         decided = []
-        following = self.scenario.mode == "follow"
-        squad = self.scenario.followers
         for i, ctrl in enumerate(self.controllers):
             if fixed is not None and i in fixed:  # commanded from outside (a policy)
                 decided.append(fixed[i])
                 continue
             obs = self.observe(i)
             t0 = clock()
-            command = ctrl.act(obs)
-            if following:
-                f = squad[i]
-                command = arrive(obs, command, f.max_speed, f.keep_distance)
-            decided.append(command)
+            decided.append(self.command_of(ctrl, obs))
             if decision_times is not None:
                 decision_times.append(clock() - t0)
         return keep_apart(decided, self.world) if len(decided) > 1 else decided
+
+    def command_of(self, ctrl: Controller, obs: Observation) -> Vec:
+        """`ctrl`'s command for follower `obs.index`, through arrival and
+        station-keeping in follow mode (agents/arrival.py)."""
+        command = ctrl.act(obs)
+        if self.scenario.mode == "follow":
+            f = self.scenario.followers[obs.index]
+            command = arrive(obs, command, f.max_speed, f.keep_distance)
+        return command
 
     def advance(self, commands: list[Vec]) -> None:
         """One physics step under `commands` (one per follower), then the flock's."""
