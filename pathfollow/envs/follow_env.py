@@ -47,11 +47,58 @@ from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import Scenario, load_scenario
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.raycast import RayCaster
+from pathfollow.sim.world import World
 
 PENETRATION_PENALTY = 10.0  # per unit of the step's deepest overlap
 CONTACT_PENALTY = 0.1  # per new contact
 REACH_BONUS = 1.0  # on the step that reaches (reach mode)
 REWARDS = ("progress", "sparse")
+
+
+def with_options(
+    scenario: Scenario, max_episode_seconds: float | None, boids: int | None
+) -> Scenario:
+    """The scenario with the env's time limit and flock size, where given."""
+    if max_episode_seconds is not None:
+        scenario = dataclasses.replace(scenario, time_limit=float(max_episode_seconds))
+    if boids is not None:
+        scenario = dataclasses.replace(
+            scenario, flock=dataclasses.replace(scenario.flock, count=int(boids))
+        )
+    return scenario
+
+
+def command_from(action: Any, speed: float) -> Vec:
+    """An action in [-1, 1]^2 as a velocity command (units/s); ValueError unless it is 2
+    finite numbers. Components beyond the box are clipped to it."""
+    try:
+        ax, ay = (float(v) for v in np.ravel(action))
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be 2 finite numbers, got {action!r}") from None
+    if not (math.isfinite(ax) and math.isfinite(ay)):
+        raise ValueError(f"action must be 2 finite numbers, got {action!r}")
+    return (min(max(ax, -1.0), 1.0) * speed, min(max(ay, -1.0), 1.0) * speed)
+
+
+def contact_count(world: World) -> int:
+    """Contacts begun so far with obstacles, walls and the player's body."""
+    return world.obstacle_contacts + world.wall_contacts + world.player_contacts
+
+
+def cost_to_go(nav: NavigationField, world: World, k: int) -> float:
+    """Follower k's geodesic cost-to-go to its target (units); the straight distance
+    where the field has none (its cell cut off)."""
+    here, target = world.follower_positions()[k], world.target_of(k)
+    nav.to(target)
+    cost = nav.cost_at(here)
+    return cost if math.isfinite(cost) else math.dist(here, target)
+
+
+def in_range_reward(world: World, k: int, keep_distance: float, reached: bool) -> float:
+    """Follow mode's reward: dt for a step within follow distance + IN_RANGE_SLACK of
+    the target after the first reach, else 0."""
+    near = math.dist(world.follower_positions()[k], world.target_of(k))
+    return world.dt if reached and near <= keep_distance + IN_RANGE_SLACK else 0.0
 
 
 class PolicySlot:
@@ -130,12 +177,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         else:
             assert self.base is not None
             scenario = self.base
-        if self.max_episode_seconds is not None:
-            scenario = dataclasses.replace(scenario, time_limit=float(self.max_episode_seconds))
-        if self.boids is not None:
-            flock = dataclasses.replace(scenario.flock, count=int(self.boids))
-            scenario = dataclasses.replace(scenario, flock=flock)
-        return scenario
+        return with_options(scenario, self.max_episode_seconds, self.boids)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -154,10 +196,10 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         self.watch = FollowWatch(ep.world)
         me = ep.scenario.followers[0]
         self.nav = NavigationField(ep.scenario, clearance=me.radius)
-        self.to_go = self._cost_to_go()
+        self.to_go = cost_to_go(self.nav, ep.world, 0)
         self.reached = ep.reached()
         self.time_to_target: float | None = 0.0 if self.reached else None
-        self.contacts = self._contact_count()
+        self.contacts = contact_count(ep.world)
         self.wall_start = time.perf_counter()
         return self._observation(), self._info()
 
@@ -165,14 +207,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         ep = self.episode
         if ep is None:
             raise RuntimeError("call reset() before step()")
-        try:
-            ax, ay = (float(v) for v in np.ravel(action))
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be 2 finite numbers, got {action!r}") from None
-        if not (math.isfinite(ax) and math.isfinite(ay)):
-            raise ValueError(f"action must be 2 finite numbers, got {action!r}")
-        speed = ep.scenario.followers[0].max_speed
-        command = (min(max(ax, -1.0), 1.0) * speed, min(max(ay, -1.0), 1.0) * speed)
+        command = command_from(action, ep.scenario.followers[0].max_speed)
         commands = ep.decide(fixed={0: command})
         ep.advance(commands)
         world = ep.world
@@ -211,38 +246,21 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
             "reached": self.reached,
         }
 
-    def _cost_to_go(self) -> float:
-        assert self.episode is not None
-        world = self.episode.world
-        self.nav.to(world.target_of(0))
-        cost = self.nav.cost_at(world.follower_position)
-        return (
-            cost if math.isfinite(cost) else math.dist(world.follower_position, world.target_of(0))
-        )
-
-    def _contact_count(self) -> int:
-        assert self.episode is not None
-        w = self.episode.world
-        return w.obstacle_contacts + w.wall_contacts + w.player_contacts
-
     def _reward(self, newly_reached: bool) -> float:
         assert self.episode is not None
         ep = self.episode
         world = ep.world
         me = ep.scenario.followers[0]
-        contacts = self._contact_count()
+        contacts = contact_count(world)
         reward = -PENETRATION_PENALTY * world.step_penetrations[0]
         reward -= CONTACT_PENALTY * (contacts - self.contacts)
         self.contacts = contacts
         if ep.scenario.mode == "follow":
-            near = math.dist(world.follower_position, world.target_of(0))
-            if self.reached and near <= me.keep_distance + IN_RANGE_SLACK:
-                reward += world.dt
-            return reward
+            return reward + in_range_reward(world, 0, me.keep_distance, self.reached)
         if newly_reached:
             reward += REACH_BONUS
         if self.reward_kind == "progress":
-            to_go = self._cost_to_go()
+            to_go = cost_to_go(self.nav, world, 0)
             reward += (self.to_go - to_go) / me.max_speed
             self.to_go = to_go
         return reward

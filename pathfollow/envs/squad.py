@@ -13,8 +13,6 @@ beside the player.
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -28,9 +26,13 @@ from pathfollow.envs.follow_env import (
     PENETRATION_PENALTY,
     REACH_BONUS,
     PolicySlot,
+    command_from,
+    contact_count,
+    cost_to_go,
+    in_range_reward,
+    with_options,
 )
 from pathfollow.envs.observation import Layout, observe
-from pathfollow.episode.follow import IN_RANGE_SLACK
 from pathfollow.episode.runner import Episode, max_steps
 from pathfollow.model.scenario import Scenario, bundled_scenarios, load_scenario, parse_scenario
 from pathfollow.nav.navfield import NavigationField
@@ -75,11 +77,7 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             if isinstance(scenario, Scenario)
             else load_scenario(scenario)
         )
-        if max_episode_seconds is not None:
-            base = dataclasses.replace(base, time_limit=float(max_episode_seconds))
-        if boids is not None:
-            base = dataclasses.replace(base, flock=dataclasses.replace(base.flock, count=boids))
-        self.base, self.mode = base, mode
+        self.base, self.mode = with_options(base, max_episode_seconds, boids), mode
         n = len(base.followers)
         self.possible_agents = [f"follower_{k}" for k in range(n)]
         self.agents: list[str] = []
@@ -112,9 +110,9 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         self.navs = [
             NavigationField(ep.scenario, clearance=f.radius) for f in ep.scenario.followers
         ]
-        self.to_go = [self._cost_to_go(k) for k in range(n)]
+        self.to_go = [cost_to_go(nav, ep.world, k) for k, nav in enumerate(self.navs)]
         self.reached = ep.reached()
-        self.contacts = self._contacts()
+        self.contacts = contact_count(ep.world)
         return self._observations(), {a: {} for a in self.agents}
 
     def step(
@@ -129,16 +127,15 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         ep = self.episode
         if ep is None or not self.agents:
             raise RuntimeError("call reset() before step()")
-        fixed = {}
-        for k, agent in enumerate(self.possible_agents):
-            a = np.clip(np.asarray(actions[agent], dtype=np.float64).reshape(2), -1.0, 1.0)
-            speed = ep.scenario.followers[k].max_speed
-            fixed[k] = (float(a[0]) * speed, float(a[1]) * speed)
+        fixed = {
+            k: command_from(actions[agent], ep.scenario.followers[k].max_speed)
+            for k, agent in enumerate(self.possible_agents)
+        }
         ep.advance(ep.decide(fixed=fixed))
         newly = not self.reached and ep.reached()
         self.reached = self.reached or newly
         world = ep.world
-        contacts = self._contacts()
+        contacts = contact_count(world)
         shared = -CONTACT_PENALTY * (contacts - self.contacts) / len(self.agents)
         self.contacts = contacts
         rewards = {}
@@ -146,10 +143,9 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             f = ep.scenario.followers[k]
             r = shared - PENETRATION_PENALTY * world.step_penetrations[k]
             if self.mode == "follow":
-                near = math.dist(world.follower_positions()[k], world.target_of(k))
-                r += world.dt if self.reached and near <= f.keep_distance + IN_RANGE_SLACK else 0.0
+                r += in_range_reward(world, k, f.keep_distance, self.reached)
             else:
-                to_go = self._cost_to_go(k)
+                to_go = cost_to_go(self.navs[k], world, k)
                 r += (self.to_go[k] - to_go) / f.max_speed + (REACH_BONUS if newly else 0.0)
                 self.to_go[k] = to_go
             rewards[agent] = r
@@ -169,19 +165,6 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             agent: observe(self.episode, k, self.layout, self.directions, self.bounds, self.caster)
             for k, agent in enumerate(self.possible_agents)
         }
-
-    def _cost_to_go(self, k: int) -> float:
-        assert self.episode is not None
-        world = self.episode.world
-        here, target = world.follower_positions()[k], world.target_of(k)
-        self.navs[k].to(target)
-        cost = self.navs[k].cost_at(here)
-        return cost if math.isfinite(cost) else math.dist(here, target)
-
-    def _contacts(self) -> int:
-        assert self.episode is not None
-        w = self.episode.world
-        return w.obstacle_contacts + w.wall_contacts + w.player_contacts
 
 
 def parallel_env(**options: Any) -> SquadEnv:
