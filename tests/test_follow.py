@@ -263,3 +263,74 @@ def test_run_mode_flag_switches_the_episode_from_the_command_line() -> None:
     reach = run("follow_stop_start", "--mode", "reach")  # a follow file run to its reach
     assert reach["mode"] == "reach" and reach["sim_time"] == reach["time_to_target"]
     assert reach["follow_in_range"] is None
+
+
+def test_followers_holding_beyond_their_reach_distance_arrive_and_are_measured() -> None:
+    """Follow distances beyond the reach distance: each member arrives in range, has
+    its own follow figures, and the squad's figures are the aggregate of all of them
+    (worst in-range share and lag, mean distance), computed here from the members."""
+    from pathfollow.model.scenario import parse_scenario
+
+    raw = {
+        "scenario": {"name": "far_squad", "size": [36.0, 36.0], "time_limit": 15.0},
+        "player": {
+            "position": [8.0, 8.0],
+            "speed": 1.5,
+            "path": [[28.0, 8.0], [28.0, 28.0], [8.0, 28.0]],
+            "loop": True,
+        },
+        "followers": [
+            {"position": [3.0, 3.0], "follow_distance": 3.0, "reach_distance": 1.2},
+            {"position": [3.0, 8.0], "follow_distance": 4.5, "reach_distance": 1.2},
+            {"position": [8.0, 3.0], "follow_distance": 6.0, "reach_distance": 1.5},
+        ],
+        "walls": [{"box": {"center": [18.0, 18.0], "size": [8.0, 8.0]}}],
+    }
+    scenario = parse_scenario(raw, "far_squad.toml")
+    result, recorder = run_episode(scenario, "pf", 0, mode="follow", record_trace=True)
+    assert result.reached
+    members = result.followers
+    for f, m in zip(scenario.followers, members, strict=True):
+        assert m["reached"], m
+        assert f.follow_distance is not None
+        assert m["follow_in_range"] is not None and m["follow_in_range"] >= 0.9
+        # it holds near its own follow distance, never inside its reach distance
+        assert m["follow_mean_distance"] == pytest.approx(f.follow_distance, abs=0.75)
+        assert m["follow_max_lag"] is not None
+    assert result.follow_in_range == min(m["follow_in_range"] for m in members)
+    assert result.follow_max_lag == max(m["follow_max_lag"] for m in members)
+    assert result.follow_mean_distance == pytest.approx(
+        sum(m["follow_mean_distance"] for m in members) / len(members)
+    )
+    # the squad reached when every member was first in range at once, from the trace
+    rows = np.array(recorder.rows)
+    columns = recorder.columns
+    t = rows[:, 0]
+    player = rows[:, 1:3]
+    within = np.ones(len(rows), dtype=bool)
+    for i, f in enumerate(scenario.followers):
+        x, y = ("follower_x", "follower_y") if i == 0 else (f"follower{i}_x", f"follower{i}_y")
+        pos = rows[:, [columns.index(x), columns.index(y)]]
+        assert f.follow_distance is not None
+        arrival = max(f.reach_distance, f.follow_distance + 1.0)
+        d = np.hypot(*(pos - player).T)
+        within &= d <= arrival
+        assert not (d <= f.reach_distance).any()  # the old rule would never have arrived
+    assert result.time_to_target == t[np.flatnonzero(within)[0]]
+
+
+def test_a_follower_that_never_arrives_still_has_follow_figures() -> None:
+    """A follower that cannot reach the player is measured over the whole episode: not
+    reached, never in range, its lag the whole episode."""
+    raw = {
+        "scenario": {"name": "walled_off", "size": [30.0, 30.0], "time_limit": 3.0},
+        "player": {"position": [25.0, 15.0]},
+        "follower": {"position": [5.0, 15.0]},
+        "walls": [{"box": {"center": [15.0, 15.0], "size": [1.0, 30.0]}}],
+    }
+    result, _ = run_episode(scenario_from(**raw), "direct", 0, mode="follow")
+    assert not result.reached and result.time_to_target is None
+    assert result.follow_in_range == 0.0
+    assert result.follow_max_lag == pytest.approx(result.sim_time)
+    assert result.follow_mean_distance is not None and result.follow_mean_distance > 10.0
+    assert result.followers[0]["follow_in_range"] == 0.0

@@ -33,9 +33,12 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Validate each file; with --seed, also draw the world that seed runs (format v1.3
-    [vary]) and judge it; with --print, write that world as a plain scenario file."""
+    [vary]) and judge it; with --print, write that world as a plain scenario file.
+    Distances that do not fit together are warned of on stderr (model.consistency);
+    a warning does not change the exit status."""
+    from pathfollow.model.consistency import distance_warnings
     from pathfollow.model.files import read_toml, resolve_scenario_path
-    from pathfollow.model.loader import parse_scenario
+    from pathfollow.model.loader import follower_keys, parse_scenario
     from pathfollow.model.toml_text import to_toml
     from pathfollow.model.vary import draw, drawn_document
 
@@ -51,6 +54,8 @@ def cmd_check(args: argparse.Namespace) -> int:
                 print(problem, file=sys.stderr)
             status = EXIT_BAD_INPUT
             continue
+        for warning in distance_warnings(scenario, follower_keys(raw)):
+            print(warning, file=sys.stderr)
         if args.print_world:
             header = f"{name}, seed {seed}" + (
                 f" (drawn from [vary]; {drawn.redraws} redraws)"

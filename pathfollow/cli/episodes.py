@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from pathfollow.base.errors import InputError
 from pathfollow.cli.common import EXIT_OK, check_writable_dir, check_writable_file, load_world
 from pathfollow.cli.parser import OVERLAYS
+from pathfollow.cli.summary import result_lines
 from pathfollow.io.atomic import atomic_write_text
 from pathfollow.model.controller_names import controller_names_for
 
@@ -97,26 +98,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.to_json()))
     else:
-        outcome = (
-            f"reached in {result.time_to_target:.2f} s"
-            if result.reached
-            else f"not reached (distance {result.final_distance:.2f} at {result.sim_time:.1f} s)"
-        )
-        print(f"{result.scenario} / {result.controller} / seed {result.seed}: {outcome}")
-        print(
-            f"  path {result.path_length:.2f} units, max penetration {result.max_penetration:.4f}, "
-            f"tunnelled {'yes' if result.tunnelled else 'no'}, "
-            f"realtime x{result.realtime_factor:.0f}, "
-            f"decision median {result.decision_ms_median:.4f} ms"
-        )
-        if result.mode == "follow" and result.follow_in_range is not None:
-            print(
-                f"  follow: in range {100 * result.follow_in_range:.1f} %, mean distance "
-                f"{result.follow_mean_distance or 0.0:.2f}, longest lag "
-                f"{result.follow_max_lag or 0.0:.2f} s, player contacts "
-                f"{result.player_contacts}, heading reversals "
-                f"{result.heading_reversals_per_min or 0.0:.1f}/min"
-            )
+        for line in result_lines(result):
+            print(line)
         for label, path in (
             ("gif", args.gif),
             ("frames", args.frames),

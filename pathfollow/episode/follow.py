@@ -2,8 +2,11 @@
 
 Measured on every step, for every follower, from the world's positions and velocities
 (docs/cli.md, `run --mode follow`, lists the fields). The follow phase of a follower
-starts at its first reach of its target (the player, or its formation slot) and runs to
-the end of the episode:
+starts at its arrival, the first step within its arrival distance of its target (the
+player, or its formation slot; `Follower.arrival_distance`: in follow mode its range,
+follow distance + FOLLOW_RANGE_SLACK, when a follow distance is set), and runs to the
+end of the episode. A follower that never arrives is measured over the whole episode,
+so every member of a squad has every figure (its `reached` stays false):
 - `follow_in_range`: share of the follow phase within follow distance + IN_RANGE_SLACK
   of the target;
 - `follow_mean_distance` (units): mean centre distance to the target in it;
@@ -18,10 +21,11 @@ the end of the episode:
 - `path_efficiency`: the follower's path length over the player's (None when the
   player does not move).
 In a reach episode (which ends at the first reach) only `min_player_gap` and
-`player_contacts` are measured; the rest are None. A squad's top-level figure is its
-worst member's (lowest in-range share, longest lag,
-most reversals and sharp turns, highest rest speed, least gap) or the mean (distance,
-efficiency); `player_contacts` counts begin events with the player's body (the world).
+`player_contacts` are measured; the rest are None. A squad's top-level figure is the
+aggregate over all its members: the worst member's (lowest in-range share, longest
+lag, most reversals and sharp turns, highest rest speed, least gap) or the mean over
+all members (distance, efficiency); `player_contacts` counts begin events with the
+player's body (the world).
 """
 
 from __future__ import annotations
@@ -29,13 +33,14 @@ from __future__ import annotations
 import math
 import statistics
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from pathfollow.base.geometry import Vec
+from pathfollow.model.types import FOLLOW_RANGE_SLACK
 from pathfollow.sim.world import World
 
-IN_RANGE_SLACK = 1.0  # units beyond the follow distance that still count as in range
+IN_RANGE_SLACK = FOLLOW_RANGE_SLACK  # units beyond the follow distance still in range
 MOVING_SPEED = 0.2  # units/s: slower than this, a heading is not judged
 REST_AFTER_S = 1.0  # s the player must have stood before the follower should be at rest
 REVERSAL_COS = 0.0  # cos 90 degrees, exactly: a right-angle turn is not a reversal
@@ -43,17 +48,62 @@ SHARP_COS = 0.5  # cos 60 degrees, exactly
 
 
 @dataclass
-class _Member:
-    started: float | None = None  # s: the first reach
-    steps: int = 0  # steps of the follow phase
+class _Phase:
+    """Running sums of one stretch of an episode (a follow phase, or the whole of it)."""
+
+    steps: int = 0
     in_range: int = 0
-    distance_sum: float = 0.0
+    distance_sum: float = 0.0  # units
     lag_start: float | None = None  # s: when the current stretch out of range began
-    max_lag: float = 0.0
+    max_lag: float = 0.0  # s
     reversals: int = 0
     sharp: int = 0
     rest_speed_sum: float = 0.0  # units/s, over the rest steps
     rest_steps: int = 0
+
+    def add(
+        self, t: float, d: float, in_range: bool, turn: float | None, rest: float | None
+    ) -> None:
+        """One step at time t (s): distance d to the target, the turn cosine from the
+        step before (None unless both moved) and the speed if the player rests."""
+        self.steps += 1
+        self.distance_sum += d
+        if in_range:
+            self.in_range += 1
+            if self.lag_start is not None:
+                self.max_lag = max(self.max_lag, t - self.lag_start)
+                self.lag_start = None
+        elif self.lag_start is None:
+            self.lag_start = t
+        if turn is not None:
+            self.reversals += turn < REVERSAL_COS
+            self.sharp += turn < SHARP_COS
+        if rest is not None:
+            self.rest_speed_sum += rest
+            self.rest_steps += 1
+
+    def figures(self, t_end: float, dt: float) -> dict[str, float | None]:
+        """The follow figures of this stretch, ending at t_end (s)."""
+        steps = self.steps
+        lag = self.max_lag
+        if self.lag_start is not None:
+            lag = max(lag, t_end - self.lag_start)
+        minutes = steps * dt / 60.0
+        return {
+            "follow_in_range": self.in_range / steps if steps else None,
+            "follow_mean_distance": self.distance_sum / steps if steps else None,
+            "follow_max_lag": lag if steps else None,
+            "heading_reversals_per_min": self.reversals / minutes if minutes else None,
+            "sharp_turns_per_min": self.sharp / minutes if minutes else None,
+            "rest_speed_mean": self.rest_speed_sum / self.rest_steps if self.rest_steps else None,
+        }
+
+
+@dataclass
+class _Member:
+    started: float | None = None  # s: the arrival
+    follow: _Phase = field(default_factory=_Phase)  # from the arrival on
+    whole: _Phase = field(default_factory=_Phase)  # every step, for one that never arrives
     min_gap: float = math.inf
     last_velocity: Vec | None = None
 
@@ -84,64 +134,44 @@ class FollowWatch:
             REST_AFTER_S
         )
         body = self.scenario.player.radius
+        following = self.scenario.mode == "follow"
         for i, (m, f) in enumerate(zip(self.members, self.scenario.followers, strict=True)):
             position, velocity = world.follower_pose(i)
             m.min_gap = min(m.min_gap, math.dist(position, player) - f.radius - body)
-            target = world.target_of(i)
-            d = math.dist(position, target)
-            if m.started is None and d <= f.reach_distance:
-                m.started = t
-            if m.started is None:
-                m.last_velocity = velocity
+            if not following:  # reach mode: only the gap is measured
                 continue
-            m.steps += 1
-            m.distance_sum += d
-            if d <= f.keep_distance + IN_RANGE_SLACK:
-                m.in_range += 1
-                if m.lag_start is not None:
-                    m.max_lag = max(m.max_lag, t - m.lag_start)
-                    m.lag_start = None
-            elif m.lag_start is None:
-                m.lag_start = t
-            if m.last_velocity is not None:
-                turn = _turn_cosine(m.last_velocity, velocity)
-                if turn is not None:
-                    m.reversals += turn < REVERSAL_COS
-                    m.sharp += turn < SHARP_COS
+            d = math.dist(position, world.target_of(i))
+            if m.started is None and world.within_reach(i):
+                m.started = t
+            in_range = d <= f.keep_distance + IN_RANGE_SLACK
+            turn = None if m.last_velocity is None else _turn_cosine(m.last_velocity, velocity)
+            rest = math.hypot(*velocity) if resting else None
+            m.whole.add(t, d, in_range, turn, rest)
+            if m.started is not None:
+                m.follow.add(t, d, in_range, turn, rest)
             m.last_velocity = velocity
-            if resting:
-                m.rest_speed_sum += math.hypot(*velocity)
-                m.rest_steps += 1
 
     def results(self, world: World, path_lengths: list[float]) -> dict[str, Any]:
         """The follow fields of the episode result: the squad's, and per member."""
         t_end = world.t
-        dt = world.dt
         each = []
         following = self.scenario.mode == "follow"
         for m, path in zip(self.members, path_lengths, strict=True):
-            steps = m.steps if following else 0  # reach mode: no follow phase, only the gap
-            lag = m.max_lag
-            if m.lag_start is not None:
-                lag = max(lag, t_end - m.lag_start)
-            minutes = steps * dt / 60.0
+            if following:
+                phase = m.follow if m.started is not None else m.whole
+                figures = phase.figures(t_end, world.dt)
+            else:
+                figures = dict.fromkeys(_Phase().figures(t_end, world.dt))
             each.append(
                 {
-                    "follow_in_range": m.in_range / steps if steps else None,
-                    "follow_mean_distance": m.distance_sum / steps if steps else None,
-                    "follow_max_lag": lag if steps else None,
-                    "heading_reversals_per_min": m.reversals / minutes if minutes else None,
-                    "sharp_turns_per_min": m.sharp / minutes if minutes else None,
-                    "rest_speed_mean": (
-                        m.rest_speed_sum / m.rest_steps if following and m.rest_steps else None
-                    ),
+                    **figures,
                     "min_player_gap": m.min_gap,
                     "path_efficiency": (
                         path / self.player_path if following and self.player_path > 0 else None
                     ),
                 }
             )
-        worst: dict[str, Any] = {}
+        squad: dict[str, Any] = {}
         picks: tuple[tuple[str, Callable[[list[float]], float]], ...] = (
             ("follow_in_range", min),
             ("follow_max_lag", max),
@@ -154,10 +184,10 @@ class FollowWatch:
         )
         for key, pick in picks:
             values = [float(v) for e in each if (v := e[key]) is not None]
-            worst[key] = pick(values) if values else None
-        worst["player_contacts"] = world.player_contacts
-        worst["members"] = each
-        return worst
+            squad[key] = pick(values) if values else None
+        squad["player_contacts"] = world.player_contacts
+        squad["members"] = each
+        return squad
 
 
 def _turn_cosine(a: Vec, b: Vec) -> float | None:

@@ -1,10 +1,11 @@
 """Lower bound on time to target for a standing player (docs/results.md, "Measuring").
 
 For each follower: the shortest collision-free path of its centre (walls inflated by its
-radius) from its start to within its `reach_distance` of its target (the player or its
-formation slot), divided by its `max_speed`; a squad's bound is the largest of its
-members' (the episode ends when all are there). The path is found on a fine grid
-(navfield.py at 0.1 units) by Dijkstra from the target, then shortened to the shortest
+radius) from its start to within its arrival distance of its target (the player or its
+formation slot; `Follower.arrival_distance`: `reach_distance`, or follow mode's range),
+divided by its `max_speed`; a squad's bound is the largest of its members' (the
+episode ends when all are there). The path is found on a fine grid (navfield.py at 0.1
+units) by Dijkstra from the target, then shortened to the shortest
 chain of mutually visible points along it (the world's swept-disc line of sight), so
 grid zig-zags do not inflate it. Walls are inflated by the radius less the world's
 `CLEARANCE_SLACK`, as in the line of sight, so the bound errs low, never high. Moving
@@ -50,7 +51,7 @@ def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
     if player_moves(scenario):
         return None
     f, goal = scenario.followers[follower], _target(scenario, follower)
-    if math.dist(f.position, goal) <= f.reach_distance:
+    if math.dist(f.position, goal) <= f.arrival_distance(scenario.mode):
         return [f.position]
     clearance = max(0.0, f.radius - CLEARANCE_SLACK)  # as the world's line of sight
     # The grid path keeps GRID_MARGIN more room, so that no point of it sits exactly on
@@ -104,14 +105,15 @@ def _shortest_chain(points: list[Vec], clear: Callable[[Vec, Vec], bool]) -> lis
 
 def lower_bound_time(scenario: Scenario) -> float | None:
     """Seconds: the largest over the squad of each follower's shortest path length to
-    within reach of its target / its max_speed; None when the player moves or some
+    within its arrival distance of its target / its max_speed; None when the player moves or some
     follower has no path."""
     bounds = []
     for i, f in enumerate(scenario.followers):
         path = shortest_path(scenario, i)
         if path is None:
             return None
-        bounds.append(_length_to_disc(path, _target(scenario, i), f.reach_distance) / f.max_speed)
+        arrival = f.arrival_distance(scenario.mode)  # units: reach, or follow mode's range
+        bounds.append(_length_to_disc(path, _target(scenario, i), arrival) / f.max_speed)
     return max(bounds)
 
 

@@ -416,9 +416,17 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         vary=vary,
         mode=mode if mode in MODES else "reach",
     )
-    keys = ["follower"] if "follower" in top else [f"followers[{i}]" for i in range(len(followers))]
+    keys = follower_keys(top)
     check_world_geometry(r, scenario, keys)
     check_substeps(r, scenario, keys)
     if r.problems:
         raise ScenarioError(r.problems)
     return scenario
+
+
+def follower_keys(raw: dict[str, Any]) -> list[str]:
+    """The key of each follower of a file's tables: `follower`, or `followers[i]`."""
+    if "follower" in raw:
+        return ["follower"]
+    followers = raw.get("followers")
+    return [f"followers[{i}]" for i in range(len(followers) if isinstance(followers, list) else 0)]

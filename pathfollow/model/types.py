@@ -28,6 +28,7 @@ from pathfollow.base.motion import Mode, ScriptedPath
 DEFAULT_DT = 1.0 / 60.0  # s: physics step (docs/format.md, conventions)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
 MAX_WORLD_SIZE = 1.0e5  # units: far past any game level; keeps float precision sane
+FOLLOW_RANGE_SLACK = 1.0  # units beyond the follow distance that still count as in range
 MAX_BOIDS = 100_000  # count: memory guard for the flock arrays
 MAX_STEPS = 10**9  # physics steps: guard on time_limit / dt
 T = TypeVar("T")
@@ -160,6 +161,18 @@ class Follower:
     def keep_distance(self) -> float:
         """Units, centre to its target: where it holds while following (follow mode)."""
         return self.reach_distance if self.follow_distance is None else self.follow_distance
+
+    def arrival_distance(self, mode: str) -> float:
+        """Units, centre to its target: within this the follower has reached it.
+
+        In reach mode, and in follow mode without a `follow_distance`, it is
+        `reach_distance`. In follow mode with a `follow_distance` the follower stops at
+        that distance (agents/arrival.py), so it arrives when it comes in range: within
+        `follow_distance + FOLLOW_RANGE_SLACK`, or `reach_distance` if that is larger
+        (docs/format.md, follow mode)."""
+        if mode != "follow" or self.follow_distance is None:
+            return self.reach_distance
+        return max(self.reach_distance, self.follow_distance + FOLLOW_RANGE_SLACK)
 
 
 @dataclass(frozen=True)

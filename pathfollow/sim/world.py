@@ -97,6 +97,8 @@ class World:
         self.substeps = substeps_for(scenario)
         self.h = scenario.dt / self.substeps  # s per substep
         self.steps = 0
+        # units: within this of its target a follower has reached it (`within_reach`)
+        self._arrival = [f.arrival_distance(scenario.mode) for f in scenario.followers]
         self.space = pymunk.Space()
         self.space.gravity = (0.0, 0.0)
         self.space.collision_slop = COLLISION_SLOP
@@ -498,9 +500,9 @@ class World:
         return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
     def within_reach(self, i: int) -> bool:
-        """Follower i is within its reach distance of its target (player or slot)."""
-        reach = self.scenario.followers[i].reach_distance
-        return math.dist(self._poses[i][0], self.target_of(i)) <= reach
+        """Follower i is within its arrival distance of its target (player or slot):
+        its reach distance, or in follow mode its range (`Follower.arrival_distance`)."""
+        return math.dist(self._poses[i][0], self.target_of(i)) <= self._arrival[i]
 
     @property
     def player_position(self) -> Vec:

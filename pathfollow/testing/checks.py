@@ -261,14 +261,14 @@ def check(
         if len(scenario.followers) == 1:
             detail = (
                 f"final distance {result.final_distance:.2f} units, "
-                f"reach {scenario.followers[0].reach_distance:g}"
+                f"reach {scenario.followers[0].arrival_distance(scenario.mode):g}"
             )
         else:
             late = [
                 f"followers[{i}] ({m['controller']}) {m['final_distance']:.2f} units "
-                f"of reach {f.reach_distance:g}"
+                f"of reach {f.arrival_distance(scenario.mode):g}"
                 for i, (m, f) in enumerate(zip(result.followers, scenario.followers, strict=True))
-                if m["final_distance"] > f.reach_distance
+                if m["final_distance"] > f.arrival_distance(scenario.mode)
             ]
             detail = "not within reach at the end: " + ", ".join(late or ["none at once"])
         failures.append(Failure("reached", f"not reached within {end:.2f} s ({detail})", end))
