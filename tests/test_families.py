@@ -109,7 +109,7 @@ def test_generate_writes_a_loadable_file(tmp_path: Path) -> None:
     assert load_scenario(out).walls == generate("maze", 4, 3).scenario.walls
     assert main(["generate", "mazes", "-o", str(out)]) == 2
     assert main(["generate", "maze", "--difficulty", "4", "-o", str(out)]) == 2
-    with pytest.raises(ScenarioError, match="unknown family"):
+    with pytest.raises(ScenarioError, match="not a level family"):
         generate("nope", 0)
     assert math.isfinite(load_scenario(out).time_limit)
 
@@ -135,7 +135,7 @@ def test_a_generated_family_is_a_bench_scenario(tmp_path: Path) -> None:
     assert len(bench.suite_specs("standard")) == 24
     with pytest.raises(ScenarioError, match="unknown suite"):
         bench.suite_specs("nope")
-    with pytest.raises(ScenarioError, match="unknown family"):
+    with pytest.raises(ScenarioError, match="not a level family"):
         bench.expand("gen:nope:2")
     assert main(["bench", "--suite", "standard", "--scenarios", "moving", "--out",
                  str(tmp_path / "x")]) == 2  # fmt: skip
@@ -174,3 +174,30 @@ def test_results_carry_difficulty_and_its_correlations(tmp_path: Path) -> None:
     assert (
         "Spearman correlation of difficulty with reached" in (tmp_path / "summary.md").read_text()
     )
+
+
+def test_a_bad_family_or_difficulty_is_named_as_its_caller_gave_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The CLI names its flag, a bench its `gen:` spec, a Python caller the argument;
+    none names a flag it was not given."""
+    out = tmp_path / "w.toml"
+    assert main(["generate", "maze", "--difficulty", "7", "-o", str(out)]) == 2
+    assert capsys.readouterr().err == "pathfollow: --difficulty 7: must be 1, 2 or 3\n"
+    assert main(["generate", "mazes", "-o", str(out)]) == 2
+    assert capsys.readouterr().err.startswith(
+        "pathfollow: family mazes: not a level family (valid: clutter, rooms, maze,"
+    )
+    assert not out.exists()
+    bench_out = tmp_path / "bench"
+    assert main(["bench", "--scenarios", "gen:maze:9", "--out", str(bench_out)]) == 2
+    assert capsys.readouterr().err == "gen:maze:9: difficulty 9: must be 1, 2 or 3\n"
+    assert main(["bench", "--scenarios", "gen:nope:1", "--out", str(bench_out)]) == 2
+    assert capsys.readouterr().err.startswith("gen:nope:1: family nope: not a level family")
+    assert not bench_out.exists()
+    with pytest.raises(ScenarioError) as info:
+        generate("maze", 0, 7)
+    assert str(info.value) == "pathfollow: difficulty 7: must be 1, 2 or 3"
+    for bad in (0, 4, True, 2.0, "2"):
+        with pytest.raises(ScenarioError, match="must be 1, 2 or 3"):
+            generate("maze", 0, bad)  # type: ignore[arg-type]

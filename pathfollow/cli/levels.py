@@ -9,9 +9,10 @@ from pathfollow.io.atomic import atomic_write_text
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from pathfollow.experiments.families import generate
+    from pathfollow.experiments.families import check_family, generate
     from pathfollow.model.toml_text import to_toml
 
+    check_family(args.family, args.difficulty, names=("family", "--difficulty"))
     check_writable_file(args.output, "-o")
     made = generate(args.family, args.seed, args.difficulty)
     header = (

@@ -27,13 +27,14 @@ tried, so a (family, seed, difficulty) always gives the same file.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from pathfollow.base.errors import InputError
+from pathfollow.base.errors import InputError, Problem
 from pathfollow.base.geometry import Piece, Vec, piece_distance
 from pathfollow.model.scenario import (
     PolylineWall,
@@ -321,12 +322,39 @@ class Generated:
     tries: int  # draws thrown away before this one
 
 
-def check_family(family: str, difficulty: int) -> None:
-    """InputError unless `family` and `difficulty` name a world generator."""
-    if family not in FAMILIES:
-        raise InputError.message(f"unknown family {family!r} (valid: {', '.join(FAMILIES)})")
-    if difficulty not in DIFFICULTIES:
-        raise InputError.message(f"--difficulty must be one of 1, 2, 3, got {difficulty}")
+def family_problems(family: object, difficulty: object) -> dict[str, str]:
+    """What keeps `family` and `difficulty` from naming a world generator: the reason
+    for each bad one, keyed "family" or "difficulty" (empty when both are good). The
+    reasons name no argument: each caller says the argument as its user wrote it."""
+    problems = {}
+    if not isinstance(family, str) or family not in FAMILIES:
+        problems["family"] = f"not a level family (valid: {', '.join(FAMILIES)})"
+    if (
+        isinstance(difficulty, bool)
+        or not isinstance(difficulty, numbers.Integral)
+        or int(difficulty) not in DIFFICULTIES
+    ):
+        problems["difficulty"] = "must be 1, 2 or 3"
+    return problems
+
+
+def check_family(
+    family: object,
+    difficulty: object,
+    source: str = "pathfollow",
+    names: tuple[str, str] = ("family", "difficulty"),
+) -> None:
+    """InputError unless `family` and `difficulty` name a world generator: one problem
+    per bad argument, `SOURCE: NAME VALUE: reason`. `source` is where the arguments
+    came from (a bench's `gen:FAMILY:D` spec; "pathfollow" for flags) and `names` are
+    the two arguments as that source spells them (`--difficulty` for the CLI)."""
+    values = {"family": family, "difficulty": difficulty}
+    spelt = dict(zip(("family", "difficulty"), names, strict=True))
+    problems = family_problems(family, difficulty)
+    if problems:
+        raise InputError(
+            [Problem(source, f"{spelt[arg]} {values[arg]}", why) for arg, why in problems.items()]
+        )
 
 
 def generate(family: str, seed: int, difficulty: int = 2) -> Generated:

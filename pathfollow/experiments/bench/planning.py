@@ -80,7 +80,7 @@ def expand(spec: str) -> list[str]:
     if spec.startswith(GENERATED):
         from pathfollow.experiments.families import check_family
 
-        check_family(*_generated(spec))
+        check_family(*_generated(spec), source=spec)
         return [spec]
     if not spec.endswith(".scen"):
         return [str(resolve_scenario_path(spec))]
