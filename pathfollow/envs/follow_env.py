@@ -21,13 +21,14 @@ episode's reward is then about its seconds in range), and nothing terminates it.
 
 `terminated` is the reach (reach mode); `truncated` the time limit
 (`max_episode_seconds`, else the scenario's `time_limit`). `info` has `t`, `distance`
-and `reached` on every step and, on the last, `result`: the `run --json` object of the
-episode, and `lower_bound` (s, None where the player walks).
+and `reached` at reset and on every step and, on the last, `is_success` (SuccessCount),
+`result`: the `run --json` object of the episode, and `lower_bound` (s, None where the
+player walks). `reset(options=...)` takes the world arguments of the constructor for
+one episode (envs/options.py).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from pathlib import Path
@@ -39,12 +40,21 @@ import numpy as np
 from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.envs.observation import Layout, observe
+from pathfollow.envs.options import (
+    FOLLOW_RESET_OPTIONS,
+    WorldChoice,
+    check_boids,
+    check_family_arguments,
+    check_seconds,
+    checked_options,
+    scenario_of,
+)
+from pathfollow.envs.view import RENDER_FPS, RENDER_MODES, EnvView, check_render_mode
 from pathfollow.episode.follow import IN_RANGE_SLACK, FollowWatch
 from pathfollow.episode.metrics import Recorder
 from pathfollow.episode.runner import Episode, max_steps, result_of
-from pathfollow.experiments.families import generate
 from pathfollow.experiments.lower_bound import lower_bound_time
-from pathfollow.model.scenario import Scenario, load_scenario
+from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.raycast import RayCaster
 from pathfollow.sim.world import World
@@ -53,19 +63,7 @@ PENETRATION_PENALTY = 10.0  # per unit of the step's deepest overlap
 CONTACT_PENALTY = 0.1  # per new contact
 REACH_BONUS = 1.0  # on the step that reaches (reach mode)
 REWARDS = ("progress", "sparse")
-
-
-def with_options(
-    scenario: Scenario, max_episode_seconds: float | None, boids: int | None
-) -> Scenario:
-    """The scenario with the env's time limit and flock size, where given."""
-    if max_episode_seconds is not None:
-        scenario = dataclasses.replace(scenario, time_limit=float(max_episode_seconds))
-    if boids is not None:
-        scenario = dataclasses.replace(
-            scenario, flock=dataclasses.replace(scenario.flock, count=int(boids))
-        )
-    return scenario
+FOLLOW_SUCCESS_SHARE = 0.95  # follow mode: the in-range share of a successful episode
 
 
 def command_from(action: Any, speed: float) -> Vec:
@@ -94,11 +92,41 @@ def cost_to_go(nav: NavigationField, world: World, k: int) -> float:
     return cost if math.isfinite(cost) else math.dist(here, target)
 
 
+def in_range(world: World, k: int, keep_distance: float) -> bool:
+    """Follower k within its follow distance + IN_RANGE_SLACK of its target."""
+    near = math.dist(world.follower_positions()[k], world.target_of(k))
+    return near <= keep_distance + IN_RANGE_SLACK
+
+
 def in_range_reward(world: World, k: int, keep_distance: float, reached: bool) -> float:
     """Follow mode's reward: dt for a step within follow distance + IN_RANGE_SLACK of
     the target after the first reach, else 0."""
-    near = math.dist(world.follower_positions()[k], world.target_of(k))
-    return world.dt if reached and near <= keep_distance + IN_RANGE_SLACK else 0.0
+    return world.dt if reached and in_range(world, k, keep_distance) else 0.0
+
+
+class SuccessCount:
+    """The env's success rule, `info["is_success"]` on an episode's last step. Reach
+    mode: the episode reached (it terminated). Follow mode: it reached, and on at
+    least FOLLOW_SUCCESS_SHARE of the steps from the first reach on (that step
+    included) the follower was in range, the steps that earn follow mode's reward."""
+
+    def __init__(self, mode: str) -> None:
+        self.mode = mode
+        self.follow_steps = 0
+        self.in_range_steps = 0
+
+    def record(self, reached: bool, near: bool) -> None:
+        """One step: whether the first reach has happened and the follower is in range."""
+        if reached:
+            self.follow_steps += 1
+            self.in_range_steps += near
+
+    def success(self, reached: bool) -> bool:
+        """`is_success` of the episode so far, `reached` its first reach."""
+        if self.mode == "reach":
+            return reached
+        share = self.in_range_steps / self.follow_steps if self.follow_steps else 0.0
+        return reached and share >= FOLLOW_SUCCESS_SHARE
 
 
 class PolicySlot:
@@ -120,7 +148,7 @@ class PolicySlot:
 class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
     """A follower learns to reach (or to keep following) the player; see the module doc."""
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}  # noqa: RUF012
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS}  # noqa: RUF012
 
     def __init__(
         self,
@@ -142,19 +170,20 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"mode must be reach or follow, got {mode!r}")
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be rgb_array or human, got {render_mode!r}")
+        check_render_mode(render_mode)
         if family is not None and scenario is not None:
             raise ValueError("give a scenario or a family, not both")
-        self.family, self.difficulty = family, difficulty
-        self.base: Scenario | None = None
+        check_family_arguments(family, difficulty)
+        check_boids(boids)
+        check_seconds(max_episode_seconds)
+        base = None
         if family is None:
-            source = "moving" if scenario is None else scenario
-            self.base = source if isinstance(source, Scenario) else load_scenario(source)
+            base = scenario_of("moving" if scenario is None else scenario)
+        # boids None: the scenario's flock.count; max_episode_seconds None: its time_limit
+        self.choice = WorldChoice(base, family, int(difficulty), boids, max_episode_seconds)
         self.mode, self.reward_kind = mode, reward
-        self.max_episode_seconds = max_episode_seconds
-        self.boids = boids  # None: the scenario's flock.count
         self.render_mode = render_mode
+        self.view = EnvView(render_mode)
         self.layout = Layout(
             rays=rays,
             ray_range=ray_range,
@@ -166,25 +195,19 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = gym.spaces.Box(*self.bounds, dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.episode: Episode | None = None
-        self._renderer: Any = None
-        self._window: Any = None
 
     # ------------------------------------------------------------------ episodes
-
-    def _world_for(self, seed: int) -> Scenario:
-        if self.family is not None:
-            scenario = generate(self.family, seed, self.difficulty).scenario
-        else:
-            assert self.base is not None
-            scenario = self.base
-        return with_options(scenario, self.max_episode_seconds, self.boids)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        """A new episode: of `seed` (else one drawn from the env's generator), in the
+        constructor's world or the one `options` chooses for this episode (keys:
+        FOLLOW_RESET_OPTIONS; ValueError for any other)."""
+        choice = self.choice.updated(checked_options(options, FOLLOW_RESET_OPTIONS))
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31))
-        scenario = self._world_for(episode_seed)
+        scenario = choice.world(episode_seed)
         choices: list[Any] = [PolicySlot(), *([None] * (len(scenario.followers) - 1))]
         ep = Episode.start(scenario, choices, episode_seed, self.mode)
         self.episode = ep
@@ -200,7 +223,10 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         self.reached = ep.reached()
         self.time_to_target: float | None = 0.0 if self.reached else None
         self.contacts = contact_count(ep.world)
+        self.count = SuccessCount(ep.scenario.mode)
         self.wall_start = time.perf_counter()
+        if self.render_mode == "human":
+            self.render()
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -217,10 +243,13 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         if newly:
             self.reached, self.time_to_target = True, world.t
         reward = self._reward(newly)
+        me = ep.scenario.followers[0]
+        self.count.record(self.reached, in_range(world, 0, me.keep_distance))
         terminated = self.reached and ep.scenario.mode == "reach"
         truncated = not terminated and world.steps >= self.limit
         info = self._info()
         if terminated or truncated:
+            info["is_success"] = self.count.success(self.reached)
             wall_s = time.perf_counter() - self.wall_start
             result = result_of(
                 ep, self.recorder, self.watch, self.reached, self.time_to_target, wall_s
@@ -268,30 +297,10 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------------ drawing
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode is None or self.episode is None:
-            return None
-        from pathfollow.episode.runner import frame_of
-        from pathfollow.viz.raster import Renderer
-
-        ep = self.episode
-        if self._renderer is None:
-            self._renderer = Renderer(ep.scenario)
-        frame = frame_of(ep, [ep.world.follower_position], self.reached, finished=False)
-        self._renderer.draw(frame)
-        pixels: np.ndarray = self._renderer.rgb_array()
-        if self.render_mode == "rgb_array":
-            return pixels
-        self._show(pixels)
-        return None
-
-    def _show(self, pixels: np.ndarray) -> None:
-        if self._window is None:
-            from pathfollow.viz.window import RgbWindow
-
-            self._window = RgbWindow()
-        self._window.show(pixels)
+        """The world now (envs/view.py): an (H, W, 3) uint8 array in rgb_array mode,
+        None in human mode (shown in a window) or without a render mode."""
+        return self.view.render(self.episode, getattr(self, "reached", False))
 
     def close(self) -> None:
-        if self._window is not None:
-            self._window.close()
-            self._window = None
+        """Shut the human window, if one is open."""
+        self.view.close()

@@ -6,13 +6,19 @@ its own target (the player, or its formation slot), and its observation ends wit
 mates' relative positions (`mates`, over `ray_range`). Squad spacing applies to the
 agents' commands as it does to controllers'. In reach mode the episode ends for every
 agent at once when the squad has reached (every follower within reach of its target at
-the same moment); it is truncated at the time limit. `parallel_env(...)` makes one;
+the same moment); it is truncated at the time limit. Every agent's info has `t`,
+`distance` (its follower to its own target) and `reached` (the squad's) at reset and on
+every step, and `is_success` on its last step (`SuccessCount`: in reach mode the
+squad reached; in follow mode the agent's own in-range share after the squad's first
+reach). `reset(options=...)` takes SQUAD_RESET_OPTIONS (envs/options.py);
+`render_mode` is Follow-v0's ("rgb_array", "human"). `parallel_env(...)` makes one;
 without a `scenario` it is the bundled `moving` world with a squad of three in slots
 beside the player.
 """
 
 from __future__ import annotations
 
+import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -26,15 +32,25 @@ from pathfollow.envs.follow_env import (
     PENETRATION_PENALTY,
     REACH_BONUS,
     PolicySlot,
+    SuccessCount,
     command_from,
     contact_count,
     cost_to_go,
+    in_range,
     in_range_reward,
-    with_options,
 )
 from pathfollow.envs.observation import Layout, observe
+from pathfollow.envs.options import (
+    SQUAD_RESET_OPTIONS,
+    WorldChoice,
+    check_boids,
+    check_seconds,
+    checked_options,
+    scenario_of,
+)
+from pathfollow.envs.view import RENDER_FPS, RENDER_MODES, EnvView, check_render_mode
 from pathfollow.episode.runner import Episode, max_steps
-from pathfollow.model.scenario import Scenario, bundled_scenarios, load_scenario, parse_scenario
+from pathfollow.model.scenario import Scenario, bundled_scenarios, parse_scenario
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.raycast import RayCaster
 
@@ -56,7 +72,13 @@ def default_squad() -> Scenario:
 
 
 class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
-    metadata = {"name": "pathfollow_squad_v0", "render_modes": []}  # noqa: RUF012
+    """A squad of learned followers, one agent each; see the module doc."""
+
+    metadata = {  # noqa: RUF012
+        "name": "pathfollow_squad_v0",
+        "render_modes": list(RENDER_MODES),
+        "render_fps": RENDER_FPS,
+    }
 
     def __init__(
         self,
@@ -67,17 +89,18 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         k_obstacles: int = 4,
         boids: int | None = None,
         max_episode_seconds: float | None = None,
+        render_mode: str | None = None,
     ) -> None:
         if mode not in ("reach", "follow"):
             raise ValueError(f"mode must be reach or follow, got {mode!r}")
-        base = (
-            default_squad()
-            if scenario is None
-            else scenario
-            if isinstance(scenario, Scenario)
-            else load_scenario(scenario)
-        )
-        self.base, self.mode = with_options(base, max_episode_seconds, boids), mode
+        check_render_mode(render_mode)
+        check_boids(boids)
+        check_seconds(max_episode_seconds)
+        base = default_squad() if scenario is None else scenario_of(scenario)
+        self.choice = WorldChoice(base, None, 2, boids, max_episode_seconds)
+        self.mode = mode
+        self.render_mode = render_mode
+        self.view = EnvView(render_mode)
         n = len(base.followers)
         self.possible_agents = [f"follower_{k}" for k in range(n)]
         self.agents: list[str] = []
@@ -98,11 +121,23 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """A new episode: of `seed` (else one drawn from the env's generator), in the
+        constructor's world or the one `options` chooses for this episode (keys:
+        SQUAD_RESET_OPTIONS, a scenario with as many followers as there are agents;
+        ValueError for any other)."""
+        choice = self.choice.updated(checked_options(options, SQUAD_RESET_OPTIONS))
+        n = len(self.possible_agents)
+        assert choice.scenario is not None
+        if len(choice.scenario.followers) != n:
+            raise ValueError(
+                f"reset option scenario={choice.scenario.name!r}: has "
+                f"{len(choice.scenario.followers)} followers, this env's agents are {n}"
+            )
         if seed is not None:
             self._seed_rng = np.random.default_rng(seed)
         episode_seed = seed if seed is not None else int(self._seed_rng.integers(2**31))
-        n = len(self.possible_agents)
-        ep = Episode.start(self.base, [PolicySlot() for _ in range(n)], episode_seed, self.mode)
+        world = choice.world(episode_seed)
+        ep = Episode.start(world, [PolicySlot() for _ in range(n)], episode_seed, self.mode)
         self.episode = ep
         self.caster = RayCaster(ep.scenario)
         self.agents = list(self.possible_agents)
@@ -113,7 +148,10 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         self.to_go = [cost_to_go(nav, ep.world, k) for k, nav in enumerate(self.navs)]
         self.reached = ep.reached()
         self.contacts = contact_count(ep.world)
-        return self._observations(), {a: {} for a in self.agents}
+        self.counts = [SuccessCount(self.mode) for _ in self.possible_agents]
+        if self.render_mode == "human":
+            self.render()
+        return self._observations(), self._infos()
 
     def step(
         self, actions: dict[str, np.ndarray]
@@ -149,15 +187,46 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
                 r += (self.to_go[k] - to_go) / f.max_speed + (REACH_BONUS if newly else 0.0)
                 self.to_go[k] = to_go
             rewards[agent] = r
+        for k, count in enumerate(self.counts):
+            count.record(self.reached, in_range(world, k, ep.scenario.followers[k].keep_distance))
         terminated = self.reached and self.mode == "reach"
         truncated = not terminated and world.steps >= self.limit
         observations = self._observations()
-        infos = {a: {"t": world.t, "reached": self.reached} for a in self.agents}
+        infos = self._infos()
         terminations = {a: terminated for a in self.agents}
         truncations = {a: truncated for a in self.agents}
         if terminated or truncated:
+            for k, agent in enumerate(self.possible_agents):
+                infos[agent]["is_success"] = self.counts[k].success(self.reached)
             self.agents = []
+        if self.render_mode == "human":
+            self.render()
         return observations, rewards, terminations, truncations, infos
+
+    def render(self) -> np.ndarray | None:
+        """The world now, the whole squad in it (envs/view.py): an (H, W, 3) uint8 array
+        in rgb_array mode, None in human mode (shown in a window) or without one."""
+        return self.view.render(self.episode, getattr(self, "reached", False))
+
+    def close(self) -> None:
+        """Shut the human window, if one is open."""
+        self.view.close()
+
+    def _infos(self) -> dict[str, dict[str, Any]]:
+        """Each agent's `t`, `distance` (units, its follower to its own target) and
+        `reached` (the squad's), as Follow-v0's info."""
+        assert self.episode is not None
+        world = self.episode.world
+        positions = world.follower_positions()
+        return {
+            agent: {
+                "t": world.t,
+                "distance": math.dist(positions[k], world.target_of(k)),
+                "reached": self.reached,
+            }
+            for k, agent in enumerate(self.possible_agents)
+            if agent in self.agents
+        }
 
     def _observations(self) -> dict[str, np.ndarray]:
         assert self.episode is not None
