@@ -496,3 +496,15 @@ def test_the_docs_supersuit_example_runs_as_written() -> None:
     assert namespace["obs"].shape == (6, 46) and namespace["obs"].dtype == np.float32
     assert np.isfinite(namespace["obs"]).all() and namespace["rewards"].shape == (6,)
     assert namespace["picture"].shape == (800, 800, 3)
+
+
+def test_rgb_array_draws_each_episode_s_own_world() -> None:
+    """A family env draws a new world at every reset; the picture is of that world."""
+    env = FollowEnv(family="maze", difficulty=1, boids=0, render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    env.reset(seed=1)
+    fresh = FollowEnv(family="maze", difficulty=1, boids=0, render_mode="rgb_array")
+    fresh.reset(seed=1)
+    assert np.array_equal(env.render(), fresh.render())
+    assert not np.array_equal(env.render(), first)
