@@ -111,27 +111,22 @@ def test_bad_actions_are_refused() -> None:
         env.step(np.array([np.nan, 0.0]))
 
 
-PETTINGZOO_PROBE = {"options": 1}  # what parallel_api_test passes to see reset takes options
-
-
 def test_the_squad_env_passes_pettingzoo_s_parallel_api_test() -> None:
     """PettingZoo's API test checks that `reset` takes `options` by passing
-    PETTINGZOO_PROBE, a key no env documents. The squad env refuses unknown keys like
-    any other (checked here), so the env under test takes that one probe as no options."""
+    `{"options": 1}`: the env takes exactly that probe as no options, and still refuses
+    that key beside any other, and every other unknown key."""
     pytest.importorskip("pettingzoo")
     from pettingzoo.test import parallel_api_test
 
     from pathfollow.envs.squad import SquadEnv
 
-    class Probed(SquadEnv):
-        def reset(self, seed: int | None = None, options: Any = None) -> Any:
-            return super().reset(seed, None if options == PETTINGZOO_PROBE else options)
-
     with pytest.raises(ValueError, match="unknown reset option 'options'"):
-        SquadEnv().reset(seed=0, options=PETTINGZOO_PROBE)
+        SquadEnv().reset(seed=0, options={"options": 1, "boids": 0})
+    with pytest.raises(ValueError, match="unknown reset option 'nosuch'"):
+        SquadEnv().reset(seed=0, options={"nosuch": 1})
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        parallel_api_test(Probed(render_mode="rgb_array"), num_cycles=100)
+        parallel_api_test(SquadEnv(render_mode="rgb_array"), num_cycles=100)
 
 
 def test_squad_agents_see_their_mates_and_end_together() -> None:

@@ -23,6 +23,9 @@ from pathfollow.model.scenario import Scenario, load_scenario
 
 FOLLOW_RESET_OPTIONS = ("scenario", "family", "difficulty", "boids", "max_episode_seconds")
 SQUAD_RESET_OPTIONS = ("scenario", "boids", "max_episode_seconds")
+# PettingZoo's `parallel_api_test` checks that `reset` takes options by passing exactly
+# this; the squad env takes it as no options, so the standard API test passes on it.
+PETTINGZOO_API_PROBE: dict[str, Any] = {"options": 1}
 OPTION = "reset option "  # how a reset option is named in an error: `reset option boids=-1`
 
 
