@@ -8,7 +8,9 @@ installs when it can; where they are missing the tests are skipped and say why.
 from __future__ import annotations
 
 import base64
+import contextlib
 import csv
+import io
 import json
 import os
 import re
@@ -96,6 +98,97 @@ def test_a_long_squad_episode_with_90_boids_stays_under_2_mb(tmp_path: Path) -> 
     assert data["steps"] == 3601 and len(data["followers"]) == 4 and data["boid_count"] == 90
     assert page.stat().st_size < 2_000_000, page.stat().st_size
     assert alone.read_bytes() == both.read_bytes()
+
+
+SQUAD = """
+[scenario]
+name = "squad5"
+size = [30.0, 30.0]
+time_limit = 10.0
+
+[player]
+position = [20.0, 20.0]
+
+[flock]
+count = 10
+
+[[followers]]  # starts in its slot: reached at step 0
+position = [22.0, 20.0]
+offset = [2.0, 0.0]
+
+[[followers]]
+position = [4.0, 4.0]
+offset = [-2.0, 0.0]
+controller = "direct"
+
+[[followers]]
+position = [4.0, 9.0]
+offset = [0.0, 2.0]
+
+[[followers]]
+position = [9.0, 4.0]
+offset = [0.0, -2.0]
+controller = "direct"
+
+[[followers]]  # the fifth: the palette's member colours start again here
+position = [9.0, 9.0]
+offset = [-2.0, -2.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def squad_replay(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, dict[str, Any]]:
+    """A squad of five in an open world: its replay, its frames at scale 10, its result."""
+    out = tmp_path_factory.mktemp("squad")
+    world, page, frames = out / "squad5.toml", out / "squad.html", out / "frames"
+    world.write_text(SQUAD)
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        args = ["run", str(world), "--html", str(page), "--frames", str(frames), "--scale", "10"]
+        assert main([*args, "--json"]) == 0
+    return page, frames, json.loads(stdout.getvalue())
+
+
+def test_the_replay_draws_each_member_in_the_colour_of_the_pngs(
+    squad_replay: tuple[Path, Path, dict[str, Any]],
+) -> None:
+    from PIL import Image
+
+    from pathfollow.viz.palette import PALETTE, follower_ink
+
+    page, frames, _ = squad_replay
+    data = embedded(page)
+    inks = [f["ink"] for f in data["world"]["followers"]]
+    assert inks == ["#{:02x}{:02x}{:02x}".format(*PALETTE[follower_ink(i)]) for i in range(5)]
+    assert inks[4] == inks[1] != inks[0]  # the renderer's order: four colours, then again
+    first = Image.open(frames / "frame_00000.png").convert("RGB")
+    positions = decode(data["followers"][0], "<f8").reshape(-1, 2)[0:1].tolist()
+    positions += [decode(f, "<f8").reshape(-1, 2)[0].tolist() for f in data["followers"][1:]]
+    for i, (x, y) in enumerate(positions):
+        r, g, b = first.getpixel((int(x * 10), int(300 - y * 10)))
+        assert f"#{r:02x}{g:02x}{b:02x}" == inks[i], i  # the PNG's member i is that colour
+
+
+def test_each_member_s_own_reach_is_marked(
+    squad_replay: tuple[Path, Path, dict[str, Any]],
+) -> None:
+    page, _, result = squad_replay
+    data = embedded(page)
+    dt = data["world"]["dt"]
+    times = [f["time_to_target"] for f in result["followers"]]
+    assert data["marks"]["members"] == [round(t / dt) for t in times]
+    assert data["marks"]["members"][0] == 0 and len(set(data["marks"]["members"])) == 5
+    assert data["marks"]["reach"] == round(result["time_to_target"] / dt)
+    names = [f["controller"] for f in data["world"]["followers"]]
+    assert names == ["pf", "direct", "pf", "direct", "pf"]
+
+
+def test_no_penetration_mark_when_nothing_touched(
+    squad_replay: tuple[Path, Path, dict[str, Any]],
+) -> None:
+    page, _, result = squad_replay
+    assert result["max_penetration"] == 0.0
+    assert embedded(page)["marks"]["worst_penetration"] is None
 
 
 # ---------------------------------------------------------------- in the browser
@@ -226,6 +319,74 @@ def test_the_replay_works_in_a_browser(browser: Any, complex_replay: tuple[Path,
     if shot:
         browser.execute_script("replay.seek(240)")
         browser.save_screenshot(shot)  # the README's picture: docs/replay.png
+
+
+MEMBER_PIXEL = """
+const c = document.getElementById('view'), g = c.getContext('2d'), v = replay.state.view;
+const [x, y] = arguments[0];
+const px = Math.round(v.x + x * v.scale), py = Math.round(c.height - (v.y + y * v.scale));
+const d = g.getImageData(px, py, 1, 1).data;
+return '#' + [d[0], d[1], d[2]].map(n => n.toString(16).padStart(2, '0')).join('');
+"""
+
+
+def test_the_squad_replay_has_a_legend_and_marks_inside_the_timeline(
+    browser: Any, squad_replay: tuple[Path, Path, dict[str, Any]]
+) -> None:
+    from selenium.webdriver.common.by import By
+
+    page, _, result = squad_replay
+    data = embedded(page)
+    inks = [f["ink"] for f in data["world"]["followers"]]
+    browser.get(page.resolve().as_uri())
+    assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+
+    # The legend: one entry per member, its swatch in the member's colour, its index
+    # and its controller.
+    entries = browser.find_elements(By.CSS_SELECTOR, "#legend .legend-member")
+    assert len(entries) == 5
+    for i, entry in enumerate(entries):
+        assert entry.text.split()[:2] == [f"f{i}", result["followers"][i]["controller"]]
+        swatch = entry.find_element(By.CSS_SELECTOR, ".swatch")
+        colour = browser.execute_script(
+            "const c = getComputedStyle(arguments[0]).backgroundColor.match(/\\d+/g);"
+            "return '#' + c.slice(0, 3)"
+            ".map(n => Number(n).toString(16).padStart(2, '0')).join('');",
+            swatch,
+        )
+        assert colour == inks[i], i
+
+    # Each member is drawn in its colour (the command arrow, drawn over f0, off).
+    browser.execute_script("replay.state.overlays.command = false; replay.seek(0)")
+    drawn = browser.execute_script("return replay.state.drawn.follower")
+    assert [browser.execute_script(MEMBER_PIXEL, p) for p in drawn] == inks
+
+    # A mark per member's reach and the squad's, none for penetration; every label
+    # inside the timeline's box (f0's is at step 0) and none over another.
+    marks = browser.find_elements(By.CSS_SELECTOR, ".mark")
+    assert sorted(m.text for m in marks) == ["f0", "f1", "f2", "f3", "f4", "reach"]
+    assert {int(m.get_attribute("data-step")) for m in marks if m.text == "f0"} == {0}
+    box = browser.execute_script(
+        "return document.getElementById('timeline-box').getBoundingClientRect()"
+    )
+    labels = [
+        browser.execute_script(
+            "return arguments[0].getBoundingClientRect()", m.find_element(By.TAG_NAME, "span")
+        )
+        for m in marks
+    ]
+    for label in labels:
+        assert box["left"] <= label["left"] and label["right"] <= box["right"], (label, box)
+        assert label["bottom"] <= box["bottom"] + 0.5, (label, box)
+    for k, a in enumerate(labels):
+        for b in labels[k + 1 :]:
+            apart = (
+                a["right"] <= b["left"]
+                or b["right"] <= a["left"]
+                or a["bottom"] <= b["top"]
+                or b["bottom"] <= a["top"]
+            )
+            assert apart, (a, b)
 
 
 # ---------------------------------------------------------------- bench --html

@@ -66,3 +66,18 @@ SQUAD_INKS: Final = (Ink.SQUAD_1, Ink.SQUAD_2, Ink.SQUAD_3)
 
 PALETTE: Final[tuple[tuple[int, int, int], ...]] = tuple(_COLOURS[ink] for ink in Ink)
 PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)  # as Pillow's putpalette
+
+
+def follower_ink(index: int) -> Ink:
+    """The ink of a squad's follower `index`: `FOLLOWER` for follower 0, then
+    `SQUAD_1`, `SQUAD_2`, `SQUAD_3` for followers 1, 2, 3, repeating from follower 4 on
+    (follower 4 is drawn as follower 1). The PNG and GIF renderer and the HTML replay
+    both take their member colours from here."""
+    if index < 0:
+        raise ValueError(f"follower index must be >= 0, got {index}")
+    return Ink.FOLLOWER if index == 0 else SQUAD_INKS[(index - 1) % len(SQUAD_INKS)]
+
+
+def hex_colour(ink: Ink) -> str:
+    """The ink's colour as CSS writes it, `#rrggbb`."""
+    return "#{:02x}{:02x}{:02x}".format(*PALETTE[ink])

@@ -17,9 +17,12 @@ What is embedded, per physics step k = 0 .. steps (row 0 is the start):
   the world's extent (a step of size / 65535 units: 0.0006 units on a 40-unit world),
   with `boid_every` the smallest power of two that keeps the flock within
   `BOID_BUDGET` bytes.
-The static world (walls, obstacle shapes, radii, the potential field's rings), the
-episode's result, the step of the worst penetration and the step of the reach go in
-as plain JSON.
+The static world (walls, obstacle shapes, radii, the potential field's rings), each
+follower's controller and colour (`palette.follower_ink`, the colour the PNG and GIF
+renderer draws it in), the episode's result and the timeline's marks go in as plain
+JSON. The marks are the step of the reach (the squad's, all members at once), each
+member's own first reach (None where it never reached), and the step of the deepest
+penetration (None when nothing touched anything: a maximum depth of 0).
 
 `ReplayRecorder` is a frame sink (`FrameOptions(recorder.add, every=1)`); `write_replay`
 joins it with the episode's trace recorder into the file.
@@ -42,7 +45,7 @@ from pathfollow.episode.metrics import TRACE_COLUMNS, EpisodeResult, Recorder, s
 from pathfollow.io.atomic import atomic_write_text
 from pathfollow.model.scenario import BoxShape, Scenario
 from pathfollow.model.substeps import BOUNDARY_RADIUS
-from pathfollow.viz.palette import PALETTE, Ink
+from pathfollow.viz.palette import Ink, follower_ink, hex_colour
 
 BOID_BUDGET = 500_000  # bytes of quantised boid positions at most (before base64)
 TEMPLATE = "replay.html"
@@ -81,7 +84,7 @@ class ReplayRecorder:
         self.seen += 1
 
 
-def _world(scenario: Scenario) -> dict[str, Any]:
+def _world(scenario: Scenario, controllers: list[str]) -> dict[str, Any]:
     capsules, polygons = [], []
     for _, piece in scenario.wall_pieces():
         if isinstance(piece, Capsule):
@@ -105,13 +108,34 @@ def _world(scenario: Scenario) -> dict[str, Any]:
         "polygons": polygons,
         "obstacles": shapes,
         "player_radius": scenario.player.radius,
-        "followers": [{"radius": f.radius, "reach": f.reach_distance} for f in scenario.followers],
+        "followers": [
+            {
+                "radius": f.radius,
+                "reach": f.reach_distance,
+                "controller": controllers[i],
+                "ink": hex_colour(follower_ink(i)),
+            }
+            for i, f in enumerate(scenario.followers)
+        ],
         "rings": {"radius": pot.radius, "range": pot.range},
     }
 
 
 def _palette() -> dict[str, str]:
-    return {ink.name.lower(): "#{:02x}{:02x}{:02x}".format(*PALETTE[ink]) for ink in Ink}
+    return {ink.name.lower(): hex_colour(ink) for ink in Ink}
+
+
+def _step_of(t: float | None, dt: float) -> int | None:
+    return None if t is None else round(t / dt)
+
+
+def _controllers(result: EpisodeResult, members: int) -> list[str]:
+    """Each follower's controller name: the result's per-follower entries, else the
+    squad's one name for all of them."""
+    named = [str(f.get("controller", "")) for f in result.followers]
+    if len(named) == members and all(named):
+        return named
+    return [result.controller] * members
 
 
 def replay_data(
@@ -133,12 +157,14 @@ def replay_data(
     kept = np.array(boids, dtype=np.float64).reshape(-1, count, 2) if count else np.zeros((0, 0, 2))
     scale = np.array([65535.0 / max(w, 1e-9), 65535.0 / max(h, 1e-9)])
     quantised = np.clip(np.rint(kept * scale), 0, 65535)
-    reached_step = None
-    if result.time_to_target is not None:
-        reached_step = round(result.time_to_target / scenario.dt)
+    members = len(scenario.followers)
+    member_reach: list[int | None] = [None] * members
+    if len(result.followers) == members:
+        member_reach = [_step_of(f.get("time_to_target"), scenario.dt) for f in result.followers]
+    deepest = int(np.argmax(penetration)) if steps and float(np.max(penetration)) > 0 else None
     return {
         "format": 1,
-        "world": _world(scenario),
+        "world": _world(scenario, _controllers(result, members)),
         "palette": _palette(),
         "controller": result.controller,
         "seed": result.seed,
@@ -149,8 +175,9 @@ def replay_data(
             "max_penetration": result.max_penetration,
         },
         "marks": {
-            "reach": reached_step,
-            "worst_penetration": int(np.argmax(penetration)) if steps else None,
+            "reach": _step_of(result.time_to_target, scenario.dt),
+            "members": member_reach,
+            "worst_penetration": deepest,
         },
         "player": _b64(rows[:, 1:3], "<f8"),
         "followers": [_b64(f[:, 0:2], "<f8") for f in followers],
