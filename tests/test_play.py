@@ -63,3 +63,68 @@ def test_without_a_display_it_says_so_and_exits_2() -> None:
     )
     assert proc.returncode == 2
     assert "display" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_k_makes_a_missing_screenshot_folder(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--screenshots is a directory flag: a missing folder is made at the first K, as
+    --frames and --out make theirs; a screenshot that cannot be written is reported
+    and the session goes on."""
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    from pathfollow.viz.play import play
+
+    folder = tmp_path / "some" / "missing" / "dir"
+    blocked = tmp_path / "blocked"
+    blocked.write_text("a file where the folder would go")
+
+    def keys(frame: int) -> None:
+        if frame in (1, 3):
+            pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_k))
+
+    scenario = load_scenario("moving")
+    session = play(
+        scenario, "direct", 0, 5.0, fps=0, max_frames=5, screenshot_dir=folder, on_frame=keys
+    )
+    assert session.screenshots == [folder / "pathfollow_000.png", folder / "pathfollow_001.png"]
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in session.screenshots)
+
+    session = play(
+        scenario,
+        "direct",
+        0,
+        5.0,
+        fps=0,
+        max_frames=5,
+        screenshot_dir=blocked / "sub",
+        on_frame=keys,
+    )
+    assert session.frames == 5 and session.screenshots == []
+    shot = blocked / "sub" / "pathfollow_000.png"
+    assert f"{shot}: cannot write: " in capsys.readouterr().err
+
+
+def test_play_refuses_a_screenshot_folder_under_a_file(tmp_path: Path) -> None:
+    blocked = tmp_path / "blocked"
+    blocked.write_text("x")
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pathfollow",
+            "play",
+            "moving",
+            "--screenshots",
+            str(blocked / "sub"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert (
+        proc.stderr.strip()
+        == f"pathfollow: --screenshots {blocked / 'sub'}: {blocked} is not a directory"
+    )

@@ -374,6 +374,101 @@ def test_gif_rejects_wrong_sizes_and_empty_saves(tmp_path: Path) -> None:
     assert os.listdir(tmp_path) == []
 
 
+def test_gif_holds_of_a_long_frame_are_bounded(scenario: Scenario, tmp_path: Path) -> None:
+    """A frame due 10^6 s after the first (a frame rate of 10^-6) holds the first image
+    with at most MAX_HOLD_FRAMES empty frames, not 10^8 cs / 65535 = 1526 of them."""
+    from pathfollow.viz.gif import MAX_DELAY_CS, MAX_HOLD_FRAMES
+
+    first, second = rendered_frames(scenario, 2, scale=2.0)
+    writer = GifWriter((80, 80), 1e6)
+    writer.add(first)
+    writer.add(second)
+    writer.save(tmp_path / "long.gif")
+    im, durations, images = gif_frames(tmp_path / "long.gif")
+    assert im.n_frames == MAX_HOLD_FRAMES + 2  # the first, its holds, the second
+    assert durations[: MAX_HOLD_FRAMES + 1] == [MAX_DELAY_CS * 10] * (MAX_HOLD_FRAMES + 1)
+    assert np.array_equal(images[MAX_HOLD_FRAMES], rgb(first, (80, 80)))
+    assert np.array_equal(images[-1], rgb(second, (80, 80)))
+
+
+def test_an_interrupt_stops_the_gif_hold_loop(scenario: Scenario) -> None:
+    from pathfollow.base import interrupt
+
+    first, second = rendered_frames(scenario, 2, scale=2.0)
+    writer = GifWriter((80, 80), 1e6)
+    writer.add(first)
+    interrupt.request()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            writer.add(second)
+    finally:
+        interrupt.take()
+
+
+def test_member_colours_are_one_list_for_every_picture() -> None:
+    from pathfollow.viz.palette import SQUAD_INKS, follower_ink, hex_colour
+
+    assert [follower_ink(i) for i in range(7)] == [Ink.FOLLOWER, *SQUAD_INKS, *SQUAD_INKS]
+    assert hex_colour(Ink.FOLLOWER) == "#{:02x}{:02x}{:02x}".format(*PALETTE[Ink.FOLLOWER])
+    squad = make_scenario(
+        {
+            "scenario": {"name": "five", "size": [30.0, 10.0]},
+            "player": {"position": [27.0, 5.0]},
+            "followers": [{"position": [3.0 + 5.0 * k, 5.0]} for k in range(5)],
+        }
+    )
+    r = Renderer(squad, 10.0)
+    positions = [(3.0 + 5.0 * k, 5.0) for k in range(5)]
+    r.draw(make_frame(positions[0], player=(27.0, 5.0), obstacles=(), others=positions[1:]))
+    assert [pixel(r, p) for p in positions] == [follower_ink(k) for k in range(5)]
+
+
+# ----------------------------------------------------------------------------- canvas
+
+
+@pytest.mark.parametrize(
+    ("world", "scale", "asked"),
+    [
+        ((40.0, 40.0), 1000.0, "a 40000 x 40000 px canvas"),  # over the area
+        ((40.0, 40.0), 1e308, "a 4e+309 x 4e+309 px canvas"),  # past a float
+        ((2000.0, 4.0), 40.0, "a 80000 x 160 px canvas"),  # over a side
+        ((16385.0, 1.0), 1.0, "a 16385 x 1 px canvas"),
+    ],
+)
+def test_a_canvas_past_the_limits_is_refused(
+    world: tuple[float, float], scale: float, asked: str
+) -> None:
+    from pathfollow.viz.canvas import canvas_problem, canvas_size, max_scale
+
+    problem = canvas_problem(world, scale)
+    assert problem is not None and problem.startswith(f"{asked} is too large (at most 16384")
+    best = max_scale(world)
+    assert f"at most {best:g} px a unit" in problem
+    assert canvas_problem(world, best) is None  # the advice fits
+    w, h = canvas_size(world, best)
+    assert w <= 16384 and h <= 16384 and w * h <= 50_000_000
+    with pytest.raises(ValueError, match="too large"):
+        Renderer(
+            parse_scenario(
+                {
+                    "scenario": {"name": "w", "size": list(world)},
+                    "player": {"position": [world[0] - 0.6, world[1] / 2]},
+                    "follower": {"position": [0.6, world[1] / 2]},
+                },
+                "w.toml",
+            ),
+            scale,
+        )
+
+
+def test_the_largest_canvas_is_allowed() -> None:
+    from pathfollow.viz.canvas import canvas_problem
+
+    assert canvas_problem((16384.0, 1.0), 1.0) is None
+    assert canvas_problem((7070.0, 7070.0), 1.0) is None  # 49,984,900 px
+    assert canvas_problem((7072.0, 7071.0), 1.0) is not None  # 50,006,112 px
+
+
 class _FullDisk:
     """A file that accepts `budget` bytes, then fails like a full disk."""
 

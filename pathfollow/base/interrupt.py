@@ -33,6 +33,15 @@ def check() -> None:
         raise KeyboardInterrupt
 
 
+def take() -> bool:
+    """Consume a pending request without raising: True when there was one. For the
+    phases that finish what they do whatever comes (`run` writing its outputs) and
+    then say that a request came."""
+    global _requested
+    requested, _requested = _requested, False
+    return requested
+
+
 def install() -> None:
     """Route SIGINT and SIGTERM to `request` (main thread only, as `signal` requires)."""
     if threading.current_thread() is threading.main_thread():

@@ -8,10 +8,19 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 from typing import TYPE_CHECKING
 
+from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
-from pathfollow.cli.common import EXIT_OK, check_writable_dir, check_writable_file, load_world
+from pathfollow.cli.common import (
+    EXIT_OK,
+    check_canvas,
+    check_writable_dir,
+    check_writable_file,
+    load_world,
+)
+from pathfollow.cli.outputs import Outputs
 from pathfollow.cli.parser import OVERLAYS
 from pathfollow.cli.summary import result_lines
 from pathfollow.io.atomic import atomic_write_text
@@ -19,10 +28,14 @@ from pathfollow.model.controller_names import controller_names_for
 
 if TYPE_CHECKING:
     from collections.abc import Callable
+    from pathlib import Path
 
     from pathfollow.episode.frame import Frame
+    from pathfollow.episode.metrics import EpisodeResult
     from pathfollow.episode.runner import FrameOptions
     from pathfollow.model.scenario import Scenario
+    from pathfollow.viz.frames import FrameDirWriter, GifWriter
+    from pathfollow.viz.raster import Renderer
     from pathfollow.viz.replay import ReplayRecorder
 
 
@@ -43,12 +56,16 @@ def cmd_run(args: argparse.Namespace) -> int:
             check_writable_file(path, flag)
     if args.frames is not None:
         check_writable_dir(args.frames, "--frames")
+    drawing = args.gif is not None or args.frames is not None
+    if drawing:
+        check_canvas(scenario.size, args.scale)
 
+    outputs = Outputs()
     frames = None
-    renderer = gif = frame_dir = None
     sinks: list[Callable[[Frame], None]] = []
     every = 1
-    if args.gif is not None or args.frames is not None:
+    gif: GifWriter | None = None
+    if drawing:
         from pathfollow.viz import render
 
         every = max(1, round(1.0 / (args.fps * scenario.dt)))
@@ -58,19 +75,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         )
         if args.gif is not None:
             gif = render.GifWriter(renderer.size, every * scenario.dt)
-        if args.frames is not None:
-            args.frames.mkdir(parents=True, exist_ok=True)
-            frame_dir = render.FrameDirWriter(args.frames)
-
-        def draw(frame: Frame) -> None:
-            assert renderer is not None
-            renderer.draw(frame)
-            if gif is not None:
-                gif.add(renderer.indexed_bytes())
-            if frame_dir is not None:
-                frame_dir.add(renderer)
-
-        sinks.append(draw)
+        frame_dir = _frame_dir(args.frames, outputs)
+        sinks.append(_drawing_sink(renderer, gif, frame_dir, outputs))
     replay = None
     if args.html is not None:
         from pathfollow.viz.replay import ReplayRecorder
@@ -86,29 +92,80 @@ def cmd_run(args: argparse.Namespace) -> int:
         record_trace=args.trace is not None or replay is not None,
         frames=frames,
     )
-    if gif is not None:
-        gif.save(args.gif)
+    # The episode is over: every output is written (each on its own), whatever signal
+    # comes now; a request that came is reported after them.
+    if args.frames is not None and "frames" not in outputs.failed:
+        outputs.written.append(("frames", args.frames))
+    if args.trace is not None:
+        outputs.write(
+            "trace", args.trace, lambda: atomic_write_text(args.trace, recorder.trace_csv())
+        )
     if replay is not None:
         from pathfollow.viz.replay import write_replay
 
-        write_replay(args.html, recorder.scenario or scenario, result, recorder, replay)
-    if args.trace is not None:
-        atomic_write_text(args.trace, recorder.trace_csv())
+        world = recorder.scenario or scenario
+        outputs.write(
+            "html", args.html, lambda: write_replay(args.html, world, result, recorder, replay)
+        )
+    if gif is not None:
+        outputs.write("gif", args.gif, lambda: gif.save(args.gif))
 
-    if args.json:
-        print(json.dumps(result.to_json()))
-    else:
-        for line in result_lines(result):
-            print(line)
-        for label, path in (
-            ("gif", args.gif),
-            ("frames", args.frames),
-            ("trace", args.trace),
-            ("html", args.html),
-        ):
-            if path is not None:
-                print(f"  {label}: {path}")
+    _print_result(result, args.json, outputs.written)
+    if interrupt.take():
+        print(
+            "pathfollow: interrupt received after the episode ended; "
+            "its outputs were written in full",
+            file=sys.stderr,
+        )
+    outputs.finish()
     return EXIT_OK
+
+
+def _frame_dir(directory: Path | None, outputs: Outputs) -> FrameDirWriter | None:
+    """The writer of `--frames`, or None (none asked, or its folder cannot be made)."""
+    if directory is None:
+        return None
+    from pathfollow.viz.frames import FrameDirWriter
+
+    try:
+        return FrameDirWriter(directory)
+    except OSError as exc:
+        outputs.fail("frames", directory, exc)
+        return None
+
+
+def _drawing_sink(
+    renderer: Renderer, gif: GifWriter | None, frame_dir: FrameDirWriter | None, outputs: Outputs
+) -> Callable[[Frame], None]:
+    """Draw each frame into the GIF and the frame folder. A frame file that cannot be
+    written ends the frames (reported with its name); the GIF and the rest go on."""
+    dirs = [frame_dir] if frame_dir is not None else []
+
+    def draw(frame: Frame) -> None:
+        renderer.draw(frame)
+        if gif is not None:
+            gif.add(renderer.indexed_bytes())
+        for writer in dirs:
+            try:
+                writer.add(renderer)
+            except OSError as exc:
+                name = writer.directory / f"frame_{writer.frame_count:05d}.png"
+                outputs.fail("frames", name, exc)
+                dirs.clear()
+
+    return draw
+
+
+def _print_result(result: EpisodeResult, as_json: bool, written: list[tuple[str, Path]]) -> None:
+    """The result (JSON, or the text of cli/summary.py), then a line per output written."""
+    if as_json:
+        print(json.dumps(result.to_json()))
+        return
+    for line in result_lines(result):
+        print(line)
+    order = ("gif", "frames", "trace", "html")
+    for label, path in sorted(written, key=lambda item: order.index(item[0])):
+        print(f"  {label}: {path}")
 
 
 def _frame_options(
@@ -147,6 +204,7 @@ def cmd_play(args: argparse.Namespace) -> int:
     scenario = load_world(args.scenario, list(args.set), args.scen, args.index, args.cell)
     _check_controllers(scenario, args.controller)
     check_writable_dir(args.screenshots, "--screenshots")
+    check_canvas(scenario.size, args.scale)
     print(render.PLAY_HELP)
     session = render.play(
         scenario, args.controller, args.seed, args.scale, args.fps, screenshot_dir=args.screenshots

@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn, TypeAlias
 
 from pathfollow.cli.common import EXIT_BAD_INPUT
 
 DEFAULT_FPS = 20.0  # frames per simulated second in GIFs and frame dumps
+RUN_FPS = (0.01, 1000.0)  # run --fps: a frame at least every 100 s, at most every step
+PLAY_FPS = (1.0, 1000.0)  # play --fps: the window answers keys at least once a second
 DEFAULT_SCALE = 20.0  # pixels per world unit: 800x800 for the 40x40 bundled worlds
 OVERLAYS = ("trail", "boids", "rings", "waypoint", "force")
 DESCRIPTION = "pathfollow: a physics-backed 2D simulator of NPC followers (docs/cli.md)"
@@ -32,6 +35,20 @@ def _positive_float(text: str) -> float:
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
     return value
+
+
+def _fps_in(low: float, high: float) -> Callable[[str], float]:
+    """A frame rate from `low` to `high` frames per second (docs/cli.md)."""
+
+    def fps(text: str) -> float:
+        value = _positive_float(text)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"expected a number from {low:g} to {high:g}, got {text!r}"
+            )
+        return value
+
+    return fps
 
 
 def _seed(text: str) -> int:
@@ -121,9 +138,10 @@ def _add_run(sub: _Subcommands) -> None:
     run.add_argument("--json", action="store_true", help="print the result as one JSON object")
     run.add_argument(
         "--fps",
-        type=_positive_float,
+        type=_fps_in(*RUN_FPS),
         default=DEFAULT_FPS,
-        help=f"frames per simulated second for --gif/--frames (default {DEFAULT_FPS:g})",
+        help=f"frames per simulated second for --gif/--frames, {RUN_FPS[0]:g} to "
+        f"{RUN_FPS[1]:g} (default {DEFAULT_FPS:g})",
     )
     run.add_argument(
         "--scale",
@@ -219,7 +237,9 @@ def _add_play(sub: _Subcommands) -> None:
     play.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
     play.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     play.add_argument("--scale", type=_positive_float, default=DEFAULT_SCALE)
-    play.add_argument("--fps", type=_positive_float, default=60.0, help="window frame rate")
+    play.add_argument(
+        "--fps", type=_fps_in(*PLAY_FPS), default=60.0, help="window frame rate (1 to 1000)"
+    )
     play.add_argument(
         "--screenshots",
         type=Path,

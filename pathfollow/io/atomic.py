@@ -2,16 +2,83 @@
 
 A reader never sees a half-written file, and a failed or interrupted write leaves any
 existing file at the path as it was (POSIX rename semantics; `os.replace` on Windows).
+
+The temporary sibling of `NAME` is `.NAME.PID.XXXXXXXX.tmp`: hidden, with the writing
+process's id and 8 random hex digits. A process killed mid-write (SIGKILL, a power cut)
+leaves it behind; the next atomic write of the same `NAME` in that directory removes
+the ones whose process is gone (POSIX only: a process is gone when `kill(pid, 0)` says
+no such process). The directory is listed once per process, at its first write there,
+so writing many files into one directory stays linear. `temp_name_extra` is how many
+bytes the temporary name adds to `NAME`, for checking names against the filesystem's
+limit before anything runs.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import secrets
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import IO, Final
+
+_TOKEN_HEX: Final = 8
+_TEMP: Final = re.compile(r"\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[0-9a-f]{8}\.tmp")
+# directory -> target name -> the temporary names of it found at this process's first
+# write into the directory (consumed as each target is written)
+_found: dict[str, dict[str, list[tuple[str, int]]]] = {}
+
+
+def temp_name(name: str) -> str:
+    """A fresh temporary name for the file `name` (module docstring)."""
+    return f".{name}.{os.getpid()}.{secrets.token_hex(_TOKEN_HEX // 2)}.tmp"
+
+
+def temp_name_extra() -> int:
+    """Bytes the temporary name adds to a file's name in this process."""
+    return len(os.fsencode(temp_name("")))
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):
+        return True  # another user's process, or not ours to judge: keep its file
+    return True
+
+
+def remove_stale_temps(target: str | Path) -> list[Path]:
+    """Remove the temporary siblings of `target` left by processes that are gone.
+
+    Returns the paths removed. Only on POSIX (elsewhere there is no safe liveness test
+    and nothing is removed).
+    """
+    if os.name != "posix":
+        return []
+    target = Path(target)
+    parent = target.parent
+    key = os.path.abspath(parent)
+    found = _found.get(key)
+    if found is None:
+        found = {}
+        with contextlib.suppress(OSError), os.scandir(parent) as entries:
+            for entry in entries:
+                m = _TEMP.fullmatch(entry.name)
+                if m is not None:
+                    found.setdefault(m["name"], []).append((entry.name, int(m["pid"])))
+        _found[key] = found
+    removed = []
+    for name, pid in found.pop(target.name, []):
+        if pid == os.getpid() or _alive(pid):
+            continue
+        path = parent / name
+        with contextlib.suppress(OSError):
+            path.unlink()
+            removed.append(path)
+    return removed
 
 
 def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync: bool) -> None:
@@ -19,12 +86,14 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync
 
     The temporary file is created with mode 0o666 minus the umask (as `open` would), not
     0o600 as `tempfile.mkstemp` would, so the result has normal permissions. On any failure
-    the temporary file is removed and `path` is left as it was.
+    the temporary file is removed and `path` is left as it was. Temporary siblings of
+    `path` left by dead processes are removed first (module docstring).
     """
     target = Path(path)
+    remove_stale_temps(target)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     for _ in range(100):
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+        tmp = target.with_name(temp_name(target.name))
         try:
             fd = os.open(tmp, flags, 0o666)
         except FileExistsError:

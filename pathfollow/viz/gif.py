@@ -12,9 +12,15 @@ frame that would be shown for less than 20 ms is replaced by the next one. Ident
 consecutive frames are merged into one longer frame. The user-facing promise is in
 docs/cli.md ("Pictures").
 
+An image shown longer than the 16-bit delay field holds (655.35 s) is carried on by
+empty frames, at most `MAX_HOLD_FRAMES` of them, so one image lasts at most
+9 x 655.35 s (about 98 minutes) and a longer stretch is cut to that; the loop that
+writes them stops at a Ctrl-C or SIGTERM (pathfollow.base.interrupt).
+
 The encoder knows nothing of the renderer: it is given the palette and the index to
-reserve for "unchanged". It imports only numpy, Pillow and the standard library, and
-writes no files; frames.py binds it to the renderer's palette and saves it atomically.
+reserve for "unchanged". It imports only numpy, Pillow, the standard library and the
+interrupt flag, and writes no files; frames.py binds it to the renderer's palette and
+saves it atomically.
 """
 
 from __future__ import annotations
@@ -24,11 +30,14 @@ from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 
+from pathfollow.base import interrupt
+
 if TYPE_CHECKING:
     from PIL import Image
 
 MIN_DELAY_CS: Final = 2  # cs: browsers show shorter GIF delays as 100 ms
 MAX_DELAY_CS: Final = 65535  # cs: the GIF delay field is 16 bits
+MAX_HOLD_FRAMES: Final = 8  # empty frames that extend one image: at most 9 x 655.35 s shown
 
 
 def _encode_frame(
@@ -142,10 +151,13 @@ class GifEncoder:
         return chunk
 
     def _emit(self, data: bytes, delay_cs: int) -> None:
-        while delay_cs > MAX_DELAY_CS:  # hold the image with empty frames past 655 s
+        holds = 0  # hold the image with empty frames past 655 s, at most MAX_HOLD_FRAMES
+        while delay_cs > MAX_DELAY_CS and holds < MAX_HOLD_FRAMES:
+            interrupt.check()
             self._chunks.append(self._encode(data, MAX_DELAY_CS))
             delay_cs -= MAX_DELAY_CS
-        self._chunks.append(self._encode(data, delay_cs))
+            holds += 1
+        self._chunks.append(self._encode(data, min(delay_cs, MAX_DELAY_CS)))
 
     def _header(self) -> bytes:
         from PIL import GifImagePlugin

@@ -53,6 +53,20 @@ class PlaySession:
     screenshots: list[Path] = field(default_factory=list)
 
 
+def _screenshot(renderer: Renderer, directory: Path, index: int) -> Path | None:
+    """Save the window's image as `directory/pathfollow_NNN.png`, making the directory
+    when it is missing. A screenshot that cannot be written is reported on stderr and
+    the session goes on."""
+    shot = directory / f"pathfollow_{index:03d}.png"
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        renderer.save_png(shot)
+    except OSError as exc:
+        print(f"{shot}: cannot write: {exc.strerror or exc}", file=sys.stderr)
+        return None
+    return shot
+
+
 def play(
     scenario: Scenario,
     controller: str | None,
@@ -123,9 +137,9 @@ def play(
                     )  # a companion walks with you
                     trail = [ep.world.follower_position]
                 elif event.key == pygame.K_k:
-                    shot = screenshot_dir / f"pathfollow_{len(session.screenshots):03d}.png"
-                    renderer.save_png(shot)
-                    session.screenshots.append(shot)
+                    shot = _screenshot(renderer, screenshot_dir, len(session.screenshots))
+                    if shot is not None:
+                        session.screenshots.append(shot)
                 elif event.key in toggles:
                     renderer.overlays ^= {toggles[event.key]}
                 elif event.key == pygame.K_v:

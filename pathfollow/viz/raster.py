@@ -28,8 +28,9 @@ import numpy as np
 from pathfollow.base.geometry import Capsule, ConvexPolygon, Piece, Vec
 from pathfollow.episode.frame import Frame
 from pathfollow.model.scenario import Scenario
+from pathfollow.viz.canvas import canvas_size
 from pathfollow.viz.frames import save_png
-from pathfollow.viz.palette import PALETTE, SQUAD_INKS, Ink
+from pathfollow.viz.palette import PALETTE, Ink, follower_ink
 
 if TYPE_CHECKING:
     import pygame
@@ -43,7 +44,6 @@ MIN_AGENT_RADIUS_PX: Final = 3.0  # px: player and follower stay visible at smal
 MAX_TRAIL_POINTS: Final = 2000  # longer trails are subsampled (first and last kept)
 FORCE_ARROW_S: Final = 0.5  # s: the arrow shows where the command would carry the follower
 MIN_RING_SPACING_PX: Final = 2.0  # px: closer rings would fill the disc; draw the outer one only
-MAX_PIXELS: Final = 50_000_000  # px: a canvas larger than this is a mistake in --scale
 GRID_CELL: Final = 0.5  # units: the cell of the grid overlay (astar's default cell)
 
 # 3x3 boid dot: pixel offsets around the boid's pixel.
@@ -56,14 +56,6 @@ def prepare_sdl() -> None:
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-
-
-def canvas_size(world: Vec, scale: float) -> tuple[int, int]:
-    """Pixel size (ceil(W * scale), ceil(H * scale)), ignoring float noise like 300.0000001."""
-    return (
-        max(1, math.ceil(world[0] * scale - 1e-9)),
-        max(1, math.ceil(world[1] * scale - 1e-9)),
-    )
 
 
 # ----------------------------------------------------------------------------- renderer
@@ -84,11 +76,7 @@ class Renderer:
                 f"unknown overlay(s) {', '.join(sorted(unknown))} "
                 f"(valid: {', '.join(sorted(OVERLAYS))})"
             )
-        w, h = canvas_size(scenario.size, scale)
-        if w * h > MAX_PIXELS:
-            raise ValueError(
-                f"a {w} x {h} px canvas is too large (limit {MAX_PIXELS:,} px); lower the scale"
-            )
+        w, h = canvas_size(scenario.size, scale)  # ValueError past canvas.py's limits
         self.scenario = scenario
         self.scale = float(scale)
         self.overlays = chosen
@@ -291,8 +279,9 @@ class Renderer:
         rp = max(MIN_AGENT_RADIUS_PX, self.scenario.player.radius * s)
         pygame.draw.circle(surf, Ink.PLAYER, self._px(frame.player), rp)
         squad = self.scenario.followers
-        inks = (Ink.FOLLOWER, *(SQUAD_INKS[k % len(SQUAD_INKS)] for k in range(len(frame.others))))
-        for f, position, ink in zip(squad, (frame.follower, *frame.others), inks, strict=False):
+        positions = (frame.follower, *frame.others)
+        for k, (f, position) in enumerate(zip(squad, positions, strict=False)):
+            ink = follower_ink(k)
             rf = max(MIN_AGENT_RADIUS_PX, f.radius * s)
             centre = self._px(position)
             pygame.draw.circle(surf, ink, centre, rf)
