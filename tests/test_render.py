@@ -408,7 +408,9 @@ def test_an_interrupt_stops_the_gif_hold_loop(scenario: Scenario) -> None:
 def test_member_colours_are_one_list_for_every_picture() -> None:
     from pathfollow.viz.palette import SQUAD_INKS, follower_ink, hex_colour
 
-    assert [follower_ink(i) for i in range(7)] == [Ink.FOLLOWER, *SQUAD_INKS, *SQUAD_INKS]
+    n = 1 + 2 * len(SQUAD_INKS)  # twice round the member colours
+    assert [follower_ink(i) for i in range(n)] == [Ink.FOLLOWER, *SQUAD_INKS, *SQUAD_INKS]
+    assert len(SQUAD_INKS) >= 7  # eight members in eight colours
     assert hex_colour(Ink.FOLLOWER) == "#{:02x}{:02x}{:02x}".format(*PALETTE[Ink.FOLLOWER])
     squad = make_scenario(
         {

@@ -130,7 +130,7 @@ position = [9.0, 4.0]
 offset = [0.0, -2.0]
 controller = "direct"
 
-[[followers]]  # the fifth: the palette's member colours start again here
+[[followers]]  # the fifth
 position = [9.0, 9.0]
 offset = [-2.0, -2.0]
 """
@@ -160,7 +160,7 @@ def test_the_replay_draws_each_member_in_the_colour_of_the_pngs(
     data = embedded(page)
     inks = [f["ink"] for f in data["world"]["followers"]]
     assert inks == ["#{:02x}{:02x}{:02x}".format(*PALETTE[follower_ink(i)]) for i in range(5)]
-    assert inks[4] == inks[1] != inks[0]  # the renderer's order: four colours, then again
+    assert len(set(inks)) == 5  # five members, five colours
     first = Image.open(frames / "frame_00000.png").convert("RGB")
     positions = decode(data["followers"][0], "<f8").reshape(-1, 2)[0:1].tolist()
     positions += [decode(f, "<f8").reshape(-1, 2)[0].tolist() for f in data["followers"][1:]]

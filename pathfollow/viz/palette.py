@@ -36,9 +36,13 @@ class Ink(IntEnum):
     NOT_REACHED = 13
     CAPTION_BG = 14
     TRANSPARENT = 15  # never drawn: marks "unchanged" pixels in GIF delta frames
-    SQUAD_1 = 16  # the squad's second, third and fourth followers (then they repeat)
+    SQUAD_1 = 16  # the squad's second to eighth followers (then they repeat)
     SQUAD_2 = 17
     SQUAD_3 = 18
+    SQUAD_4 = 19
+    SQUAD_5 = 20
+    SQUAD_6 = 21
+    SQUAD_7 = 22
 
 
 _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
@@ -61,8 +65,20 @@ _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
     Ink.SQUAD_1: (46, 160, 67),
     Ink.SQUAD_2: (200, 40, 120),
     Ink.SQUAD_3: (110, 80, 40),
+    Ink.SQUAD_4: (212, 170, 0),
+    Ink.SQUAD_5: (0, 105, 92),
+    Ink.SQUAD_6: (240, 130, 200),
+    Ink.SQUAD_7: (128, 128, 0),
 }
-SQUAD_INKS: Final = (Ink.SQUAD_1, Ink.SQUAD_2, Ink.SQUAD_3)
+SQUAD_INKS: Final = (
+    Ink.SQUAD_1,
+    Ink.SQUAD_2,
+    Ink.SQUAD_3,
+    Ink.SQUAD_4,
+    Ink.SQUAD_5,
+    Ink.SQUAD_6,
+    Ink.SQUAD_7,
+)
 
 PALETTE: Final[tuple[tuple[int, int, int], ...]] = tuple(_COLOURS[ink] for ink in Ink)
 PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)  # as Pillow's putpalette
@@ -70,8 +86,8 @@ PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)  # as Pil
 
 def follower_ink(index: int) -> Ink:
     """The ink of a squad's follower `index`: `FOLLOWER` for follower 0, then
-    `SQUAD_1`, `SQUAD_2`, `SQUAD_3` for followers 1, 2, 3, repeating from follower 4 on
-    (follower 4 is drawn as follower 1). The PNG and GIF renderer and the HTML replay
+    `SQUAD_1` ... `SQUAD_7` for followers 1 to 7, repeating from follower 8 on
+    (follower 8 is drawn as follower 1; the replay's legend tells them apart). The PNG and GIF renderer and the HTML replay
     both take their member colours from here."""
     if index < 0:
         raise ValueError(f"follower index must be >= 0, got {index}")
