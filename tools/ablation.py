@@ -1,4 +1,4 @@
-"""Ablation of `pf`'s departures from the paper (issue 3), on every bundled scenario.
+"""Ablation of `pf`'s departures from the paper, on every bundled scenario.
 
 For each variant (pf, pf with one departure switched off, pf-paper) and each bundled
 scenario: success rate over seeds 0..RUNS-1 at 70 and 90 boids, mean time to target of

@@ -1,4 +1,4 @@
-"""Decision cost of every controller, side by side, and the A* replan cost (issue 4).
+"""Decision cost of every controller, side by side, and the A* replan cost.
 
 Run with `make bench-controllers`. One run, medians; nothing is asserted. Each
 controller drives seeds 0-4 of moving.toml and complex.toml at 90 boids; the table

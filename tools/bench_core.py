@@ -1,4 +1,4 @@
-"""Core performance benchmark (issue 2): episode speed, frame drawing and GIF encoding.
+"""Core performance benchmark: episode speed, frame drawing and GIF encoding.
 
 Run with `make bench-core`. Prints a Markdown table of medians measured in this one run;
 the README quotes it. Nothing here is asserted: wall-clock figures on shared machines

@@ -1,4 +1,4 @@
-"""Speed and quality benchmark of the flock and `pf` (issue 3). Run with `make bench-pf`.
+"""Speed and quality benchmark of the flock and `pf`. Run with `make bench-pf`.
 
 Prints Markdown tables of figures measured in this one run (medians; never asserted in
 tests): the flock update per step, the `pf` decision cost, the realtime factor of a

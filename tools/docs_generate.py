@@ -47,6 +47,7 @@ import shlex
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -70,6 +71,7 @@ MASKS = [  # (pattern, replacement): figures that are not the same from run to r
 ]
 COMMAND_TIMEOUT_S = 300
 PYTEST_COLLECT = [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"]
+VERBOSE = False  # --verbose: say how long each command took
 _PRINTED: dict[tuple[str, tuple[tuple[str, int, int], ...]], str] = {}  # see Page.run
 
 
@@ -208,6 +210,7 @@ class Page:
         return _PRINTED[key]
 
     def _run(self, command: str) -> str:
+        started = time.perf_counter()
         try:
             done = subprocess.run(
                 ["bash", "-c", command],
@@ -222,6 +225,8 @@ class Page:
         except subprocess.TimeoutExpired:
             raise DocError(f"`{command}` ran over {COMMAND_TIMEOUT_S} s") from None
         text = done.stdout
+        if VERBOSE:
+            print(f"{time.perf_counter() - started:6.1f} s  {command}", file=sys.stderr)
         if "internal error" in text or "Traceback (most recent call last)" in text:
             raise DocError(f"`{command}` crashed (exit {done.returncode}):\n{text}")
         import pathfollow
@@ -380,7 +385,10 @@ def main(argv: list[str] | None = None) -> int:
     cli = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     cli.add_argument("pages", nargs="*", type=Path, help="default: README.md and docs/*.md")
     cli.add_argument("--check", action="store_true", help="only say which regions are stale")
+    cli.add_argument("--verbose", action="store_true", help="time each command on stderr")
     args = cli.parse_args(argv)
+    global VERBOSE
+    VERBOSE = args.verbose
     pages = [p.resolve() for p in args.pages] or PAGES
     stale = 0
     try:

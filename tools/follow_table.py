@@ -1,17 +1,14 @@
 """The follow-mode table of docs/follow.md: every controller on the bundled follow
 scenarios and on moving and complex held for 60 s, measured from the trace alone.
 
-`python tools/follow_table.py` prints one Markdown table. The metrics are computed
-here from the trace's positions and velocities, not taken from the episode result,
-so the same script measures older code too (docs/follow.md says how the "before"
-table was made): a file key the loader in use does not know (the v1.4 keys `mode`,
-`pause`, `follow_distance` and the follow `[expect]` keys) is dropped before loading,
-and an older `run_episode` without a `mode` runs with `stop_on_reach=False`.
+`python tools/follow_table.py [CONTROLLER ...]` prints one Markdown table, the one in
+docs/follow.md, "Every controller in follow mode". The metrics are computed here from
+the trace's positions and velocities, not taken from the episode result, so the table
+is an independent reading of what the followers did.
 """
 
 from __future__ import annotations
 
-import inspect
 import math
 import sys
 import tomllib
@@ -21,16 +18,10 @@ from typing import Any
 import numpy as np
 
 from pathfollow.episode.runner import run_episode
-from pathfollow.model.scenario import ScenarioError, parse_scenario
+from pathfollow.model.scenario import parse_scenario
 
 CONTROLLERS = ("pf", "astar", "astar-orca", "dpc", "direct")
 HELD = {"moving": 60.0, "complex": 60.0}  # reach scenarios held for this long (s)
-V14_KEYS = {
-    "scenario": ("mode",),
-    "player": ("pause",),
-    "follower": ("follow_distance",),
-    "expect": ("min_follow_in_range", "max_heading_reversals_per_min"),
-}
 
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -50,23 +41,11 @@ def worlds() -> list[tuple[str, dict[str, Any]]]:
     return out
 
 
-def load(raw: dict[str, Any], name: str) -> tuple[Any, bool]:
-    """The scenario, and whether v1.4 keys had to be dropped for this loader."""
-    try:
-        return parse_scenario(raw, f"{name}.toml"), False
-    except ScenarioError:
-        stripped = {k: dict(v) if isinstance(v, dict) else v for k, v in raw.items()}
-        for table, keys in V14_KEYS.items():
-            for key in keys:
-                stripped.get(table, {}).pop(key, None)
-        return parse_scenario(stripped, f"{name}.toml"), True
-
-
 def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
     a = np.array(rows)
     t, player, follower, velocity = a[:, 0], a[:, 1:3], a[:, 3:5], a[:, 5:7]
     f = scenario.followers[0]
-    keep = getattr(f, "keep_distance", f.reach_distance)
+    keep = f.keep_distance
     d = np.hypot(*(follower - player).T)
     hits = np.flatnonzero(d <= f.reach_distance)
     if not hits.size:
@@ -93,10 +72,7 @@ def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
 
 
 def episode(scenario: Any, controller: str) -> list[tuple[float, ...]]:
-    if "mode" in inspect.signature(run_episode).parameters:
-        _, rec = run_episode(scenario, controller, 0, mode="follow", record_trace=True)
-    else:  # the code before follow mode: run on past the first reach
-        _, rec = run_episode(scenario, controller, 0, stop_on_reach=False, record_trace=True)
+    _, rec = run_episode(scenario, controller, 0, mode="follow", record_trace=True)
     rows: list[tuple[float, ...]] = rec.rows
     return rows
 
@@ -109,8 +85,8 @@ def main() -> None:
     )
     print("|---" * 9 + "|")
     for name, raw in worlds():
-        scenario, dropped = load(raw, name)
-        label = name + (" (v1.4 keys dropped)" if dropped else "")
+        scenario = parse_scenario(raw, f"{name}.toml")
+        label = name
         for controller in wanted:
             m = measures(scenario, episode(scenario, controller))
             if not m:

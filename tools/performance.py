@@ -7,7 +7,7 @@
 Copies each run's Markdown between the `<!-- NAME:begin -->` and `<!-- NAME:end -->`
 markers (`speed` and `scaling` in docs/performance.md, `performance` in README.md: the
 targets table), stamps the machine and the date, and copies scaling.png to docs/. The
-hand-written parts around the markers (the method, the profile, what changed) stay.
+hand-written parts around the markers (the method, the profile, the reading) stay.
 """
 
 from __future__ import annotations

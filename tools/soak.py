@@ -1,4 +1,4 @@
-"""Soak test (issue 7): a long stress run and one 10^6-step episode. `make soak`.
+"""Soak test: a long stress run and one 10^6-step episode. `make soak`.
 
 1. `pathfollow stress` on STRESS_EPISODES random worlds x every controller (more than
    10^6 physics steps in all), in this process so its memory is the one measured.

@@ -5,8 +5,8 @@ stopping on reach) and times, per step, the parts `run_episode` runs: the observ
 the controller's decision (with arrival), the world's physics step, the flock's update,
 the recorder, the follow bookkeeping and the reach test. The loop is `run_episode`'s,
 taken apart; each figure is the smallest of `REPEATS` episodes' means (the run least
-disturbed by the rest of the machine), in microseconds. docs/performance.md quotes it,
-run against this commit and against the commit before issue 17's work, in one session.
+disturbed by the rest of the machine), in microseconds. docs/performance.md ("The
+profile of a step") quotes it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Digests of every bundled scenario's trace under every controller (issue 17's guard).
+"""Digests of every bundled scenario's trace under every controller: the check that a
+change meant to make a step faster leaves every simulation as it was.
 
 Speed work must keep traces bit-identical. `python tools/trace_digests.py > before.json`
 on the old code, the same on the new, and `diff` says which (scenario, controller)

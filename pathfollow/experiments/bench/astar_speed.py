@@ -1,4 +1,4 @@
-"""Grid A* speed on the MovingAI problems, against pyastar2d as a baseline (issue 17).
+"""Grid A* speed on the MovingAI problems, against pyastar2d as a baseline.
 
 `astar_speed(movingai_dir)` solves every problem of every `.scen` file in the directory
 (the map each names, looked up by base name beside it; the six files of

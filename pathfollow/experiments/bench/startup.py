@@ -1,4 +1,4 @@
-"""Start-up time of the short commands against a bare interpreter (issue 17).
+"""Start-up time of the short commands against a bare interpreter.
 
 Each row times one command as a fresh subprocess (`sys.executable -m pathfollow ...`,
 the console script's own code path) against a baseline subprocess (`sys.executable -c

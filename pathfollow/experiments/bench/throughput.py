@@ -1,5 +1,5 @@
 """`bench --speed`: step cost per flock size, start-up of the short commands, grid A*
-against pyastar2d, and issue 17's targets judged from them.
+against pyastar2d, and the speed targets judged from them.
 
 Steps: for each flock size, one episode of the bundled moving scenario with `pf`, seed
 0, run to its time limit (after one warm-up episode that loads the compiled kernels),
@@ -24,7 +24,7 @@ from pathfollow.model.scenario import load_scenario
 
 SPEED_BOIDS = (70, 90, 1000, 5000)
 BARE_STEPS = 2000  # bare space.step calls timed per flock size
-# Issue 17's step targets: (boids, field, bound, "max" or "min").
+# The step targets: (boids, field, bound, "max" or "min").
 STEP_TARGETS = (
     (90, "overhead_ratio", 10.0, "max"),
     (1000, "realtime_factor", 150.0, "min"),
@@ -104,7 +104,7 @@ def speed(
 
 
 def speed_targets(report: dict[str, Any]) -> list[dict[str, Any]]:
-    """Each of issue 17's targets that this report measured: what, the bound, the
+    """Each of the speed targets that this report measured: what, the bound, the
     figure and whether it is met. A target whose measurement was not taken is left out."""
     targets = []
     by_boids = {row["boids"]: row for row in report["steps"]}
