@@ -38,7 +38,8 @@ def tool(*args: str | Path) -> subprocess.CompletedProcess[str]:
 def test_every_generated_region_is_current() -> None:
     done = tool("--check")
     assert done.returncode == 0, (
-        "stale docs: run `python tools/docs_generate.py` and commit the result\n" + done.stderr
+        "stale docs: run `.venv/bin/python tools/docs_generate.py` and commit the result\n"
+        + done.stderr
     )
 
 

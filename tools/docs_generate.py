@@ -1,8 +1,11 @@
 """Rewrite the generated regions of README.md and docs/*.md from the software itself.
 
-    python tools/docs_generate.py                  # rewrite every region, every page
-    python tools/docs_generate.py --check          # exit 1 naming each stale region
-    python tools/docs_generate.py docs/cli.md ...  # only these pages
+    .venv/bin/python tools/docs_generate.py                 # rewrite every region, every page
+    .venv/bin/python tools/docs_generate.py --check         # exit 1 naming each stale region
+    .venv/bin/python tools/docs_generate.py docs/cli.md ... # only these pages (--verbose: timings)
+
+Run it with the interpreter pathfollow is installed in: the commands' `pathfollow` and
+`pytest` are the ones beside it.
 
 A generated region is everything between a marker and the next end marker:
 
@@ -54,7 +57,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 REGION = re.compile(
-    r"<!-- generated: (?P<spec>.*?) -->(?P<body>.*?)<!-- end generated -->", re.DOTALL
+    r"(?<!`)<!-- generated: (?P<spec>.*?) -->(?P<body>.*?)<!-- end generated -->", re.DOTALL
 )
 DOC_FILE = re.compile(
     r"<!-- doc-file: (?P<path>\S+) -->\n```[^\n]*\n(?P<text>.*?)^```", re.M | re.S
@@ -151,7 +154,13 @@ def synopsis(args: list[str]) -> str:
     lines = []
     for name in names:
         lines += _wrap(f"pathfollow {name}", _words(sub.choices[name]))
-    lines += ["pathfollow --help | CMD --help", "python -m pathfollow ...   # the same program"]
+    top = [
+        next((f for f in action.option_strings if f.startswith("--")), action.option_strings[0])
+        for action in parser._actions
+        if action.option_strings
+    ]
+    lines += [" | ".join([f"pathfollow {flag}" for flag in top] + ["pathfollow CMD --help"])]
+    lines += ["python -m pathfollow ...   # the same program"]
     return "\n```\n" + "\n".join(lines) + "\n```\n"
 
 
