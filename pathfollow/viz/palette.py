@@ -87,8 +87,8 @@ PALETTE_BYTES: Final[bytes] = bytes(c for rgb in PALETTE for c in rgb)  # as Pil
 def follower_ink(index: int) -> Ink:
     """The ink of a squad's follower `index`: `FOLLOWER` for follower 0, then
     `SQUAD_1` ... `SQUAD_7` for followers 1 to 7, repeating from follower 8 on
-    (follower 8 is drawn as follower 1; the replay's legend tells them apart). The PNG and GIF renderer and the HTML replay
-    both take their member colours from here."""
+    (follower 8 is drawn as follower 1; the replay's legend tells them apart). The PNG
+    and GIF renderer and the HTML replay both take their member colours from here."""
     if index < 0:
         raise ValueError(f"follower index must be >= 0, got {index}")
     return Ink.FOLLOWER if index == 0 else SQUAD_INKS[(index - 1) % len(SQUAD_INKS)]
