@@ -71,7 +71,7 @@ def main() -> None:
             latency,
         )
         started = time.perf_counter()
-        summary += bench.run_bench(jobs, out / latency, bench.default_jobs())
+        summary += bench.run_bench(jobs, out / latency, bench.default_jobs(), force=True)
         minutes[latency] = (time.perf_counter() - started) / 60.0
     contacts = contacts_table(out)
     speed = bench.speed(bench.SPEED_BOIDS, out / "speed", startup=False)

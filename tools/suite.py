@@ -84,7 +84,7 @@ def main() -> None:
         summary = summarize(rows)
     else:
         started = time.perf_counter()
-        summary = bench.run_bench(jobs, out, bench.default_jobs())
+        summary = bench.run_bench(jobs, out, bench.default_jobs(), force=True)
         minutes = (time.perf_counter() - started) / 60.0
         rows = read_results(out / "results.csv")
     pairs = [p for p in paired(rows) if p["against"] in ("astar-orca", "astar")]

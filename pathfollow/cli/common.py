@@ -31,12 +31,15 @@ def check_writable_file(path: Path, flag: str) -> None:
 
 
 def check_writable_dir(path: Path, flag: str) -> None:
-    """A directory flag must not name a non-directory; its nearest ancestor must be writable."""
+    """A directory flag must not name a non-directory; its nearest existing ancestor must
+    be a writable directory."""
     if path.exists() and not path.is_dir():
         raise InputError.message(f"{flag} {path}: exists and is not a directory")
     probe = path
     while not probe.exists():
         probe = probe.parent
+    if not probe.is_dir():
+        raise InputError.message(f"{flag} {path}: {probe} is not a directory")
     if not os.access(probe, os.W_OK):
         raise InputError.message(f"{flag} {path}: not writable")
 

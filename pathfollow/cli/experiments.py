@@ -27,6 +27,7 @@ RESUME_CONFLICTS = (
     "runs",
     "seed",
     "latency",
+    "mode",
     "out",
 )
 
@@ -57,6 +58,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise InputError.message("bench: --html applies to an experiment, not --speed or --scaling")
     if args.speed and args.scaling:
         raise InputError.message("bench: give --speed or --scaling, not both")
+    if args.force and (args.speed or args.scaling):
+        raise InputError.message(
+            "bench: --force applies to an experiment, not --speed or --scaling"
+        )
     check_writable_dir(out, "--out")
     if args.scaling:  # in-process, like --speed
         report = bench.run_scaling(out, args.quick, bench.Progress(bench.point_count(args.quick)))
@@ -104,6 +109,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         args.mode or "",
     )
     jobs = bench.plan(*experiment)
+    _warn_jobs(args)
     return _bench_finish(
         args,
         out,
@@ -114,15 +120,30 @@ def cmd_bench(args: argparse.Namespace) -> int:
             args.executor,
             args.scheduler,
             experiment=bench.experiment_of(*experiment),
+            force=args.force,
         ),
     )
+
+
+def _warn_jobs(args: argparse.Namespace) -> None:
+    """One line on stderr when local workers outnumber the CPUs: each holds its own
+    copy of the simulation in memory, and the extra ones add no speed."""
+    from pathfollow.experiments.bench import default_jobs
+
+    cpus = default_jobs()
+    if args.executor == "local" and args.jobs is not None and args.jobs > cpus:
+        print(
+            f"pathfollow: warning: --jobs {args.jobs} is more than the {cpus} CPUs; "
+            "the extra workers add memory, not speed",
+            file=sys.stderr,
+        )
 
 
 def _bench_resume(args: argparse.Namespace) -> int:
     from pathfollow.experiments import bench
 
     given = [k for k in RESUME_CONFLICTS if getattr(args, k) is not None] + [
-        flag for flag in ("speed", "scaling", "quick", "movingai") if getattr(args, flag)
+        flag for flag in ("speed", "scaling", "quick", "movingai", "force") if getattr(args, flag)
     ]
     if given:
         raise InputError.message(
@@ -130,6 +151,7 @@ def _bench_resume(args: argparse.Namespace) -> int:
         )
     _check_executor(args)
     check_writable_dir(args.resume, "--resume")
+    _warn_jobs(args)
     return _bench_finish(
         args,
         args.resume,
@@ -141,11 +163,21 @@ def _bench_resume(args: argparse.Namespace) -> int:
 
 def _bench_finish(args: argparse.Namespace, out: Path, work: Callable[[], Any]) -> int:
     """Run the bench, turning an interruption into a one-line note on how to go on.
-    InputError (a `--resume` conflict) and internal errors go up to `main`."""
+    The directory is held locked (`bench.locked`) from before the first file is written
+    to after the last, report.html included. InputError (a `--resume` conflict, a
+    directory in use or holding an earlier bench) and internal errors go up to `main`."""
     from pathfollow.experiments import bench
 
+    report = None
+    if args.resume is None:
+        bench.make_dir(out)
     try:
-        summary = work()
+        with bench.locked(out):
+            summary = work()
+            if args.html:
+                from pathfollow.viz.bench_report import write_bench_report
+
+                report = write_bench_report(out)
     except KeyboardInterrupt:
         print(
             f"pathfollow: interrupted; finished episodes are in {out}/results.csv; "
@@ -153,11 +185,6 @@ def _bench_finish(args: argparse.Namespace, out: Path, work: Callable[[], Any]) 
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
-    report = None
-    if args.html:
-        from pathfollow.viz.bench_report import write_bench_report
-
-        report = write_bench_report(out)
     if args.json:
         print(json.dumps(summary))
     else:

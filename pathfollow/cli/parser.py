@@ -34,21 +34,39 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _seed(text: str) -> int:
+def _integer(text: str, low: int) -> int:
+    """A decimal integer >= `low`; every bad value is told the same limit."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+        value = low - 1
+    if value < low:
+        raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
     return value
+
+
+def _seed(text: str) -> int:
+    return _integer(text, 0)
 
 
 def _count_positive(text: str) -> int:
-    value = _seed(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
+    return _integer(text, 1)
+
+
+class _Once(argparse.Action):
+    """Store a flag's value and refuse a second one, which would silently win."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        first = getattr(namespace, self.dest)
+        if first is not None:
+            parser.error(f"argument {option_string}: given twice ({first}, {values}); give it once")
+        setattr(namespace, self.dest, values)
 
 
 def _map_options(parser: argparse.ArgumentParser) -> None:
@@ -170,12 +188,18 @@ def _add_bench(sub: _Subcommands) -> None:
     )
     bench.add_argument("--executor", choices=("local", "dask"), default="local")
     bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
-    bench.add_argument("--out", type=Path, default=None, help="default: out/bench")
+    bench.add_argument("--out", type=Path, default=None, action=_Once, help="default: out/bench")
     bench.add_argument(
         "--resume",
         type=Path,
+        action=_Once,
         metavar="DIR",
         help="finish an interrupted bench: run only the episodes DIR/results.csv lacks",
+    )
+    bench.add_argument(
+        "--force",
+        action="store_true",
+        help="replace the outputs of an earlier bench in --out (default: refuse)",
     )
     bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
     bench.add_argument(

@@ -16,6 +16,7 @@ next to it, so the directory is opened as it is, from disk, with no server.
 
 from __future__ import annotations
 
+import hashlib
 import html
 import re
 import statistics
@@ -23,16 +24,21 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.episode.runner import FrameOptions, run_episode
+from pathfollow.experiments.bench.outdir import REPLAYS, REPORT, locked
 from pathfollow.experiments.bench.planning import scenario_for
-from pathfollow.experiments.bench.report import counting_time, grouped
+from pathfollow.experiments.bench.report import (
+    counting_time,
+    grouped,
+    scenario_file,
+    scenario_labels,
+)
 from pathfollow.experiments.bench.results import read_results
 from pathfollow.io.atomic import atomic_write_text
 from pathfollow.viz.replay import ReplayRecorder, write_replay
 
 MAX_REPLAYS = 200  # replays written per report at most
 FAILURES_PER_GROUP = 5  # unreached episodes replayed per group, beyond the worst
-REPORT = "report.html"
-REPLAYS = "replays"
+NAME_CHARS = 64  # characters of a scenario's name in a replay's file name at most
 
 
 def chosen_episodes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -56,8 +62,16 @@ def chosen_episodes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return chosen
 
 
-def replay_name(row: dict[str, Any]) -> str:
+def replay_name(row: dict[str, Any], shared: bool = False) -> str:
+    """The replay file of a row: `SCENARIO-CONTROLLER-bBOIDS-LATENCY-seedN.html`, the
+    scenario's name reduced to letters, digits, `_.-` and at most `NAME_CHARS` of them.
+    A name cut short, or `shared` by several scenario files, is followed by `-` and 8
+    hex digits of its file's sha256, so every file has its own replays and every name
+    fits in a file name."""
     stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(row["scenario"]))
+    if shared or len(stem) > NAME_CHARS:
+        digest = hashlib.sha256(scenario_file(row).encode("utf-8")).hexdigest()[:8]
+        stem = f"{stem[:NAME_CHARS]}-{digest}"
     return f"{stem}-{row['controller']}-b{row['boids']}-{row['latency']}-seed{row['seed']}.html"
 
 
@@ -95,7 +109,7 @@ def markdown_html(text: str) -> str:
         elif line.startswith("|"):
             block = []
             while k < len(lines) and lines[k].startswith("|"):
-                block.append([c.strip() for c in lines[k].strip().strip("|").split("|")])
+                block.append(table_cells(lines[k]))
                 k += 1
             head, body = block[0], block[2:]
             out.append("<table><tr>" + "".join(f"<th>{inline(c)}</th>" for c in head) + "</tr>")
@@ -109,6 +123,12 @@ def markdown_html(text: str) -> str:
     return "\n".join(out)
 
 
+def table_cells(line: str) -> list[str]:
+    """The cells of a Markdown table row; `\\|` is a `|` inside a cell (`safe_text`)."""
+    inner = line.strip().removeprefix("|").removesuffix("|")
+    return [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", inner)]
+
+
 def _episode_cell(row: dict[str, Any], link: str | None) -> str:
     what = (
         f"seed {row['seed']}: {float(row['time_to_target']):.2f} s"
@@ -119,9 +139,17 @@ def _episode_cell(row: dict[str, Any], link: str | None) -> str:
 
 
 def write_bench_report(out: Path, max_replays: int = MAX_REPLAYS) -> Path:
-    """Write out/replays/*.html and out/report.html for the bench in `out`."""
+    """Write out/replays/*.html and out/report.html for the bench in `out`, holding
+    the directory locked (`outdir.locked`) while it writes."""
+    with locked(out):
+        return _write_report(out, max_replays)
+
+
+def _write_report(out: Path, max_replays: int) -> Path:
     rows = read_results(out / "results.csv")
     chosen = chosen_episodes(rows)
+    labels = scenario_labels(rows)
+    names = [str(r["scenario"]) for r in {scenario_file(r): r for r in rows}.values()]
     (out / REPLAYS).mkdir(exist_ok=True)
     written: dict[str, str] = {}
     table = [
@@ -130,7 +158,7 @@ def write_bench_report(out: Path, max_replays: int = MAX_REPLAYS) -> Path:
     ]
 
     def link(row: dict[str, Any]) -> str:
-        name = replay_name(row)
+        name = replay_name(row, names.count(str(row["scenario"])) > 1)
         if name not in written and len(written) < max_replays:
             replay_row(row, out / REPLAYS / name)
             written[name] = f"{REPLAYS}/{name}"
@@ -141,8 +169,9 @@ def write_bench_report(out: Path, max_replays: int = MAX_REPLAYS) -> Path:
         failed = [link(row) for row in group["unreached"]]
         more = group["unreached_count"] - len(failed)
         links.append(", ".join(failed + ([f"and {more} more"] if more > 0 else [])) or "none")
-        scenario, controller, boids, latency = group["group"]
-        cells = [html.escape(str(v)) for v in (scenario, controller, boids, latency)]
+        file, controller, boids, latency = group["group"]
+        label = labels[file].replace("\\|", "|")  # the Markdown escape is not needed here
+        cells = [html.escape(str(v)) for v in (label, controller, boids, latency)]
         table.append("<tr>" + "".join(f"<td>{c}</td>" for c in [*cells, *links]) + "</tr>")
     table.append("</table>")
     summary = (out / "summary.md").read_text(encoding="utf-8")

@@ -7,6 +7,7 @@ seeds; means carry a 95% confidence interval from Student's t. One job per modul
 - `executors`: one episode per job, run serially, on a local process pool or on Dask;
 - `stats`: the Student's t table and the 95% interval of a mean;
 - `results`: results.csv writing and reading, and which rows a resume keeps;
+- `outdir`: the output directory's lock, the files a bench writes there, `--force`;
 - `report`: the summary groups, summary.json and summary.md beside the paper's tables;
 - `bins`: difficulty_bins.json, outcomes per controller by difficulty bin;
 - `plotting`: plot.png (matplotlib, imported only when a plot is drawn);
@@ -61,6 +62,7 @@ _MODULES = {
         "read_results",
         "row_key",
     ),
+    "outdir": ("LOCK", "OUTPUTS", "locked", "make_dir"),
     "report": ("PAPER_TABLES", "summarize", "summary_markdown", "write_summary"),
     "bins": ("difficulty_bins",),
     "plotting": ("plot",),
@@ -79,9 +81,11 @@ __all__ = [
     "DEFAULT_SCENARIOS",
     "EXPERIMENT_KEYS",
     "GENERATED",
+    "LOCK",
     "MANIFEST",
     "MANIFEST_FORMAT",
     "MAP_PROBLEM",
+    "OUTPUTS",
     "PAPER_TABLES",
     "RESULT_FIELDS",
     "SPEED_BOIDS",
@@ -101,6 +105,8 @@ __all__ = [
     "kept_rows",
     "load_experiment",
     "load_spec",
+    "locked",
+    "make_dir",
     "make_executor",
     "plan",
     "plot",
@@ -132,6 +138,7 @@ if TYPE_CHECKING:
         run_job,
         run_jobs,
     )
+    from pathfollow.experiments.bench.outdir import LOCK, OUTPUTS, locked, make_dir
     from pathfollow.experiments.bench.planning import (
         DEFAULT_BOIDS,
         DEFAULT_CONTROLLERS,

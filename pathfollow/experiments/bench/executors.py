@@ -4,13 +4,18 @@ Each episode is an independent job (`run_job`), so the same list of jobs runs se
 on a local process pool, or on a Dask cluster through `distributed`'s
 concurrent.futures executor, with identical results (wall-clock fields aside). Worker
 processes ignore SIGINT; the parent wakes every `WAKE_S` to act on a Ctrl-C
-(`pathfollow.base.interrupt`), cancelling what is queued and keeping what has finished.
+(`pathfollow.base.interrupt`), cancelling what is queued, ending the running workers
+and keeping what has finished. Local workers end with their parent, however it dies.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from functools import lru_cache
@@ -27,6 +32,8 @@ from pathfollow.model.scenario import Scenario
 from pathfollow.model.vary import draw
 
 WAKE_S = 0.2  # s: how often the waiting parent looks for a Ctrl-C
+PARENT_CHECK_S = 0.5  # s: how often a worker looks whether its parent is still there
+PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal for when the parent ends
 
 
 @lru_cache(maxsize=4096)
@@ -65,11 +72,15 @@ def default_jobs() -> int:
 
 def make_executor(
     kind: str, jobs: int, scheduler: str | None
-) -> tuple[Executor, Callable[[], None]]:
-    """An executor and its shutdown. `dask` needs `pathfollow[dask]` and a scheduler."""
+) -> tuple[Executor, Callable[[bool], None]]:
+    """An executor and its shutdown: `shutdown(False)` once every job is done,
+    `shutdown(True)` to stop at once (Ctrl-C, a failure), ending the local workers
+    mid-episode. `dask` needs `pathfollow[dask]` and a scheduler."""
     if kind == "local":
-        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker)
-        return pool, lambda: pool.shutdown(cancel_futures=True)
+        pool = ProcessPoolExecutor(
+            max_workers=jobs, initializer=_init_worker, initargs=(os.getpid(),)
+        )
+        return pool, lambda abort: _shutdown(pool, abort)
     if kind == "dask":
         try:
             from distributed import Client
@@ -82,16 +93,66 @@ def make_executor(
                 "--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)"
             )
         client = Client(scheduler)  # type: ignore[no-untyped-call]
-        return client.get_executor(), client.close  # type: ignore[no-untyped-call]
+        return client.get_executor(), lambda abort: client.close()  # type: ignore[no-untyped-call]
     raise ValueError(f"unknown executor {kind!r} (valid: local, dask)")
 
 
-def _init_worker() -> None:
-    """Worker initializer: Ctrl-C reaches the whole process group, and only the parent
-    should act on it (it cancels what is queued and keeps what has finished). The
-    workers already fill the cores, so a big flock is updated on one thread."""
+def _shutdown(pool: ProcessPoolExecutor, abort: bool) -> None:
+    if not abort:
+        pool.shutdown(cancel_futures=True)
+        return
+    # The pool would let each worker finish its episode (up to a whole time limit);
+    # the rows of finished episodes are already written, so end the workers now.
+    workers = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for worker in workers:
+        worker.terminate()
+    for worker in workers:
+        worker.join()
+
+
+def _init_worker(parent: int) -> None:
+    """Worker initializer. Ctrl-C reaches the whole process group, and only the parent
+    should act on it (it cancels what is queued and keeps what has finished); SIGTERM
+    ends a worker. A worker never outlives its parent, however the parent dies
+    (`kill -9` included): on Linux the kernel sends it SIGKILL (PR_SET_PDEATHSIG), and
+    everywhere a watcher thread ends it once its parent process is gone. The workers
+    already fill the cores, so a big flock is updated on one thread."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent()
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
     use_threads(False)
+
+
+def _die_with_parent() -> None:
+    """Linux: ask the kernel for SIGKILL when the parent process ends."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # no prctl: the watcher thread does it
+        return
+
+
+def _watch_parent(parent: int) -> None:
+    """End this worker once its parent is gone: it is then adopted (a new parent id),
+    or, when a fork server started it, the bench process `parent` no longer exists."""
+    first = os.getppid()
+    while os.getppid() == first and (first == parent or _alive(parent)):
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, as another user's
+        return True
+    return True
 
 
 def run_jobs(

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Sequence
+import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -132,8 +133,13 @@ def plan(
     latency: str,
     mode: str = "",
 ) -> list[Job]:
-    """Every episode of the experiment, in a fixed order."""
+    """Every episode of the experiment, in a fixed order. A scenario file (however it
+    is named), controller or boid count given twice is refused: its episodes would be
+    counted twice, as if they were independent."""
     files = [f for s in scenarios for f in expand(s)]
+    _refuse_repeats("--scenarios", files, same_file)
+    _refuse_repeats("--controllers", controllers, str)
+    _refuse_repeats("--boids", boids, int)
     return [
         Job(f, c, b, s, latency, mode)
         for f in files
@@ -141,6 +147,29 @@ def plan(
         for c in controllers
         for s in range(seed, seed + runs)
     ]
+
+
+def same_file(spec: str) -> tuple[str, ...]:
+    """What a scenario spec runs, for telling repeats apart: the real path of its file
+    (of the map and the .scen file, and the index, for a map problem)."""
+    if spec.startswith(GENERATED):
+        return (spec,)
+    parts = spec.split(MAP_PROBLEM)
+    return (*(os.path.realpath(part) for part in parts[:2]), *parts[2:])
+
+
+def _refuse_repeats(flag: str, items: Sequence[Any], identity: Callable[[Any], Any]) -> None:
+    seen: dict[Any, Any] = {}
+    for item in items:
+        key = identity(item)
+        if key not in seen:
+            seen[key] = item
+            continue
+        first = seen[key]
+        same = f"{first} is given twice" if first == item else f"{first} and {item} are one file"
+        raise InputError.message(
+            f"bench {flag}: {same}; give each once (a repeat would count the same episodes again)"
+        )
 
 
 def fingerprint(spec: str) -> str:

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.experiments.bench.bins import GENERATOR, plotted_metric, value_range
-from pathfollow.experiments.bench.report import PAPER_TABLES
+from pathfollow.experiments.bench.report import PAPER_TABLES, scenario_file, scenario_labels
 from pathfollow.io.atomic import atomic_write
 
 
@@ -30,7 +30,9 @@ def plot(summary: list[dict[str, Any]], path: Path, bins: Sequence[dict[str, Any
     import matplotlib.pyplot as plt
 
     latencies = list(dict.fromkeys(g["latency"] for g in summary))
-    scenarios = list(dict.fromkeys(g["scenario"] for g in summary))
+    labels = scenario_labels(summary)
+    scenarios = list(labels)  # one panel per scenario file
+    names = {scenario_file(g): g["scenario"] for g in summary}
     columns = list(dict.fromkeys((g["boids"], g["controller"]) for g in summary))
     metric = plotted_metric(list(bins))
     wide = 5.5 * max(len(scenarios), 2 if metric else 1)
@@ -48,7 +50,7 @@ def plot(summary: list[dict[str, Any]], path: Path, bins: Sequence[dict[str, Any
                     (
                         g
                         for g in summary
-                        if (g["scenario"], g["boids"], g["controller"], g["latency"])
+                        if (scenario_file(g), g["boids"], g["controller"], g["latency"])
                         == (scenario, b, c, latency)
                     ),
                     None,
@@ -59,7 +61,7 @@ def plot(summary: list[dict[str, Any]], path: Path, bins: Sequence[dict[str, Any
                 means.append(g["time_mean"])
                 errs.append(g["time_ci95"] or 0.0)
             ax.bar(xs, means, width * 0.95, yerr=errs, capsize=3, label=f"ours, {latency}")
-        paper = PAPER_TABLES.get(scenario, {})
+        paper = PAPER_TABLES.get(names[scenario], {})
         px = [
             ci
             for ci, (b, c) in enumerate(columns)
@@ -73,7 +75,7 @@ def plot(summary: list[dict[str, Any]], path: Path, bins: Sequence[dict[str, Any
         ]
         ax.scatter(px, py, marker="D", color="black", zorder=5, label="paper")
         ax.set_xticks(range(len(columns)), [f"{c}\n{b} boids" for b, c in columns], fontsize=8)
-        ax.set_title(scenario)
+        ax.set_title(labels[scenario].replace("$", r"\$"))  # no mathtext from a name
         ax.set_ylabel("mean time to target (s)")
     axes[0][0].legend(fontsize=8)
     if metric and bottom is not None:

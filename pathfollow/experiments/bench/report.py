@@ -1,6 +1,6 @@
 """The summary: groups of results rows, summary.json, and summary.md beside the paper.
 
-One group per (scenario, controller, boids, latency), in plan order, with the fields
+One group per (scenario file, controller, boids, latency), in plan order, with the fields
 of docs/cli.md (`pathfollow bench`, output files). summary.md has, per latency, the
 mean time to target +- its 95% confidence interval (Student's t, see `stats`), the
 paper's published means (Harsadi et al. 2021, Tables 2 and 3) for comparison, then
@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import statistics
+import unicodedata
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -41,22 +42,58 @@ PAPER_TABLES: dict[str, dict[tuple[int | None, str], float]] = {
 }
 
 
-GroupKey = tuple[str, str, int, str]  # scenario, controller, boids, latency
+GroupKey = tuple[str, str, int, str]  # scenario file, controller, boids, latency
+
+
+def scenario_file(item: dict[str, Any]) -> str:
+    """The scenario spec of a row or group: its file, which tells apart two files that
+    share a `scenario.name` (a hand-made row without one: its name)."""
+    return str(item.get("scenario_file") or item["scenario"])
 
 
 def grouped(rows: Iterable[dict[str, Any]]) -> dict[GroupKey, list[dict[str, Any]]]:
-    """The rows of each summary group, groups in first-seen order."""
+    """The rows of each summary group, groups in first-seen order. A group is one
+    scenario file (not one name: two files may share a name), controller, boids count
+    and latency."""
     groups: dict[GroupKey, list[dict[str, Any]]] = {}
     for row in rows:
-        key = (row["scenario"], row["controller"], int(row["boids"]), row["latency"])
+        key = (scenario_file(row), row["controller"], int(row["boids"]), row["latency"])
         groups.setdefault(key, []).append(row)
     return groups
+
+
+def safe_text(text: str) -> str:
+    """A name as it goes into a line of text or a Markdown table cell: `|` as `\\|`,
+    line breaks and other control or format characters as their escapes (`\\n`,
+    `\\u2028`), so a name can neither break a row nor add a column."""
+    out = []
+    for ch in text:
+        if ch == "|":
+            out.append("\\|")
+        elif unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp"):
+            out.append(ch.encode("unicode_escape").decode("ascii"))
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
+def scenario_labels(items: Iterable[dict[str, Any]]) -> dict[str, str]:
+    """How each scenario file of `items` (rows, groups or pairs) is shown: its name, or
+    `name (file)` when several files share the name; passed through `safe_text`."""
+    files: dict[str, str] = {}
+    for item in items:
+        files.setdefault(scenario_file(item), str(item["scenario"]))
+    names = list(files.values())
+    return {
+        file: safe_text(name if names.count(name) == 1 else f"{name} ({file})")
+        for file, name in files.items()
+    }
 
 
 def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     groups = grouped(rows)
     summary = []
-    for (scenario, controller, boids, latency), members in groups.items():
+    for (file, controller, boids, latency), members in groups.items():
         times = [float(r["time_to_target"]) for r in members if r["reached"]]
         ratios = [
             float(r["time_to_target"]) / float(r["lower_bound"])
@@ -66,7 +103,8 @@ def summarize(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
         counted = [counting_time(r) for r in members]
         summary.append(
             {
-                "scenario": scenario,
+                "scenario": members[0]["scenario"],
+                "scenario_file": file,
                 "controller": controller,
                 "boids": boids,
                 "latency": latency,
@@ -138,11 +176,13 @@ def _paired(
     rows: list[dict[str, Any]], metric: str, value: Callable[[dict[str, Any]], float]
 ) -> list[dict[str, Any]]:
     cells: dict[tuple[str, int, str], dict[str, dict[int, float]]] = {}
+    names: dict[str, str] = {}
     for row in rows:
-        key = (row["scenario"], int(row["boids"]), row["latency"])
+        key = (scenario_file(row), int(row["boids"]), row["latency"])
+        names.setdefault(key[0], row["scenario"])
         cells.setdefault(key, {}).setdefault(row["controller"], {})[int(row["seed"])] = value(row)
     out = []
-    for (scenario, boids, latency), by_controller in cells.items():
+    for (file, boids, latency), by_controller in cells.items():
         mine = by_controller.get(REFERENCE)
         if mine is None:
             continue
@@ -153,7 +193,8 @@ def _paired(
             mean, half = paired_difference([mine[s] for s in seeds], [theirs[s] for s in seeds])
             out.append(
                 {
-                    "scenario": scenario,
+                    "scenario": names[file],
+                    "scenario_file": file,
                     "boids": boids,
                     "latency": latency,
                     "metric": metric,
@@ -171,11 +212,12 @@ def paired_words(pairs: list[dict[str, Any]]) -> list[str]:
     """One sentence per pair: which way the difference goes, and whether its 95%
     interval excludes zero (significant) or not."""
     lines = []
+    labels = scenario_labels(pairs)
     for p in pairs:
         mean, half = p["diff_mean"], p["diff_ci95"]
         metric = p.get("metric", "time")
         unit, what = (" s", "") if metric == "time" else ("", f" in {metric}")
-        where = f"{p['scenario']}, {p['boids']} boids, latency {p['latency']}"
+        where = f"{labels[scenario_file(p)]}, {p['boids']} boids, latency {p['latency']}"
         if math.isnan(mean):
             continue
         if math.isnan(half) or (half == 0.0 and mean == 0.0):
@@ -285,10 +327,11 @@ def _fmt(value: float | None, digits: int = 2) -> str:
 def summary_markdown(
     summary: list[dict[str, Any]], pairs: list[dict[str, Any]] | None = None
 ) -> str:
-    scenarios = list(dict.fromkeys(g["scenario"] for g in summary))
+    labels = scenario_labels(summary)
+    scenarios = list(labels)
     columns = list(dict.fromkeys((g["boids"], g["controller"]) for g in summary))
     latencies = list(dict.fromkeys(g["latency"] for g in summary))
-    by_key = {(g["scenario"], g["boids"], g["controller"], g["latency"]): g for g in summary}
+    by_key = {(scenario_file(g), g["boids"], g["controller"], g["latency"]): g for g in summary}
     lines: list[str] = []
     head = " | ".join(f"{b} {c}" for b, c in columns)
     for latency in latencies:
@@ -307,7 +350,7 @@ def summary_markdown(
                     if g is None or g["time_mean"] is None
                     else f"{g['time_mean']:.2f} +- {_fmt(g['time_ci95'])}"
                 )
-            lines.append(f"| {s} | " + " | ".join(cells) + " |")
+            lines.append(f"| {labels[s]} | " + " | ".join(cells) + " |")
         lines.append("")
     lines += [
         "## The paper's published means (s), Tables 2 and 3",
@@ -350,7 +393,7 @@ def summary_markdown(
                     else "-"
                     for b, c in columns
                 ]
-                lines.append(f"| {s} | " + " | ".join(cells) + " |")
+                lines.append(f"| {labels[s]} | " + " | ".join(cells) + " |")
     if pairs:
         lines += ["", "## Which is faster: pf against each, paired by world", ""]
         lines += paired_words(pairs)
