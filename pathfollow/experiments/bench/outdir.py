@@ -89,7 +89,7 @@ def _acquire(out: Path) -> int:
             )
             raise InputError.single(str(out), None, reason) from None
         if not _try_lock(fd):
-            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+            holder = _holder(fd)
             os.close(fd)
             raise InputError.single(
                 str(out),
@@ -106,13 +106,24 @@ def _acquire(out: Path) -> int:
             continue
         try:
             os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+            os.lseek(fd, 0, os.SEEK_SET)
+            os.write(fd, f"{os.getpid()}\n".encode("ascii"))
         except OSError as exc:
             os.close(fd)
             raise InputError.single(
                 str(path), None, f"cannot write the lock file: {exc.strerror}"
             ) from None
         return fd
+
+
+def _holder(fd: int) -> str:
+    """The process id the lock file holds ("unknown" while its holder writes it)."""
+    try:
+        os.lseek(fd, 0, os.SEEK_SET)
+        text = os.read(fd, 32).decode("ascii", "replace").strip()
+    except OSError:
+        text = ""
+    return text or "unknown"
 
 
 def _try_lock(fd: int) -> bool:
