@@ -605,6 +605,147 @@ def test_all_problems_within_one_section(tmp_path: Path) -> None:
     )
 
 
+def test_a_missing_size_does_not_hide_the_other_problems(tmp_path: Path) -> None:
+    # The size is missing, a value is out of range, and the follower starts inside a
+    # wall: the world rules judge what is valid in the same pass.
+    text = toml_text(
+        scenario='name = "t"',
+        extra="[flock]\ncount = -5\n\n" + wall("box = { center = [5.0, 5.0], size = [2.0, 2.0] }"),
+    )
+    path = write(tmp_path, text)
+    problems = problems_of(path)
+    assert [str(p) for p in problems] == [
+        f"{path}: scenario.size: required key is missing",
+        f"{path}: flock.count: expected an integer in [0, 100000], got -5",
+        f"{path}: follower.position: the follower at (5.0, 5.0) starts overlapping walls[0]",
+    ]
+
+
+def test_missing_tables_do_not_hide_the_other_problems(tmp_path: Path) -> None:
+    text = toml_text(
+        scenario=None,
+        follower=None,
+        player="position = [5.0, 5.0]\nradius = -1.0",
+        extra="[flock]\ncount = -5",
+    )
+    keys = [p.key for p in problems_of(write(tmp_path, text))]
+    assert keys == ["scenario", "follower", "player.radius", "flock.count"]
+
+
+def test_world_rules_keep_the_file_indices_of_the_valid_parts(tmp_path: Path) -> None:
+    # walls[0] is invalid, so walls[1] is the first valid wall: it keeps its index.
+    walls = wall("box = { center = [30.0, 20.0], size = [4.0] }") + wall(
+        "box = { center = [5.0, 5.0], size = [2.0, 2.0] }"
+    )
+    problems = problems_of(write(tmp_path, toml_text(extra=walls)))
+    assert [p.key for p in problems] == ["walls[0].box.size", "follower.position"]
+    assert problems[1].reason.endswith("starts overlapping walls[1]")
+
+
+# ----------------------------------------------------------------------------- substep limit
+
+# At the default follower speed 5 and dt 1/60, a feature must be 5/60 / (0.25 * 4096) =
+# 8.14e-5 units in half-width for 4096 substeps: a wall 1.63e-4 thick, a radius 8.14e-5.
+
+
+@pytest.mark.parametrize(
+    ("extra", "key", "shown", "least"),
+    [
+        pytest.param(
+            wall("box = { center = [20.0, 20.0], size = [5e-10, 4.0] }"),
+            "walls[0].box.size",
+            "the wall's smaller side is 5e-10 units",
+            "0.000163",
+            id="box_wall",
+        ),
+        pytest.param(
+            wall("polyline = [[20.0, 18.0], [20.0, 22.0]]\nthickness = 1e-6"),
+            "walls[0].thickness",
+            "the wall's thickness is 1e-06 units",
+            "0.000163",
+            id="polyline_wall",
+        ),
+        pytest.param(
+            obstacle(
+                "circle = { radius = 1e-6 }\npath = [[15.0, 20.0], [25.0, 20.0]]\nspeed = 0.1"
+            ),
+            "obstacles[0].circle.radius",
+            "the obstacle's radius is 1e-06 units",
+            "8.31e-05",  # the obstacle's speed adds to the closing speed: 5.1 units/s, 8.30e-5 rounded up
+            id="circle_obstacle",
+        ),
+    ],
+)
+def test_a_too_thin_feature_is_named_with_the_thickness_that_works(
+    tmp_path: Path, extra: str, key: str, shown: str, least: str
+) -> None:
+    problems = problems_of(write(tmp_path, toml_text(extra=extra)))
+    assert [p.key for p in problems] == [key]
+    reason = problems[0].reason
+    assert reason.startswith(("too thin: " if "radius" not in key else "too small: ") + shown)
+    assert f"must be at least {least} units" in reason
+    assert "more than 4096 physics substeps per step" in reason
+    assert "max_speed" not in reason
+
+
+def test_the_thickness_named_is_the_smallest_that_works(tmp_path: Path) -> None:
+    path = write(
+        tmp_path, toml_text(extra=wall("box = { center = [20.0, 20.0], size = [1.0, 4.0] }"))
+    )
+    least = "walls[0].box.size=[0.000163, 4.0]"
+    assert load_scenario(path, [least]).walls[0].size == (0.000163, 4.0)
+    thinner = problems_of(path, ("walls[0].box.size=[0.000162, 4.0]",))
+    assert [p.key for p in thinner] == ["walls[0].box.size"]
+
+
+def test_every_too_thin_feature_is_named(tmp_path: Path) -> None:
+    walls = "".join(
+        wall(f"box = {{ center = [{x}, 20.0], size = [{w}, 4.0] }}")
+        for x, w in ((10.0, 1e-6), (20.0, 1.0), (30.0, 1e-5))
+    )
+    text = toml_text(follower=FOLLOWER + "\nradius = 1e-6", extra=walls)
+    keys = [p.key for p in problems_of(write(tmp_path, text))]
+    assert keys == ["follower.radius", "walls[0].box.size", "walls[2].box.size"]
+
+
+@pytest.mark.parametrize(
+    ("follower", "extra", "key"),
+    [
+        pytest.param(FOLLOWER + "\nmax_speed = 1e5", "", "follower.max_speed", id="follower"),
+        pytest.param(
+            FOLLOWER,
+            obstacle(
+                "box = { size = [1.0, 1.0] }\npath = [[15.0, 20.0], [25.0, 20.0]]\nspeed = 1e5"
+            ),
+            "obstacles[0].speed",
+            id="obstacle",
+        ),
+    ],
+)
+def test_a_too_fast_world_names_the_fastest_speed(
+    tmp_path: Path, follower: str, extra: str, key: str
+) -> None:
+    # The features are sane (a wall 1 unit thick, radius 0.5): the speed is the cause.
+    walls = wall("box = { center = [20.0, 30.0], size = [1.0, 4.0] }")
+    problems = problems_of(write(tmp_path, toml_text(follower=follower, extra=walls + extra)))
+    assert [p.key for p in problems] == [key]
+    reason = problems[0].reason
+    assert reason.startswith("this world needs 3333")  # 1e5 units/s * 1/60 s / 0.05 units
+    assert "physics substeps per step at these speeds (closing speed 100" in reason
+    assert "more than the limit 4096 however thick its features" in reason
+    assert "thin" not in reason.replace("however thick", "")
+
+
+def test_a_fast_follower_and_a_thin_wall_blame_the_speed(tmp_path: Path) -> None:
+    # No thickness can serve this speed, so the speed is named, not the wall.
+    text = toml_text(
+        follower=FOLLOWER + "\nmax_speed = 1e5",
+        extra=wall("box = { center = [20.0, 20.0], size = [5e-10, 4.0] }"),
+    )
+    problems = problems_of(write(tmp_path, text))
+    assert [p.key for p in problems] == ["follower.max_speed"]
+
+
 # ----------------------------------------------------------------------------- valid files
 
 

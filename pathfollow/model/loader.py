@@ -21,7 +21,13 @@ from pathfollow.base.geometry import (
     Vec,
     is_convex,
 )
-from pathfollow.model.legality import check_controller, check_substeps, check_world_geometry
+from pathfollow.model.legality import (
+    Parts,
+    check_controller,
+    check_parts,
+    check_substeps,
+    check_world_geometry,
+)
 from pathfollow.model.reader import Reader, show
 from pathfollow.model.types import (
     DEFAULT_DT,
@@ -325,10 +331,16 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
             if both
             else "required key is missing (or give [[followers]])",
         )
-    if top is None or not {"scenario", "player"} <= top.keys() or not one_follower_table:
+    if top is None:
         raise ScenarioError(r.problems)
 
-    meta = r.table(top["scenario"], "scenario", _SCENARIO_KEYS, ("name", "size")) or {}
+    # A missing table was reported above; reading goes on without it, so every other
+    # problem of the file is reported too.
+    meta = (
+        r.table(top["scenario"], "scenario", _SCENARIO_KEYS, ("name", "size")) or {}
+        if "scenario" in top
+        else {}
+    )
     name = r.string(meta, "name", "scenario", None)
     description = r.string(meta, "description", "scenario", "")
     size = r.pair(meta["size"], "scenario.size", positive=True) if "size" in meta else None
@@ -345,7 +357,11 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         r.fail("scenario.time_limit", f"time_limit / dt exceeds {MAX_STEPS:g} steps")
         time_limit = None
 
-    pl = r.table(top["player"], "player", _PLAYER_KEYS, ("position",)) or {}
+    pl = (
+        r.table(top["player"], "player", _PLAYER_KEYS, ("position",)) or {}
+        if "player" in top
+        else {}
+    )
     p_pos = r.pair(pl["position"], "player.position") if "position" in pl else None
     p_radius = r.number(pl, "radius", "player", 0.5, low=0.0, low_open=True)
     p_speed = r.number(pl, "speed", "player", 3.0, low=0.0)
@@ -357,7 +373,9 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     p_pause = r.number(pl, "pause", "player", 0.0, low=0.0)
 
     squad: list[Follower | None] = []
-    if "follower" in top:
+    if not one_follower_table:
+        pass  # reported above
+    elif "follower" in top:
         squad.append(_read_follower(r, top["follower"], "follower", with_offset=False))
     elif not isinstance(top["followers"], list) or not top["followers"]:
         r.fail("followers", "expected a non-empty array of tables ([[followers]])")
@@ -392,7 +410,22 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     expect = _read_expect(r, top["expect"]) if "expect" in top else None
     vary = _read_vary(r, top["vary"]) if "vary" in top else None
 
+    single = one_follower_table and "follower" in top
+    keys = ["follower"] if single else [f"followers[{i}]" for i in range(len(squad))]
     if r.problems:
+        # judge the world rules on whatever is valid, so they are reported in the same pass
+        player_values = (p_pos, p_radius, p_speed, p_path, p_loop, p_delay, p_pause)
+        player = Player(*player_values) if None not in player_values else None  # type: ignore[arg-type]
+        check_parts(
+            r,
+            Parts(
+                size,
+                player,
+                [(key, f) for key, f in zip(keys, squad, strict=True) if f is not None],
+                [(i, w) for i, w in enumerate(walls) if w is not None],
+                [(i, o) for i, o in enumerate(obstacles) if o is not None],
+            ),
+        )
         raise ScenarioError(r.problems)
     assert name is not None and size is not None and p_pos is not None
     assert None not in (dt, time_limit, seed, p_radius, p_speed, p_path, p_loop, p_delay, p_pause)
@@ -416,7 +449,6 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         vary=vary,
         mode=mode if mode in MODES else "reach",
     )
-    keys = ["follower"] if "follower" in top else [f"followers[{i}]" for i in range(len(followers))]
     check_world_geometry(r, scenario, keys)
     check_substeps(r, scenario, keys)
     if r.problems:

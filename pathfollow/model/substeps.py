@@ -7,14 +7,16 @@ before it resolves contacts, so first-contact overlap is about the relative spee
 the substep; bounding that motion bounds penetration and rules out tunnelling.
 
 The rule is a property of the scenario, so it lives beside the loader: a world that
-would need more than MAX_SUBSTEPS is refused at load time (naming the fastest
-follower's `max_speed`) instead of being run with too few and tunnelling.
+would need more than MAX_SUBSTEPS is refused at load time instead of being run with too
+few and tunnelling. `speed_substeps` and `thinnest_allowed` tell which quantity is the
+cause (the speeds, or a feature too thin for them), so the loader can name its key.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 from pathfollow.base.geometry import Capsule, Vec
 
@@ -54,21 +56,59 @@ def closing_speed(scenario: Scenario) -> float:
     return max(speeds[0] + max(fastest_obstacle, player), mates)
 
 
+@dataclass(frozen=True)
+class Feature:
+    """One feature the rule looks at: what it is, its index among its kind (followers,
+    walls, obstacles; 0 for the player and the boundary) and its half-width (units)."""
+
+    kind: Literal["boundary", "player", "follower", "wall", "obstacle"]
+    index: int
+    half_width: float
+
+
+def features(scenario: Scenario) -> list[Feature]:
+    """Every feature whose thinness bounds the substep: the boundary, the player and
+    each follower (radius), each wall (the thinnest of its pieces) and each obstacle
+    (half its smaller extent)."""
+    found = [Feature("boundary", 0, BOUNDARY_RADIUS), Feature("player", 0, scenario.player.radius)]
+    found += [Feature("follower", i, f.radius) for i, f in enumerate(scenario.followers)]
+    walls: dict[int, float] = {}
+    for i, piece in scenario.wall_pieces():
+        half = piece.radius if isinstance(piece, Capsule) else min_half_width(piece.vertices)
+        walls[i] = min(half, walls.get(i, math.inf))
+    found += [Feature("wall", i, half) for i, half in walls.items()]
+    found += [
+        Feature("obstacle", i, ob.shape.half_extent) for i, ob in enumerate(scenario.obstacles)
+    ]
+    return found
+
+
 def thinnest_feature(scenario: Scenario) -> float:
     """Units: the smallest follower or player radius, wall half-thickness or obstacle
     half-extent."""
-    thin = [BOUNDARY_RADIUS, scenario.player.radius, *(f.radius for f in scenario.followers)]
-    for _, piece in scenario.wall_pieces():
-        thin.append(piece.radius if isinstance(piece, Capsule) else min_half_width(piece.vertices))
-    for ob in scenario.obstacles:
-        thin.append(ob.shape.half_extent)
-    return min(thin)
+    return min(f.half_width for f in features(scenario))
+
+
+def _substeps(scenario: Scenario, limit: float) -> int:
+    """Substeps per dt that keep the closing motion per substep within `limit` units."""
+    return max(1, math.ceil(closing_speed(scenario) * scenario.dt / limit - 1e-9))
 
 
 def required_substeps(scenario: Scenario) -> int:
     """Substeps per dt the rule asks for, uncapped."""
-    limit = min(SAFE_FRACTION * thinnest_feature(scenario), PENETRATION_BUDGET)  # units
-    return max(1, math.ceil(closing_speed(scenario) * scenario.dt / limit - 1e-9))
+    return _substeps(scenario, min(SAFE_FRACTION * thinnest_feature(scenario), PENETRATION_BUDGET))
+
+
+def speed_substeps(scenario: Scenario) -> int:
+    """Substeps per dt the speeds alone ask for (every feature thick enough that only
+    PENETRATION_BUDGET bounds the substep): above MAX_SUBSTEPS, no thickening helps."""
+    return _substeps(scenario, PENETRATION_BUDGET)
+
+
+def thinnest_allowed(scenario: Scenario) -> float:
+    """Units: the smallest half-width a feature may have for the world to need at most
+    MAX_SUBSTEPS substeps at its speeds and dt."""
+    return closing_speed(scenario) * scenario.dt / (SAFE_FRACTION * MAX_SUBSTEPS)
 
 
 def substeps_for(scenario: Scenario) -> int:
