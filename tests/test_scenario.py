@@ -671,7 +671,7 @@ def test_world_rules_keep_the_file_indices_of_the_valid_parts(tmp_path: Path) ->
             ),
             "obstacles[0].circle.radius",
             "the obstacle's radius is 1e-06 units",
-            "8.31e-05",  # the obstacle's speed adds to the closing speed: 5.1 units/s, 8.30e-5 rounded up
+            "8.31e-05",  # closing speed 5.1 units/s with the obstacle: 8.30e-5, rounded up
             id="circle_obstacle",
         ),
     ],
