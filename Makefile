@@ -20,14 +20,25 @@ demo: install
 	$(VENV)/bin/pathfollow run scenarios/follow_patrol.toml --time-limit 20 --gif out/demo.gif
 
 # The replay's browser tests drive Debian's chromium with selenium: installed here when
-# missing (apt, as root); where that cannot be done the tests are skipped and say why.
+# missing (apt, as root), saying so first, with apt's messages shown if it fails;
+# PATHFOLLOW_NO_APT=1 skips it. Where chromium is missing the tests skip and say why.
+APT_PACKAGES := chromium chromium-driver
 browser:
-	@if command -v chromium >/dev/null && command -v chromedriver >/dev/null; then :; \
+	@if [ -n "$$PATHFOLLOW_NO_APT" ] && [ "$$PATHFOLLOW_NO_APT" != 0 ]; then \
+	  command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+	  echo "pathfollow: PATHFOLLOW_NO_APT is set: not installing $(APT_PACKAGES); the replay's browser tests will be skipped"; \
+	elif command -v chromium >/dev/null && command -v chromedriver >/dev/null; then :; \
 	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	  apt-get install -y -q chromium chromium-driver >/dev/null 2>&1 || \
-	  { apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium chromium-driver >/dev/null 2>&1; } || \
-	  echo "pathfollow: could not install chromium and chromium-driver; browser tests will be skipped"; \
-	else echo "pathfollow: no chromium and not root; browser tests will be skipped"; fi
+	  echo "pathfollow: installing $(APT_PACKAGES) with apt-get, for the replay's browser tests (PATHFOLLOW_NO_APT=1 skips this)"; \
+	  log=$$(mktemp); \
+	  if apt-get install -y -q $(APT_PACKAGES) >"$$log" 2>&1 || \
+	     { apt-get update -q >>"$$log" 2>&1 && apt-get install -y -q $(APT_PACKAGES) >>"$$log" 2>&1; }; then \
+	    rm -f "$$log"; \
+	  else \
+	    grep -E '^(E|Err|W):' "$$log" >&2 || tail -n 20 "$$log" >&2; rm -f "$$log"; \
+	    echo "pathfollow: could not install $(APT_PACKAGES) (apt-get's messages above); the replay's browser tests will be skipped" >&2; \
+	  fi; \
+	else echo "pathfollow: no chromium and not root: not installing $(APT_PACKAGES); the replay's browser tests will be skipped"; fi
 
 test: install browser
 	$(PY) -m pytest -q -n auto

@@ -2,7 +2,8 @@
 and the page works in a real headless browser (Debian's chromium, driven by selenium).
 
 The browser tests need /usr/bin/chromium and /usr/bin/chromedriver, which `make test`
-installs when it can; where they are missing the tests are skipped and say why.
+installs when it can (as root, with apt-get, unless PATHFOLLOW_NO_APT=1); where they are
+missing the tests are skipped and say why.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import json
 import os
 import re
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -101,6 +102,27 @@ def test_a_long_squad_episode_with_90_boids_stays_under_2_mb(tmp_path: Path) -> 
 # ---------------------------------------------------------------- in the browser
 
 
+def no_browser_reason(missing: list[str], environ: Mapping[str, str]) -> str:
+    """Why the browser tests skip: what is missing, and how `make test` would get it."""
+    if environ.get("PATHFOLLOW_NO_APT", "0") not in ("", "0"):
+        how = "PATHFOLLOW_NO_APT is set, so make test did not install them"
+    else:
+        how = "make test installs them as root with apt-get unless PATHFOLLOW_NO_APT=1"
+    return (
+        f"no {' or '.join(missing)}: the browser tests need Debian's chromium and "
+        f"chromium-driver ({how})"
+    )
+
+
+def test_the_skip_reason_says_how_to_get_the_browser() -> None:
+    missing = ["/usr/bin/chromium"]
+    assert no_browser_reason(missing, {"PATHFOLLOW_NO_APT": "1"}) == (
+        "no /usr/bin/chromium: the browser tests need Debian's chromium and chromium-driver "
+        "(PATHFOLLOW_NO_APT is set, so make test did not install them)"
+    )
+    assert "unless PATHFOLLOW_NO_APT=1" in no_browser_reason(missing, {})
+
+
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed")
@@ -108,10 +130,7 @@ def browser() -> Iterator[Any]:
 
     missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
     if missing:
-        pytest.skip(
-            f"no {' or '.join(missing)}: install Debian's chromium and chromium-driver "
-            "(make test does, as root) to run the browser tests"
-        )
+        pytest.skip(no_browser_reason(missing, os.environ))
     options = webdriver.ChromeOptions()
     for flag in (
         "--headless=new",
