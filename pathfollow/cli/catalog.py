@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from pathfollow.base.errors import InputError
 from pathfollow.cli.common import EXIT_BAD_INPUT, EXIT_OK
@@ -31,6 +32,27 @@ def cmd_list(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# suffix -> (what the file is, the commands that take it)
+MOVINGAI_FILES = {
+    ".map": ("a MovingAI map", "run, play, path and import-map (which writes a scenario file)"),
+    ".scen": ("a MovingAI problem list", "bench --scenarios and the --scen of run, play and path"),
+}
+
+
+def refuse_map_files(name: str) -> None:
+    """A MovingAI file given to `check` is bad input that says which files it takes,
+    rather than a TOML parse error."""
+    known = MOVINGAI_FILES.get(Path(name).suffix.lower())
+    if known is not None:
+        kind, commands = known
+        raise InputError.single(
+            name,
+            "<file>",
+            f"is {kind}, not a scenario: check takes scenario .toml files and bundled names "
+            f"(pathfollow list); a {Path(name).suffix.lower()} file is for {commands}",
+        )
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     """Validate each file; with --seed, also draw the world that seed runs (format v1.3
     [vary]) and judge it; with --print, write that world as a plain scenario file."""
@@ -42,6 +64,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for name in args.scenarios:
         try:
+            refuse_map_files(str(name))
             raw = read_toml(resolve_scenario_path(name), str(name))
             scenario = parse_scenario(raw, str(name))
             seed = scenario.seed if args.seed is None else args.seed

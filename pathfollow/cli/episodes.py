@@ -106,7 +106,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(
             f"  path {result.path_length:.2f} units, max penetration {result.max_penetration:.4f}, "
             f"tunnelled {'yes' if result.tunnelled else 'no'}, "
-            f"realtime x{result.realtime_factor:.0f}, "
+            f"realtime x{result.realtime_factor:.3g}, "
             f"decision median {result.decision_ms_median:.4f} ms"
         )
         if result.mode == "follow" and result.follow_in_range is not None:

@@ -59,16 +59,43 @@ def _map_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+class _Version(argparse.Action):
+    """`--version`: prints `pathfollow X.Y.Z` (the installed distribution's version) and
+    exits; the version is looked up only when the flag is given."""
+
+    def __init__(self, option_strings: list[str], dest: str, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, help="print the version and exit")
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            number = version("pathfollow")
+        except PackageNotFoundError:  # run from a source tree that is not installed
+            from pathfollow import __version__ as number
+        print(f"pathfollow {number}")
+        parser.exit(0)
+
+
 # The subcommand registry argparse hands back (a generic only to type checkers).
 _Subcommands: TypeAlias = "argparse._SubParsersAction[_Parser]"
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pathfollow", description=DESCRIPTION)
+    parser.add_argument("--version", action=_Version)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_run(sub)
     check = sub.add_parser("check", help="validate scenario files")
-    check.add_argument("scenarios", nargs="+")
+    check.add_argument(
+        "scenarios", nargs="+", metavar="SCENARIO", help="scenario .toml file or bundled name"
+    )
     check.add_argument(
         "--seed",
         type=_seed,
@@ -143,19 +170,45 @@ def _add_run(sub: _Subcommands) -> None:
 
 def _add_bench(sub: _Subcommands) -> None:
     bench = sub.add_parser("bench", help="benchmark controllers (docs/cli.md, bench)")
-    bench.add_argument("--scenarios", nargs="+", default=None, metavar="FILE")
+    bench.add_argument(
+        "--scenarios",
+        nargs="+",
+        default=None,
+        metavar="FILE",
+        help="scenario files, bundled names, MovingAI .scen files or gen:FAMILY:D "
+        "(default: moving complex)",
+    )
     bench.add_argument(
         "--suite",
         default=None,
         metavar="NAME",
         help="a named set of generated families x difficulties x instances (standard)",
     )
-    bench.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
-    bench.add_argument("--boids", nargs="+", type=_seed, default=None, metavar="N")
-    bench.add_argument("--runs", type=_count_positive, default=None)
+    bench.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers to compare (default: pf dpc astar)",
+    )
+    bench.add_argument(
+        "--boids",
+        nargs="+",
+        type=_seed,
+        default=None,
+        metavar="N",
+        help="flock sizes, each overriding flock.count (default: 70 90)",
+    )
+    bench.add_argument(
+        "--runs", type=_count_positive, default=None, help="seeds per cell (default 100)"
+    )
     bench.add_argument("--seed", type=_seed, default=None, help="first seed (default 0)")
     bench.add_argument(
-        "--latency", choices=("ideal", "charged"), default=None, help="default: ideal"
+        "--latency",
+        choices=("ideal", "charged"),
+        default=None,
+        help="charged: each decision's measured wall time passes as simulated time, the "
+        "previous command held meanwhile (default: ideal)",
     )
     bench.add_argument(
         "--jobs",
@@ -168,9 +221,16 @@ def _add_bench(sub: _Subcommands) -> None:
         choices=("reach", "follow"),
         help="every scenario in this mode (default: each scenario's [scenario] mode)",
     )
-    bench.add_argument("--executor", choices=("local", "dask"), default="local")
+    bench.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="run episodes in local worker processes or on a Dask cluster (default: local)",
+    )
     bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
-    bench.add_argument("--out", type=Path, default=None, help="default: out/bench")
+    bench.add_argument(
+        "--out", type=Path, default=None, help="output directory (default: out/bench)"
+    )
     bench.add_argument(
         "--resume",
         type=Path,
@@ -205,9 +265,17 @@ def _add_bench(sub: _Subcommands) -> None:
 
 def _add_stress(sub: _Subcommands) -> None:
     stress = sub.add_parser("stress", help="random worlds, every controller, failure counts")
-    stress.add_argument("--episodes", type=_count_positive, default=200)
+    stress.add_argument(
+        "--episodes", type=_count_positive, default=200, help="episodes in total (default 200)"
+    )
     stress.add_argument("--seed", type=_seed, default=0, help="world k is drawn from [S, k]")
-    stress.add_argument("--controllers", nargs="+", default=None, metavar="NAME")
+    stress.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers, each run on every world in turn (default: every available one)",
+    )
     stress.add_argument("--out", type=Path, help="save each failing world here as a scenario")
     stress.add_argument("--json", action="store_true", help="print the counts as one object")
 
@@ -217,8 +285,19 @@ def _add_play(sub: _Subcommands) -> None:
     play.add_argument("scenario", help="scenario file, bundled name or MovingAI .map")
     play.add_argument("--controller", help="controller name (see `pathfollow list`)")
     play.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
-    play.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    play.add_argument("--scale", type=_positive_float, default=DEFAULT_SCALE)
+    play.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key by dotted path (repeatable)",
+    )
+    play.add_argument(
+        "--scale",
+        type=_positive_float,
+        default=DEFAULT_SCALE,
+        help=f"pixels per world unit (default {DEFAULT_SCALE:g})",
+    )
     play.add_argument("--fps", type=_positive_float, default=60.0, help="window frame rate")
     play.add_argument(
         "--screenshots",
