@@ -454,3 +454,11 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     if r.problems:
         raise ScenarioError(r.problems)
     return scenario
+
+
+def follower_keys(raw: dict[str, Any]) -> list[str]:
+    """The key of each follower of a file's tables: `follower`, or `followers[i]`."""
+    if "follower" in raw:
+        return ["follower"]
+    followers = raw.get("followers")
+    return [f"followers[{i}]" for i in range(len(followers) if isinstance(followers, list) else 0)]
