@@ -149,7 +149,39 @@ def build_parser() -> argparse.ArgumentParser:
     _add_play(sub)
     _add_maps(sub)
     _add_generate(sub)
+    for command in sub.choices.values():
+        for action in command._actions:
+            flag = next(iter(action.option_strings[-1:]), "")
+            if action.metavar is None and action.nargs != 0 and flag in METAVARS:
+                action.metavar = METAVARS[flag]
     return parser
+
+
+# How --help and the synopses name each flag's value (where argparse's default, the
+# flag's name in capitals, says less).
+METAVARS = {
+    "--controller": "NAME",
+    "--seed": "N",
+    "--boids": "N",
+    "--time-limit": "S",
+    "--gif": "PATH",
+    "--html": "PATH",
+    "--frames": "DIR",
+    "--trace": "PATH",
+    "--fps": "F",
+    "--scale": "PX",
+    "--scen": "FILE.scen",
+    "--index": "I",
+    "--cell": "SIZE",
+    "--runs": "N",
+    "--jobs": "N",
+    "--scheduler": "ADDR",
+    "--out": "DIR",
+    "--episodes": "N",
+    "--screenshots": "DIR",
+    "--difficulty": "D",
+    "--output": "OUT.toml",
+}
 
 
 def _add_run(sub: _Subcommands) -> None:
