@@ -145,7 +145,7 @@ def test_a_new_bench_over_an_earlier_one_is_refused_and_force_replaces_it(
     (out / "replays" / "old-direct-b10-ideal-seed0.html").write_text("old replay")
     (out / "replays" / "mine.txt").write_text("the user's")
     (out / "notes.txt").write_text("the user's")
-    (out / ".summary.json.0123abcd.tmp").write_text("a killed write")
+    (out / ".summary.json.4194305.0123abcd.tmp").write_text("a killed write")
 
     again = cli(*small([str(short)], out, "--runs", "1"))
     assert again.returncode == 2
@@ -159,7 +159,7 @@ def test_a_new_bench_over_an_earlier_one_is_refused_and_force_replaces_it(
     assert forced.returncode == 0, forced.stderr
     assert len(bench.read_results(out / "results.csv")) == 2
     assert not (out / "report.html").exists()
-    assert not (out / ".summary.json.0123abcd.tmp").exists()
+    assert not (out / ".summary.json.4194305.0123abcd.tmp").exists()
     assert sorted(p.name for p in (out / "replays").iterdir()) == ["mine.txt"]
     assert (out / "notes.txt").read_text() == "the user's"
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []  # no lock left

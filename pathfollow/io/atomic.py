@@ -35,6 +35,12 @@ def temp_name(name: str) -> str:
     return f".{name}.{os.getpid()}.{secrets.token_hex(_TOKEN_HEX // 2)}.tmp"
 
 
+def temp_target(filename: str) -> str | None:
+    """The name of the file whose temporary sibling `filename` is, or None."""
+    m = _TEMP.fullmatch(filename)
+    return None if m is None else m["name"]
+
+
 def temp_name_extra() -> int:
     """Bytes the temporary name adds to a file's name in this process."""
     return len(os.fsencode(temp_name("")))

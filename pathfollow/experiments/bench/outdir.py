@@ -16,15 +16,18 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
 from pathfollow.base.errors import InputError
 from pathfollow.experiments.bench.planning import MANIFEST
+from pathfollow.io.atomic import temp_target
 
 LOCK = ".bench.lock"
+RELEASE_WAIT_S = 5.0  # s: how long a lock its dead holder left may take to be released
+RELEASE_POLL_S = 0.05  # s between tries meanwhile
 RESULTS = "results.csv"
 REPORT = "report.html"  # bench --html (viz.bench_report)
 REPLAYS = "replays"  # bench --html: the directory of replay files
@@ -40,8 +43,6 @@ OUTPUTS = (
     REPORT,
 )
 
-# io.atomic's temporary sibling of an output: .NAME.XXXXXXXX.tmp
-_TEMPORARY = re.compile(rf"\.({'|'.join(map(re.escape, OUTPUTS))})\.[0-9a-f]{{8}}\.tmp")
 
 _held: dict[str, int] = {}  # directories this process holds locked: how many times
 
@@ -78,6 +79,7 @@ def locked(out: Path) -> Iterator[None]:
 
 def _acquire(out: Path) -> int:
     path = out / LOCK
+    deadline = time.monotonic() + RELEASE_WAIT_S
     while True:
         try:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
@@ -91,6 +93,12 @@ def _acquire(out: Path) -> int:
         if not _try_lock(fd):
             holder = _holder(fd)
             os.close(fd)
+            if _gone(holder) and time.monotonic() < deadline:
+                # The holder has died: the kernel releases a dead process's locks when
+                # its last open file is put, which can lag its exit a little (the last
+                # close of an exiting task is deferred to a work queue).
+                time.sleep(RELEASE_POLL_S)
+                continue
             raise InputError.single(
                 str(out),
                 None,
@@ -114,6 +122,19 @@ def _acquire(out: Path) -> int:
                 str(path), None, f"cannot write the lock file: {exc.strerror}"
             ) from None
         return fd
+
+
+def _gone(holder: str) -> bool:
+    """The lock file names a process that no longer exists (on POSIX systems)."""
+    if not holder.isdigit() or sys.platform == "win32":
+        return False
+    try:
+        os.kill(int(holder), 0)
+    except ProcessLookupError:
+        return True
+    except OSError:  # it exists (another user's, say)
+        return False
+    return False
 
 
 def _holder(fd: int) -> str:
@@ -157,7 +178,7 @@ def _replay_files(out: Path) -> Iterator[Path]:
     folder = out / REPLAYS
     if folder.is_dir():
         for file in folder.iterdir():
-            if file.suffix == ".html" or re.fullmatch(r"\..+\.html\.[0-9a-f]{8}\.tmp", file.name):
+            if file.suffix == ".html" or (temp_target(file.name) or "").endswith(".html"):
                 yield file
 
 
@@ -183,7 +204,7 @@ def clear(out: Path) -> None:
     """Remove every bench output of `out` (`OUTPUTS`, the replays, their temporary
     siblings); the lock file and any other file stay."""
     doomed = [out / name for name in OUTPUTS]
-    doomed += [f for f in out.glob(".*.tmp") if _TEMPORARY.fullmatch(f.name)]
+    doomed += [f for f in out.glob(".*.tmp") if temp_target(f.name) in OUTPUTS]
     doomed += list(_replay_files(out))
     for file in doomed:
         try:
