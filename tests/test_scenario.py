@@ -1112,3 +1112,32 @@ def test_no_other_exception_escapes(raw: Any) -> None:
         assert all(str(p).startswith("odd.toml: ") for p in exc.problems)
     else:
         assert isinstance(result, Scenario)
+
+
+def test_a_big_polygon_s_width_is_the_loop_s_to_the_bit() -> None:
+    """min_half_width takes big polygons with numpy: the same value as the plain loop."""
+    from pathfollow.model import substeps
+
+    def loop(vertices: tuple[tuple[float, float], ...]) -> float:
+        best, n = math.inf, len(vertices)
+        for i in range(n):
+            (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
+            length = math.hypot(bx - ax, by - ay)
+            if length > 0.0:
+                spread = max(
+                    abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length
+                    for vx, vy in vertices
+                )
+                best = min(best, spread)
+        return best / 2.0
+
+    for n, rx, ry, phase in ((64, 5.0, 0.3, 0.1), (300, 0.02, 7.0, 1.3), (1000, 3.0, 3.0, 2.0)):
+        pts = tuple(
+            (
+                20 + rx * math.cos(phase + 2 * math.pi * k / n),
+                20 + ry * math.sin(phase + 2 * math.pi * k / n),
+            )
+            for k in range(n)
+        )
+        assert n >= substeps.VECTORISE_FROM
+        assert substeps.min_half_width(pts) == loop(pts)

@@ -29,18 +29,35 @@ BOUNDARY_RADIUS = 1.0  # units: half-thickness of the implicit boundary walls
 MAX_SUBSTEPS = 4096  # per dt: beyond this a world is refused, not run too coarsely
 
 
+VECTORISE_FROM = 64  # vertices: from here the spread of each edge is taken with numpy
+
+
 def min_half_width(vertices: tuple[Vec, ...]) -> float:
-    """Half the minimum width of a convex polygon (min over edges of the vertex spread)."""
-    best = math.inf
+    """Half the minimum width of a convex polygon (min over edges of the vertex spread).
+
+    Each edge's spread is the largest distance of a vertex from the edge's line. A big
+    polygon (a 10,000-point circle) takes it with numpy, one array operation per edge:
+    the same IEEE operations in the same order per vertex, so the same value to the bit
+    as the loop, in milliseconds instead of a minute."""
     n = len(vertices)
+    if n >= VECTORISE_FROM:
+        import numpy as np  # only here: the model stays light for small files
+
+        xs = np.array([v[0] for v in vertices], dtype=np.float64)
+        ys = np.array([v[1] for v in vertices], dtype=np.float64)
+    best = math.inf
     for i in range(n):
         (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
         length = math.hypot(bx - ax, by - ay)
         if length <= 0.0:
             continue
-        spread = max(
-            abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
-        )
+        if n >= VECTORISE_FROM:
+            cross = np.abs((bx - ax) * (ys - ay) - (by - ay) * (xs - ax))
+            spread = float(np.max(cross)) / length
+        else:
+            spread = max(
+                abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
+            )
         best = min(best, spread)
     return best / 2.0
 
