@@ -76,7 +76,14 @@ def test_run_json_loads_no_drawing_and_only_its_controller() -> None:
     heavy = set(report["heavy"])
     assert heavy.isdisjoint({"matplotlib", "pygame", "PIL"}), heavy
     assert {"numba", "pymunk"} <= heavy  # the simulation itself, or the probe is broken
-    assert report["controllers"] == ["avoidance", "base", "intercept", "potential", "recovery"]
+    assert report["controllers"] == [
+        "avoidance",
+        "base",
+        "intercept",
+        "potential",
+        "recovery",
+        "shuttle",
+    ]
 
 
 def random_problems(count: int, seed: int) -> list[tuple[np.ndarray, int, int]]:

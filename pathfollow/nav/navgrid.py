@@ -48,6 +48,7 @@ the follower radius.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numba
 import numpy as np
@@ -383,15 +384,27 @@ class WorldGrid:
             static_free = static_grid(scenario, cell, clearance).free
         self.static_free = static_free.reshape(self.cx.shape)
 
-    def grid(self, obstacle_positions: list[Vec], include: list[bool] | None = None) -> Grid:
+    def grid(
+        self,
+        obstacle_positions: list[Vec],
+        include: list[bool] | None = None,
+        sweeps: Sequence[tuple[int, Vec, Vec]] = (),
+    ) -> Grid:
         """The grid with the moving obstacles at `obstacle_positions` marked blocked
-        (only those whose `include` flag is set, when given)."""
+        (only those whose `include` flag is set, when given), and each of `sweeps`,
+        (obstacle k, a, b): the cells obstacle k covers anywhere from a to b."""
         free = self.static_free.copy()
         for k, (ob, (ox, oy)) in enumerate(
             zip(self.scenario.obstacles, obstacle_positions, strict=True)
         ):
             if include is None or include[k]:
                 self._block(free, ob.shape, ox, oy)
+        for k, a, b in sweeps:  # its footprint placed every half cell along a-b
+            shape = self.scenario.obstacles[k].shape
+            n = max(1, math.ceil(math.dist(a, b) / (0.5 * self.cell)))
+            for j in range(n + 1):
+                w = j / n
+                self._block(free, shape, a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]))
         return Grid(free, self.cell)
 
     def _block(self, free: np.ndarray, shape: BoxShape | CircleShape, ox: float, oy: float) -> None:

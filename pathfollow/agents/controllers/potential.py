@@ -55,6 +55,19 @@ ablation in docs/pf.md:
    it meets the player if both keep their velocities (intercept.py; lead pursuit,
    capped at `LEAD_S` ahead) rather than for where the player is now, which draws a
    pursuit curve behind a player walking across its way.
+9. `gate_timing`: moving obstacles that shuttle back and forth on a line are learnt
+   from what the follower observes, their positions and velocities over time
+   (shuttle.py; never the scenario's scripts). Where a slow shuttle's footprint forces
+   the live field (6) onto a detour, the detour is weighed against waiting: the wait
+   is the first time at which, with the shuttles where their observed motion puts
+   them then, the route is no longer than the open one, and waiting wins when it plus
+   that route is quicker than the detour. A shuttle whose end of travel touches the
+   walls is a gate (it shuts a door): inside its sweep with the gate coming at it, and
+   not outrunning it, the follower steps out of the sweep sideways and goes on once the
+   gate has passed. A progress watchdog counts the stalls (5) beside each sweep; after
+   `WATCH_STALLS` of them that sweep is blocked in the live field for `COSTLY_S`, so
+   another door is tried, and not given up again before then (no back and forth
+   between two doors).
 7. `home_step`: when no point of the downhill path is in sight (the follower
 pressed against a wall end closer than its clearance, where every swept test hits),
 the home step (`recovery.home_step`) back to its own cell's centre stands in for it, so
@@ -78,6 +91,11 @@ from pathfollow.agents.controllers.avoidance import (
 from pathfollow.agents.controllers.base import agent_points, agent_velocity, seek
 from pathfollow.agents.controllers.intercept import intercept_point
 from pathfollow.agents.controllers.recovery import StallWatch, home_step, visible_path_point
+from pathfollow.agents.controllers.shuttle import (
+    ShuttleTracker,
+    step_aside,
+    threatening_shuttle,
+)
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
@@ -91,6 +109,16 @@ SENSE_RANGE = 6.0  # units beyond an obstacle's extent at which it is considered
 HEADINGS = 48  # sampled directions for the velocity-obstacle check
 LIVE_REFRESH_S = 0.25  # s between recomputations of the live cost-to-go (pf)
 LINGER_SPEED = 0.25  # of max_speed: slower obstacles are blocked in the live field
+CROSSING_HORIZON_S = 2.0  # s of the follower's way checked against a gate's motion
+CROSSING_MARGIN = 0.05  # units kept from a gate's bounding circle
+GATE_TOUCH = 0.3  # units: a shuttle whose end comes this near the walls shuts a door
+STEP_ASIDE = 0.6  # units of a step out of a sweep that must be clear of walls
+WAIT_STEP_S = 0.5  # s between the waits tried against a detour
+MAX_WAIT_S = 10.0  # s: the longest wait weighed against a detour
+DETOUR_SLACK = 4.0  # units: a route at most this much longer goes round the shuttle
+WATCH_RANGE = 1.5  # units beyond a sweep within which a stall counts against it
+WATCH_STALLS = 4  # stalls beside one sweep before its way is made costly
+COSTLY_S = 20.0  # s a costly sweep stays blocked in the live field
 
 
 @dataclass(frozen=True)
@@ -105,6 +133,7 @@ class PfOptions:
     live_field: bool = True  # the cost-to-go sees slow obstacles' current footprints
     home_step: bool = True  # nothing in sight: step back to the cell centre
     intercept: bool = True  # a walking player in sight: head for where it will be
+    gate_timing: bool = True  # learn shuttling gates: wait or detour, step aside, watchdog
 
 
 PAPER = PfOptions(
@@ -116,6 +145,7 @@ PAPER = PfOptions(
     live_field=False,
     home_step=False,
     intercept=False,
+    gate_timing=False,
 )
 
 
@@ -161,6 +191,15 @@ class PotentialFieldController:
                 offsets.append((dx, dy))
                 disc_reach.append(r + self.radius + AVOID_MARGIN)
         self.obstacle_reach = reach
+        self.shuttles: ShuttleTracker | None = None
+        if self.options.gate_timing and scenario.obstacles:
+            self.shuttles = ShuttleTracker(len(scenario.obstacles))
+        self.shuttle_reach = [r - AVOID_MARGIN + CROSSING_MARGIN for r in reach]  # units
+        self.gate_flags = [False] * len(scenario.obstacles)  # `_gates`, once known
+        self.gate_settled = [False] * len(scenario.obstacles)  # both its ends judged
+        self.pieces = [piece for _, piece in scenario.wall_pieces()]  # the static walls
+        self.stalls_at: dict[int, int] = {}  # shuttle -> stalls beside its sweep
+        self.costly_until: dict[int, float] = {}  # shuttle -> s: its sweep is avoided
         self.disc_owner = np.array(owner, dtype=np.intp)
         self.disc_offset = np.array(offsets, dtype=np.float64).reshape(-1, 2)
         self.disc_reach = np.array(disc_reach, dtype=np.float64)
@@ -207,11 +246,15 @@ class PotentialFieldController:
                 self._update_boid_waypoint(obs, world, f, p)
             target = self.waypoint if self.waypoint is not None else p
         velocity = self._attraction(f, target)
+        if self.shuttles is not None:
+            self.shuttles.observe(obs.obstacles, obs.obstacle_velocities)
+            velocity = self._time_crossing(world, f, target, velocity)
         if self.options.avoid_moving and obs.obstacles.shape[0]:
             velocity = self._avoid_moving(obs, world, f, velocity)
         if self.options.stall_recovery and self.stall.update(t, math.dist(f, p)):
             self.waypoint = None
             self.next_review = t
+            self._watch_gates(f, t)
         self.command = velocity
         return velocity
 
@@ -263,9 +306,55 @@ class PotentialFieldController:
         if t >= self.next_refresh:
             self.next_refresh = t + LIVE_REFRESH_S
             positions = [(float(x), float(y)) for x, y in obs.obstacles.tolist()]
-            live.restrict(self.footprints.grid(positions, self._lingering(obs)).free)
+            lingering = self._lingering(obs)
+            costly = self._costly_sweeps(t)
+            live.restrict(self.footprints.grid(positions, lingering, costly).free)
+            live.to(p)
+            if self.shuttles is not None:
+                self._wait_or_detour(obs, f, p, positions, lingering, costly)
         live.to(p)
         return live if live.reachable_from(f) else self.nav
+
+    def _wait_or_detour(
+        self,
+        obs: Observation,
+        f: Vec,
+        p: Vec,
+        positions: list[Vec],
+        lingering: list[bool],
+        costly: list[tuple[int, Vec, Vec]],
+    ) -> None:
+        """Where a slow shuttle's footprint forces the live field onto a detour, weigh
+        the detour against waiting for the shuttle to move on: the wait is the first
+        time (every WAIT_STEP_S up to MAX_WAIT_S) at which, with the shuttles where
+        their observed motion puts them then, the route is no longer than the static
+        one. Waiting is chosen when it plus that route is quicker than the detour:
+        the live field then plans with the shuttles at that time (the follower goes
+        to the near door; the velocity-obstacle check keeps it off the shuttle)."""
+        live, nav, tracker = self.live, self.nav, self.shuttles
+        assert live is not None and nav is not None and tracker is not None
+        movers = [i for i, slow in enumerate(lingering) if slow and tracker.is_shuttle(i)]
+        if not movers or not live.reachable_from(f):
+            return
+        nav.to(p)
+        direct = _route_cost(nav, f)  # units: the route with no moving obstacle in the way
+        detour = _route_cost(live, f)
+        if not math.isfinite(direct) or detour <= direct + DETOUR_SLACK:
+            return
+        trial = nav.copy()
+        for k in range(1, int(MAX_WAIT_S / WAIT_STEP_S) + 1):
+            wait = k * WAIT_STEP_S
+            if wait * self.max_speed + direct >= detour - DETOUR_SLACK:
+                return  # waiting can no longer beat the detour
+            later = list(positions)
+            for i in movers:
+                x, y = tracker.position_at(i, np.array([wait]))[0].tolist()
+                later[i] = (x, y)
+            trial.restrict(self.footprints.grid(later, lingering, costly).free)
+            trial.to(p)
+            if trial.reachable_from(f) and _route_cost(trial, f) <= direct + DETOUR_SLACK:
+                live.restrict(trial.free)
+                return
 
     def _lingering(self, obs: Observation) -> list[bool]:
         """Which obstacles to plan around as if they stood still: those slower than
@@ -349,6 +438,72 @@ class PotentialFieldController:
         result: np.ndarray = score + 1e-3 * beta  # the paper's angle breaks ties
         return result
 
+    # shuttling gates ------------------------------------------------------------
+
+    def _time_crossing(self, world: Sensing, f: Vec, target: Vec, velocity: Vec) -> Vec:
+        """Wait clear of a gate's sweep while the gate comes (shuttle.py): inside the
+        sweep with a gate coming at it that it does not outrun, the follower steps out
+        of the sweep sideways, where it can (clear of walls); once the gate has passed
+        the threat is gone and its velocity stands again, so it crosses as the way
+        opens. Elsewhere the velocity stands (the velocity-obstacle check steers)."""
+        tracker = self.shuttles
+        assert tracker is not None
+        duration = min(CROSSING_HORIZON_S, math.dist(f, target) / self.max_speed)
+        gates = self._gates(tracker)
+        i = threatening_shuttle(tracker, f, velocity, duration, self.shuttle_reach, gates)
+        if i is None:
+            return velocity
+        for side in step_aside(tracker, i, f):
+            out = (f[0] + side[0] * STEP_ASIDE, f[1] + side[1] * STEP_ASIDE)
+            if world.clear_path(f, out):
+                return (side[0] * self.max_speed, side[1] * self.max_speed)
+        return velocity
+
+    def _gates(self, tracker: ShuttleTracker) -> list[bool]:
+        """Which shuttles are gates: at an end of its travel it has been seen to turn
+        at, the obstacle touches the static walls (within GATE_TOUCH), as a gate that
+        rolls into its door does; a shuttle whose ends lie in the open sweeps a lane."""
+        gates, settled = self.gate_flags, self.gate_settled
+        for i, known in enumerate(gates):
+            if known or settled[i] or not tracker.is_shuttle(i) or not tracker.known_ends(i):
+                continue
+            touch = self.obstacle_reach[i] - self.radius - AVOID_MARGIN + GATE_TOUCH
+            for end in tracker.ends(i):
+                if any(piece.distance_to_segment(end, end) <= touch for piece in self.pieces):
+                    gates[i] = True
+            settled[i] = tracker.known_ends(i) == 2  # both ends judged: final
+        return gates
+
+    def _watch_gates(self, f: Vec, t: float) -> None:
+        """A stall beside a shuttle's sweep, again and again: make that way costly for
+        a while (the live field then blocks the whole sweep) so another way is tried."""
+        tracker = self.shuttles
+        if tracker is None:
+            return
+        near = [
+            i
+            for i in range(len(tracker.tracks))
+            if tracker.sweep(i) is not None
+            and tracker.sweep_distance(i, f) < self.shuttle_reach[i] + WATCH_RANGE
+        ]
+        for i in near:
+            self.stalls_at[i] = self.stalls_at.get(i, 0) + 1
+            if self.stalls_at[i] >= WATCH_STALLS and self.costly_until.get(i, -1.0) < t:
+                self.costly_until[i] = t + COSTLY_S
+                self.stalls_at[i] = 0
+                self.next_refresh = t  # re-plan now
+
+    def _costly_sweeps(self, t: float) -> list[tuple[int, Vec, Vec]]:
+        """The sweeps the watchdog has made costly, as (obstacle, one end, other end)."""
+        tracker = self.shuttles
+        found = []
+        if tracker is not None:
+            for i, until in self.costly_until.items():
+                ends = tracker.sweep(i)
+                if until > t and ends is not None:
+                    found.append((i, *ends))
+        return found
+
     # moving obstacles -----------------------------------------------------------
 
     def _avoid_moving(self, obs: Observation, world: Sensing, f: Vec, desired: Vec) -> Vec:
@@ -385,3 +540,10 @@ class PotentialFieldController:
             if (v[0] == 0.0 and v[1] == 0.0) or world.clear_path(f, ahead):
                 return v
         return desired
+
+
+def _route_cost(field: NavigationField, f: Vec) -> float:
+    """Units from f to the field's goal: to its nearest free cell, then the field's
+    cost-to-go from there (f may stand inside a blocked footprint's margin)."""
+    cell = field.nearest_free(f)
+    return float(field.dist[cell]) + math.dist(f, field.centre(cell))
