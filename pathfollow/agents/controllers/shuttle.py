@@ -170,18 +170,6 @@ class ShuttleTracker:
         )
 
 
-def sweep_distances(tracker: ShuttleTracker, i: int, points: np.ndarray) -> np.ndarray:
-    """`sweep_distance` of each of `points` (K, 2), units."""
-    track = tracker.tracks[i]
-    assert track.origin is not None and track.axis is not None
-    low, high = tracker.region(track)
-    ox, oy = track.origin
-    ux, uy = track.axis
-    s = np.clip((points[:, 0] - ox) * ux + (points[:, 1] - oy) * uy, low, high)
-    result: np.ndarray = np.hypot(points[:, 0] - (ox + s * ux), points[:, 1] - (oy + s * uy))
-    return result
-
-
 def threatening_shuttle(
     tracker: ShuttleTracker,
     start: Vec,
