@@ -23,6 +23,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Final
 
+from pathfollow.base.processes import process_alive
+
 _TOKEN_HEX: Final = 8
 _TEMP: Final = re.compile(r"\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[0-9a-f]{8}\.tmp")
 # directory -> target name -> the temporary names of it found at this process's first
@@ -44,16 +46,6 @@ def temp_target(filename: str) -> str | None:
 def temp_name_extra() -> int:
     """Bytes the temporary name adds to a file's name in this process."""
     return len(os.fsencode(temp_name("")))
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (OSError, OverflowError):
-        return True  # another user's process, or not ours to judge: keep its file
-    return True
 
 
 def remove_stale_temps(target: str | Path) -> list[Path]:
@@ -78,7 +70,7 @@ def remove_stale_temps(target: str | Path) -> list[Path]:
         _found[key] = found
     removed = []
     for name, pid in found.pop(target.name, []):
-        if pid == os.getpid() or _alive(pid):
+        if pid == os.getpid() or process_alive(pid):
             continue
         path = parent / name
         with contextlib.suppress(OSError):

@@ -24,6 +24,7 @@ from typing import Any
 from pathfollow.agents.flock import use_threads
 from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
+from pathfollow.base.processes import process_alive
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments.bench.planning import Job, scenario_for
 from pathfollow.experiments.difficulty import difficulty
@@ -140,19 +141,9 @@ def _watch_parent(parent: int) -> None:
     """End this worker once its parent is gone: it is then adopted (a new parent id),
     or, when a fork server started it, the bench process `parent` no longer exists."""
     first = os.getppid()
-    while os.getppid() == first and (first == parent or _alive(parent)):
+    while os.getppid() == first and (first == parent or process_alive(parent)):
         time.sleep(PARENT_CHECK_S)
     os._exit(1)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # it exists, as another user's
-        return True
-    return True
 
 
 def run_jobs(

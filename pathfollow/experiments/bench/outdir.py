@@ -22,6 +22,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from pathfollow.base.errors import InputError
+from pathfollow.base.processes import process_alive
 from pathfollow.experiments.bench.planning import MANIFEST
 from pathfollow.io.atomic import temp_target
 
@@ -125,16 +126,8 @@ def _acquire(out: Path) -> int:
 
 
 def _gone(holder: str) -> bool:
-    """The lock file names a process that no longer exists (on POSIX systems)."""
-    if not holder.isdigit() or sys.platform == "win32":
-        return False
-    try:
-        os.kill(int(holder), 0)
-    except ProcessLookupError:
-        return True
-    except OSError:  # it exists (another user's, say)
-        return False
-    return False
+    """The lock file names a process that no longer exists."""
+    return holder.isdigit() and not process_alive(int(holder))
 
 
 def _holder(fd: int) -> str:
