@@ -111,9 +111,9 @@ class ShuttleTracker:
         """Shuttle i is heading towards p along its line (p is ahead of it) and a body
         at p moving at `velocity` does not outrun it along the line."""
         track = self.tracks[i]
-        assert track.origin is not None and track.axis is not None
+        assert track.axis is not None
         ux, uy = track.axis
-        ahead = (p[0] - track.origin[0]) * ux + (p[1] - track.origin[1]) * uy - track.s
+        ahead = _along(track, p) - track.s
         away = (velocity[0] * ux + velocity[1] * uy) * track.heading  # units/s
         return ahead * track.heading > 0.0 and away < track.speed
 
@@ -137,37 +137,37 @@ class ShuttleTracker:
     def sweep_distance(self, i: int, p: Vec) -> float:
         """Units from p to the part of its line shuttle i covers (`region`)."""
         track = self.tracks[i]
-        assert track.origin is not None and track.axis is not None
         low, high = self.region(track)
-        ox, oy = track.origin
-        ux, uy = track.axis
-        s = min(max((p[0] - ox) * ux + (p[1] - oy) * uy, low), high)
-        return math.dist(p, (ox + s * ux, oy + s * uy))
+        return math.dist(p, _point(track, min(max(_along(track, p), low), high)))
 
     def ends(self, i: int) -> list[Vec]:
         """The ends of shuttle i's travel it has been seen to turn back at."""
         track = self.tracks[i]
         if track.origin is None or track.axis is None:
             return []
-        ox, oy = track.origin
-        ux, uy = track.axis
-        found = [
-            s for s, known in ((track.low, track.low_end), (track.high, track.high_end)) if known
-        ]
-        return [(ox + s * ux, oy + s * uy) for s in found]
+        known = ((track.low, track.low_end), (track.high, track.high_end))
+        return [_point(track, s) for s, turned in known if turned]
 
     def sweep(self, i: int) -> tuple[Vec, Vec] | None:
         """The two ends of shuttle i's travel, once it has turned back at both."""
-        track = self.tracks[i]
-        if not (track.low_end and track.high_end) or track.axis is None:
-            return None
-        assert track.origin is not None
-        ox, oy = track.origin
-        ux, uy = track.axis
-        return (ox + track.low * ux, oy + track.low * uy), (
-            ox + track.high * ux,
-            oy + track.high * uy,
-        )
+        ends = self.ends(i)
+        return (ends[0], ends[1]) if len(ends) == 2 else None
+
+
+def _along(track: _Track, p: Vec) -> float:
+    """Units along the track's line from its origin to p's projection on it."""
+    assert track.origin is not None and track.axis is not None
+    ox, oy = track.origin
+    ux, uy = track.axis
+    return (p[0] - ox) * ux + (p[1] - oy) * uy
+
+
+def _point(track: _Track, s: float) -> Vec:
+    """The point `s` units along the track's line from its origin."""
+    assert track.origin is not None and track.axis is not None
+    ox, oy = track.origin
+    ux, uy = track.axis
+    return (ox + s * ux, oy + s * uy)
 
 
 def threatening_shuttle(
