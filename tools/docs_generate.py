@@ -178,6 +178,8 @@ class Page:
             key: value
             for key, value in os.environ.items()
             if not key.startswith(("PATHFOLLOW_", "PYTEST_", "COV_"))
+            # pytest prints its short summary untruncated where these are set (CI)
+            and key not in ("CI", "BUILD_NUMBER")
         }
         self.env.update(
             PATH=f"{bin_dir}{os.pathsep}{self.env.get('PATH', '')}",
