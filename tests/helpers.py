@@ -73,8 +73,8 @@ class GeometrySensing:
         self.queries += 1
         return all(piece.distance_to_segment(a, b) > radius for piece in self.pieces)
 
-    def clear_path(self, a: Vec, b: Vec) -> bool:
-        return self.line_of_sight(a, b, self.radius)
+    def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
+        return self.line_of_sight(a, b, self.radius, obstacles)
 
     def clearance(self, p: Vec) -> float:
         return min((piece.distance_to_segment(p, p) for piece in self.pieces), default=math.inf)

@@ -140,3 +140,73 @@ def test_pf_gets_past_the_gates_that_held_or_turned_it_away(seed: int) -> None:
     assert engine.time_to_target is not None
     assert learnt.time_to_target < 0.8 * without.time_to_target
     assert learnt.time_to_target <= 1.5 * engine.time_to_target
+
+
+RACE = """
+[scenario]
+name = "race"
+size = [20.0, 30.0]
+time_limit = 40.0
+[player]
+position = [5.0, 28.0]
+[follower]
+position = [4.5, 2.0]
+max_speed = 5.0
+radius = 0.5
+[[walls]]
+polyline = [[0.0, 18.0], [3.9, 18.0]]
+thickness = 0.6
+[[walls]]
+polyline = [[6.1, 18.0], [20.0, 18.0]]
+thickness = 0.6
+[[obstacles]]
+circle = { radius = 0.9 }
+path = [[5.0, 10.0], [5.0, 18.0]]
+speed = 1.5
+"""
+
+
+def test_pf_overtakes_a_gate_going_to_its_door_instead_of_trailing_it() -> None:
+    """The only door, and a gate ahead of the follower rolling into it at 1.5 units/s
+    (fast enough to be left to the avoidance): with the gates judged by their motion
+    pf goes round the gate and through the door first, as grid A* does; without, it
+    trails the gate, is shut out and waits a whole cycle (10.4 s against 5.05 s)."""
+    import tomllib
+
+    scenario = parse_scenario(tomllib.loads(RACE), "race.toml")
+    learnt, _ = run_episode(scenario, "pf", 0)
+    blind = PotentialFieldController(dataclasses.replace(PfOptions(), gate_timing=False))
+    without, _ = run_episode(scenario, blind, 0)
+    engine, _ = run_episode(scenario, "astar", 0)
+    times = [r.time_to_target for r in (learnt, without, engine)]
+    assert all(r.reached for r in (learnt, without, engine)), times
+    assert learnt.time_to_target is not None and without.time_to_target is not None
+    assert engine.time_to_target is not None
+    assert learnt.time_to_target <= 1.1 * engine.time_to_target, times
+    assert learnt.time_to_target < 0.7 * without.time_to_target, times
+
+
+def test_planning_sight_is_hidden_by_obstacles_in_the_way_only() -> None:
+    """PlanningSight: the walls always hide the way; a moving obstacle only while it is
+    flagged in the way (the flags are read at every query), and never from inside it."""
+    from pathfollow.agents.controllers.sight import PlanningSight
+    from pathfollow.base.geometry import Vec, point_segment_distance
+
+    from helpers import GeometrySensing, scenario_from
+
+    class WithObstacle(GeometrySensing):  # and an obstacle of reach 1.4 at (20, 30)
+        def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
+            hit = obstacles and point_segment_distance((20.0, 30.0), a, b) < 1.4
+            return not hit and super().clear_path(a, b, obstacles)
+
+    scenario = scenario_from(walls=[{"box": {"center": [20.0, 10.0], "size": [2.0, 6.0]}}])
+    flags = [False]
+    sight = PlanningSight().look(WithObstacle(scenario), np.array([[20.0, 30.0]]), [1.4], flags)
+    across = ((10.0, 30.0), (30.0, 30.0))
+    assert sight.clear_path(*across)
+    flags[0] = True
+    assert not sight.clear_path(*across)
+    assert sight.clear_path(*across, obstacles=False)
+    assert sight.clear_path((20.0, 29.0), (30.0, 30.0))  # from inside its disc
+    assert sight.clear_path((10.0, 31.5), (30.0, 31.5))  # passes 1.5 from its centre
+    assert not sight.clear_path((10.0, 10.0), (30.0, 10.0))  # the wall

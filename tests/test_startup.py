@@ -83,6 +83,7 @@ def test_run_json_loads_no_drawing_and_only_its_controller() -> None:
         "potential",
         "recovery",
         "shuttle",
+        "sight",
     ]
 
 

@@ -122,6 +122,28 @@ def test_line_of_sight() -> None:
     assert world.clearance((10.0, 20.0)) == pytest.approx(9.0)
 
 
+def test_clear_path_can_look_past_moving_obstacles() -> None:
+    """`clear_path(..., obstacles=False)` tests the follower's disc against the walls
+    alone: an obstacle in the way blocks only the full test, a wall blocks both, and
+    both agree with the exact swept-disc test (`line_of_sight` with the radius)."""
+    scenario = scenario_from(
+        walls=[{"box": {"center": [20.0, 10.0], "size": [2.0, 6.0]}}],
+        obstacles=[{"circle": {"radius": 1.0}, "path": [[20.0, 30.0], [20.0, 31.0]], "speed": 0.5}],
+    )
+    world = World(scenario)
+    grow = scenario.followers[0].radius - 0.05
+    past_obstacle = ((10.0, 30.0), (30.0, 30.0))
+    past_wall = ((10.0, 10.0), (30.0, 10.0))
+    grazing = ((10.0, 31.5), (30.0, 31.5))  # 1.5 from the obstacle's centre
+    assert not world.clear_path(*past_obstacle)
+    assert world.clear_path(*past_obstacle, obstacles=False)
+    assert not world.clear_path(*past_wall) and not world.clear_path(*past_wall, obstacles=False)
+    for a, b in (past_obstacle, past_wall, grazing):
+        for obstacles in (True, False):
+            exact = world.line_of_sight(a, b, grow, obstacles)
+            assert world.clear_path(a, b, obstacles=obstacles) is exact
+
+
 def test_direct_chipmunk_calls_agree_with_pymunk_api() -> None:
     """The hot path reads and queries through sim/chipmunk.py, not pymunk's wrappers:
     every value must be the one pymunk's public API gives, bit for bit (positions,

@@ -23,9 +23,9 @@ NO_POINTS.flags.writeable = False
 class Sensing(Protocol):
     """Read-only queries about the world as it is now, for one follower."""
 
-    def clear_path(self, a: Vec, b: Vec) -> bool:
+    def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
         """The follower's disc can move straight from a to b without touching a wall
-        or a moving obstacle (where they are now)."""
+        or a moving obstacle (where they are now; with `obstacles` False, a wall)."""
         ...
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:

@@ -52,6 +52,8 @@ WALL, OBSTACLE, FOLLOWER, PLAYER = 1, 2, 3, 4
 CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
 CAT_QUERY = 0b1000  # the category of clearance queries
 FIRST_CLEARANCE_BIT = 4  # inflated copies for distinct radii take bits 4, 5, ...
+OBSTACLE_COPIES = 1  # the filter group of moving obstacles' inflated copies: a query in
+# this group skips them (`clear_path(..., obstacles=False)`)
 MAX_CLEARANCE_SETS = 28  # distinct follower radii with copies of their own (bits 4-31)
 SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
 WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
@@ -155,15 +157,16 @@ class World:
         self.shape_labels[shape] = label
         self.space.add(shape)
 
-    def _add_clearance(self, make: Grow) -> None:
+    def _add_clearance(self, make: Grow, group: int = 0) -> None:
         """Query-only copies of a solid, one grown by each follower radius in use
         (`make(grow)` builds one): a ray against these is a swept-disc test (Minkowski
-        sum), one cheap `segment_query_first`. Copies of set k carry category bit k."""
+        sum), one cheap `segment_query_first`. Copies of set k carry category bit k;
+        a moving obstacle's copies are in group OBSTACLE_COPIES."""
         for k, grow in enumerate(self.clearance_sets):
             shape = make(grow)
             shape.sensor = True
             shape.filter = pymunk.ShapeFilter(
-                categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
+                group=group, categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
             )
             self.space.add(shape)
 
@@ -211,7 +214,7 @@ class World:
             shape.elasticity = 0.0
             self.shape_labels[shape] = f"obstacles[{i}]"
             self.space.add(body, shape)
-            self._add_clearance(grown)
+            self._add_clearance(grown, group=OBSTACLE_COPIES)
             self.obstacle_scripts.append(script)
             self.obstacle_bodies.append(body)
 
@@ -240,16 +243,18 @@ class World:
         # when the squad has more distinct radii than sets (then an exact swept test).
         self.query_filters: list[pymunk.ShapeFilter | None] = []
         self._query_structs: list[Any] = []  # the same, as Chipmunk structs
+        self._wall_query_structs: list[Any] = []  # the same, skipping moving obstacles
         for f in squad:
             grow = max(0.0, f.radius - CLEARANCE_SLACK)
             k = self.clearance_sets.index(grow) if grow in self.clearance_sets else -1
-            flt = (
-                None
-                if k < 0
-                else pymunk.ShapeFilter(categories=CAT_QUERY, mask=1 << (FIRST_CLEARANCE_BIT + k))
-            )
+            flt = walls = None
+            if k >= 0:
+                bit = 1 << (FIRST_CLEARANCE_BIT + k)
+                flt = pymunk.ShapeFilter(categories=CAT_QUERY, mask=bit)
+                walls = pymunk.ShapeFilter(group=OBSTACLE_COPIES, categories=CAT_QUERY, mask=bit)
             self.query_filters.append(flt)
             self._query_structs.append(None if flt is None else shape_filter(flt))
+            self._wall_query_structs.append(None if walls is None else shape_filter(walls))
 
     def _build_player(self) -> None:
         """The player's kinematic circle at its script's start."""
@@ -561,18 +566,19 @@ class World:
                 return False
         return True
 
-    def clear_path(self, a: Vec, b: Vec, follower: int = 0) -> bool:
+    def clear_path(self, a: Vec, b: Vec, follower: int = 0, obstacles: bool = True) -> bool:
         """True when follower `follower`'s disc can move straight from a to b without
-        touching a wall or a moving obstacle (as they are now). One ray against the
-        copies inflated by its radius.
+        touching a wall or a moving obstacle (as they are now; with `obstacles` False,
+        a wall). One ray against the copies inflated by its radius.
 
         A start already inside an inflated shape (the follower pressed deeper than
         CLEARANCE_SLACK into something) counts as blocked.
         """
-        flt = self._query_structs[follower]
+        structs = self._query_structs if obstacles else self._wall_query_structs
+        flt = structs[follower]
         if flt is None:
             grow = max(0.0, self.scenario.followers[follower].radius - CLEARANCE_SLACK)
-            return self.line_of_sight(a, b, grow)
+            return self.line_of_sight(a, b, grow, obstacles)
         return not self._queries.segment_hits(a, b, 0.0, flt)
 
     def ray_distances(self, origin: Vec, directions: np.ndarray, reach: float) -> np.ndarray:
@@ -604,8 +610,8 @@ class FollowerSensing:
         self._world = world
         self._follower = follower
 
-    def clear_path(self, a: Vec, b: Vec) -> bool:
-        return self._world.clear_path(a, b, self._follower)
+    def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
+        return self._world.clear_path(a, b, self._follower, obstacles)
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
         return self._world.line_of_sight(a, b, radius, obstacles)

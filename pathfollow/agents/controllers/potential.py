@@ -67,7 +67,13 @@ ablation in docs/pf.md:
    gate has passed. A progress watchdog counts the stalls (5) beside each sweep; after
    `WATCH_STALLS` of them that sweep is blocked in the live field for `COSTLY_S`, so
    another door is tried, and not given up again before then (no back and forth
-   between two doors).
+   between two doors). Which moving obstacles the live field plans round is judged
+   by their motion relative to the follower (`_in_the_way`): one the follower has
+   drawn level with, going where the follower goes and slower than it, no longer
+   blocks (it is overtaken, even a slow one); one ahead of the follower moving away
+   from it, slower than it and not across its way, does (it will not clear the way,
+   so the follower goes round it rather than trailing it). Waypoints are then chosen
+   by what those obstacles and the walls hide, not the others (sight.py).
 7. `home_step`: when no point of the downhill path is in sight (the follower
 pressed against a wall end closer than its clearance, where every swept test hits),
 the home step (`recovery.home_step`) back to its own cell's centre stands in for it, so
@@ -92,10 +98,12 @@ from pathfollow.agents.controllers.base import agent_points, agent_velocity, see
 from pathfollow.agents.controllers.intercept import intercept_point
 from pathfollow.agents.controllers.recovery import StallWatch, home_step, visible_path_point
 from pathfollow.agents.controllers.shuttle import (
+    STILL_SPEED,
     ShuttleTracker,
     step_aside,
     threatening_shuttle,
 )
+from pathfollow.agents.controllers.sight import PlanningSight
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
@@ -119,6 +127,8 @@ DETOUR_SLACK = 4.0  # units: a route at most this much longer goes round the shu
 WATCH_RANGE = 1.5  # units beyond a sweep within which a stall counts against it
 WATCH_STALLS = 4  # stalls beside one sweep before its way is made costly
 COSTLY_S = 20.0  # s a costly sweep stays blocked in the live field
+SIGHT_SLACK = 0.05  # units: an obstacle hides the way within its reach minus this, as
+# the world's swept tests are (a follower in ordinary contact is outside)
 
 
 @dataclass(frozen=True)
@@ -133,7 +143,8 @@ class PfOptions:
     live_field: bool = True  # the cost-to-go sees slow obstacles' current footprints
     home_step: bool = True  # nothing in sight: step back to the cell centre
     intercept: bool = True  # a walking player in sight: head for where it will be
-    gate_timing: bool = True  # learn shuttling gates: wait or detour, step aside, watchdog
+    gate_timing: bool = True  # learn shuttling gates (wait or detour, step aside, watchdog)
+    # and judge moving obstacles by their motion relative to the follower
 
 
 PAPER = PfOptions(
@@ -191,9 +202,15 @@ class PotentialFieldController:
                 offsets.append((dx, dy))
                 disc_reach.append(r + self.radius + AVOID_MARGIN)
         self.obstacle_reach = reach
+        self.sight_reach = [r - AVOID_MARGIN - SIGHT_SLACK for r in reach]  # units
+        # Which obstacles the live field blocks, as of its last refresh (`_in_the_way`).
+        self.in_the_way = [True] * len(reach)
         self.shuttles: ShuttleTracker | None = None
+        self.sight: PlanningSight | None = None
         if self.options.gate_timing and scenario.obstacles:
             self.shuttles = ShuttleTracker(len(scenario.obstacles))
+            if self.live is not None:
+                self.sight = PlanningSight()
         self.shuttle_reach = [r - AVOID_MARGIN + CROSSING_MARGIN for r in reach]  # units
         self.gate_flags = [False] * len(scenario.obstacles)  # `_gates`, once known
         self.gate_settled = [False] * len(scenario.obstacles)  # both its ends judged
@@ -227,9 +244,11 @@ class PotentialFieldController:
     # ------------------------------------------------------------------ decisions
 
     def act(self, obs: Observation) -> Vec:
-        world = obs.sensing
         f, p = agent_points(obs)
         t = obs.t
+        world = obs.sensing
+        if self.sight is not None:  # read at every query: a refresh below updates it
+            world = self.sight.look(obs.sensing, obs.obstacles, self.sight_reach, self.in_the_way)
         if world.clear_path(f, p):
             self.waypoint, self.waypoint_boid = None, -1
             target = p
@@ -250,7 +269,7 @@ class PotentialFieldController:
             self.shuttles.observe(obs.obstacles, obs.obstacle_velocities)
             velocity = self._time_crossing(world, f, target, velocity)
         if self.options.avoid_moving and obs.obstacles.shape[0]:
-            velocity = self._avoid_moving(obs, world, f, velocity)
+            velocity = self._avoid_moving(obs, obs.sensing, f, velocity)
         if self.options.stall_recovery and self.stall.update(t, math.dist(f, p)):
             self.waypoint = None
             self.next_review = t
@@ -306,7 +325,8 @@ class PotentialFieldController:
         if t >= self.next_refresh:
             self.next_refresh = t + LIVE_REFRESH_S
             positions = [(float(x), float(y)) for x, y in obs.obstacles.tolist()]
-            lingering = self._lingering(obs)
+            lingering = self._in_the_way(obs, f, p)
+            self.in_the_way[:] = lingering
             costly = self._costly_sweeps(t)
             live.restrict(self.footprints.grid(positions, lingering, costly).free)
             live.to(p)
@@ -356,15 +376,45 @@ class PotentialFieldController:
                 live.restrict(trial.free)
                 return
 
-    def _lingering(self, obs: Observation) -> list[bool]:
+    def _in_the_way(self, obs: Observation, f: Vec, p: Vec) -> list[bool]:
         """Which obstacles to plan around as if they stood still: those slower than
         `LINGER_SPEED` of the follower's speed, a shut gate (at rest) above all. A
         faster one will have moved on by the time the follower gets there; planning
         around where it is now only sends the follower after it (it shadows a blocker
-        that moves its way), so it is left to the local avoidance."""
+        that moves its way), so it is left to the local avoidance.
+
+        With `gate_timing`, by the obstacle's motion relative to the follower too: an
+        obstacle the follower has drawn level with (along the obstacle's motion),
+        with the player further on that way and the follower the faster, is overtaken
+        and blocks nothing, however slow; one ahead within `SENSE_RANGE`, moving away
+        from the follower slower than it and across its way slower than the linger
+        speed, stays in its way however fast, so the field leads round it."""
         limit = LINGER_SPEED * self.max_speed
         speeds = np.hypot(obs.obstacle_velocities[:, 0], obs.obstacle_velocities[:, 1])
-        return [speed < limit for speed in speeds.tolist()]
+        blocks = [speed < limit for speed in speeds.tolist()]
+        if self.shuttles is None:
+            return blocks
+        for i, ((ox, oy), (vx, vy)) in enumerate(
+            zip(obs.obstacles.tolist(), obs.obstacle_velocities.tolist(), strict=True)
+        ):
+            speed = math.hypot(vx, vy)
+            if speed <= STILL_SPEED or speed >= self.max_speed:
+                continue
+            ux, uy = vx / speed, vy / speed
+            level = (f[0] - ox) * ux + (f[1] - oy) * uy  # units the follower is ahead
+            to_player = math.dist(f, p)
+            onward = (p[0] - f[0]) * ux + (p[1] - f[1]) * uy  # units the player is on
+            if level >= 0.0 and to_player > 0.0 and self.max_speed * onward > speed * to_player:
+                blocks[i] = False  # heading for the player, it keeps ahead
+                continue
+            dx, dy = ox - f[0], oy - f[1]
+            d = math.hypot(dx, dy)
+            if blocks[i] or d <= 0.0 or d > self.obstacle_reach[i] + SENSE_RANGE:
+                continue
+            away = (vx * dx + vy * dy) / d  # units/s, from the follower
+            across = abs(vx * dy - vy * dx) / d  # units/s, across the line to it
+            blocks[i] = away > 0.0 and across < limit
+        return blocks
 
     def _update_fixed_waypoint(
         self,
