@@ -1,40 +1,36 @@
-"""Digests of every bundled scenario's trace under every controller: the check that a
-change meant to make a step faster leaves every simulation as it was.
+"""Digests of every bundled scenario's trace under every controller (pathfollow/testing/
+golden.py): the check that a change leaves every simulation as it was.
 
-Speed work must keep traces bit-identical. `python tools/trace_digests.py > before.json`
-on the old code, the same on the new, and `diff` says which (scenario, controller)
-outputs changed. Each digest is the SHA-256 of the episode's trace CSV (seed 0, the
-scenario's own time limit and mode, at most `LIMIT_S` simulated seconds).
+    python tools/trace_digests.py            # print them as JSON
+    python tools/trace_digests.py --write    # record them in tests/golden/trace_digests.json
+
+`tests/test_golden_traces.py` fails when a value differs from the recorded digests. A
+deliberate change of behaviour records them again, in its own commit saying why.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sys
+from pathlib import Path
 
 from pathfollow.agents.controllers import controller_names
-from pathfollow.episode.runner import run_episode
-from pathfollow.model.files import bundled_scenarios
-from pathfollow.model.scenario import load_scenario
+from pathfollow.testing.golden import digests
 
-LIMIT_S = 20.0  # s of simulated time per episode at most
+GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "trace_digests.json"
 
 
-def digests(names: list[str]) -> dict[str, str]:
-    out = {}
-    for path in bundled_scenarios():
-        scenario = load_scenario(path)
-        limit = min(scenario.time_limit, LIMIT_S)
-        scenario = load_scenario(path, [f"scenario.time_limit={limit}"])
-        for name in names:
-            _, rec = run_episode(scenario, name, 0, record_trace=True)
-            key = f"{scenario.name}/{name}"
-            out[key] = hashlib.sha256(rec.trace_csv().encode()).hexdigest()[:16]
-    return out
+def main(argv: list[str]) -> int:
+    write = "--write" in argv
+    names = [a for a in argv if a != "--write"] or controller_names()
+    text = json.dumps(digests(names), indent=1, sort_keys=True) + "\n"
+    if write:
+        GOLDEN.write_text(text, encoding="utf-8")
+        print(f"wrote {GOLDEN}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
 
 
 if __name__ == "__main__":
-    names = sys.argv[1:] or controller_names()
-    json.dump(digests(names), sys.stdout, indent=1, sort_keys=True)
-    sys.stdout.write("\n")
+    sys.exit(main(sys.argv[1:]))
