@@ -33,6 +33,7 @@ VARIANTS: dict[str, PfOptions] = {
     "no live_field": dataclasses.replace(PfOptions(), live_field=False),
     "no home_step": dataclasses.replace(PfOptions(), home_step=False),
     "no intercept": dataclasses.replace(PfOptions(), intercept=False),
+    "no gate_timing": dataclasses.replace(PfOptions(), gate_timing=False),
     "largest beta, no stall_recovery": dataclasses.replace(
         PfOptions(), cost_to_go=False, stall_recovery=False
     ),

@@ -69,8 +69,8 @@ ablation in docs/pf.md:
    another door is tried, and not given up again before then (no back and forth
    between two doors). Which moving obstacles the live field plans round is judged
    by their motion relative to the follower (`_in_the_way`): one the follower has
-   drawn level with, going where the follower goes and slower than it, no longer
-   blocks (it is overtaken, even a slow one); one ahead of the follower moving away
+   drawn level with and gains on, heading for the player, no longer blocks (it is
+   overtaken, even a slow one); one ahead of the follower moving away
    from it, slower than it and not across its way, does (it will not clear the way,
    so the follower goes round it rather than trailing it). Waypoints are then chosen
    by what those obstacles and the walls hide, not the others (sight.py).
@@ -385,10 +385,11 @@ class PotentialFieldController:
 
         With `gate_timing`, by the obstacle's motion relative to the follower too: an
         obstacle the follower has drawn level with (along the obstacle's motion),
-        with the player further on that way and the follower the faster, is overtaken
-        and blocks nothing, however slow; one ahead within `SENSE_RANGE`, moving away
-        from the follower slower than it and across its way slower than the linger
-        speed, stays in its way however fast, so the field leads round it."""
+        which the follower gains on along that line when it heads straight for the
+        player at full speed, is overtaken and blocks nothing, however slow; one
+        ahead within `SENSE_RANGE`, moving away from the follower slower than it and
+        across the line to it slower than the linger speed, stays in its way however
+        fast, so the field leads round it instead of the follower trailing it."""
         limit = LINGER_SPEED * self.max_speed
         speeds = np.hypot(obs.obstacle_velocities[:, 0], obs.obstacle_velocities[:, 1])
         blocks = [speed < limit for speed in speeds.tolist()]
