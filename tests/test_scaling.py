@@ -14,7 +14,7 @@ import pytest
 from pathfollow.agents.controllers import controller_names
 from pathfollow.base.geometry import Capsule, ConvexPolygon
 from pathfollow.cli.main import main
-from pathfollow.experiments.bench import scaling
+from pathfollow.experiments.bench import loglog, scaling
 from pathfollow.experiments.families import generate, reachable
 from pathfollow.experiments.stress import draw_world
 from pathfollow.model.scenario import Scenario, load_scenario, parse_scenario
@@ -29,15 +29,15 @@ SIZE_SWEEPS = ("flock", "world", "obstacles", "squad")
 def test_the_fit_recovers_a_known_exponent() -> None:
     sizes = [40.0, 80.0, 160.0, 320.0, 640.0, 1000.0]
     exact = [3e-4 * s**1.7 for s in sizes]
-    assert scaling.fit_exponent(sizes, exact) == pytest.approx(1.7, abs=1e-9)
+    assert loglog.fit_exponent(sizes, exact) == pytest.approx(1.7, abs=1e-9)
     wobble = [1.08, 0.93, 1.05, 0.97, 1.02, 0.96]  # +-8 % noise, as on a busy machine
     noisy = [c * w for c, w in zip(exact, wobble, strict=True)]
-    assert scaling.fit_exponent(sizes, noisy) == pytest.approx(1.7, abs=0.05)
-    slope, intercept = scaling.fit_line(sizes, exact)
+    assert loglog.fit_exponent(sizes, noisy) == pytest.approx(1.7, abs=0.05)
+    slope, intercept = loglog.fit_line(sizes, exact)
     assert slope == pytest.approx(1.7) and math.exp(intercept) == pytest.approx(3e-4)
     # A size of 0 has no logarithm: it is left out of the fit, not an error.
-    assert scaling.fit_exponent([0.0, *sizes], [1.0, *exact]) == pytest.approx(1.7)
-    assert math.isnan(scaling.fit_exponent([5.0, 5.0], [1.0, 2.0]))
+    assert loglog.fit_exponent([0.0, *sizes], [1.0, *exact]) == pytest.approx(1.7)
+    assert math.isnan(loglog.fit_exponent([5.0, 5.0], [1.0, 2.0]))
 
 
 @pytest.mark.parametrize("side", [40, 80, 160])

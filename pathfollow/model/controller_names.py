@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from pathfollow.model.scenario import Scenario
+    from pathfollow.model.types import Scenario
 
 CONTROLLER_NAMES: tuple[str, ...] = ("astar", "astar-orca", "direct", "dpc", "pf", "pf-paper")
 # name -> (the extra that installs it, the module it needs): pathfollow[orca] is RVO2.

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Literal
 from pathfollow.base.geometry import Capsule, Vec
 
 if TYPE_CHECKING:
-    from pathfollow.model.scenario import Scenario
+    from pathfollow.model.types import Scenario
 
 SAFE_FRACTION = 0.25  # of the thinnest feature a body may move per substep
 PENETRATION_BUDGET = 0.05  # units: max relative motion per substep (first-contact overlap)

@@ -13,14 +13,19 @@ image and a failed save leaves any existing file untouched.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO, Protocol
 
 from pathfollow.io.atomic import atomic_write
 from pathfollow.viz.gif import GifEncoder
 from pathfollow.viz.palette import PALETTE_BYTES, Ink
 
-if TYPE_CHECKING:
-    from pathfollow.viz.raster import Renderer
+
+class PngSource(Protocol):
+    """What a frame directory needs of a renderer (`raster.Renderer` is one)."""
+
+    def save_png(self, path: str | Path) -> None:
+        """Save the current image as a PNG at `path`."""
+        ...
 
 
 def save_png(path: str | Path, size: tuple[int, int], indexed: bytes) -> None:
@@ -44,7 +49,7 @@ class FrameDirWriter:
     def frame_count(self) -> int:
         return self._count
 
-    def add(self, renderer: Renderer) -> None:
+    def add(self, renderer: PngSource) -> None:
         """Save `renderer`'s current image as the next frame."""
         renderer.save_png(self.directory / f"frame_{self._count:05d}.png")
         self._count += 1

@@ -30,7 +30,7 @@ moving the figure), and a point's figures are the medians over its repeats.
 `parse_s` (loading the document: reader and legality checks) is timed apart.
 
 Each sweep's `exponent` is the least-squares slope of log(step cost) against log(size)
-over its points of size > 0 (`fit_line`; a size of 0 has no logarithm), its
+over its points of size > 0 (`loglog.fit_line`; a size of 0 has no logarithm), its
 `tail_exponent` the same over its two largest sizes only (where fixed costs weigh
 least), its `startup_exponent` the same for the start-up, and `linear_exponent` the exponent of a
 cost in proportion to the work the size adds: 1, or 2 for the world side, whose area
@@ -43,7 +43,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,6 +54,7 @@ from pathfollow.agents.controllers import Controller, controller_names, make_con
 from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.episode.runner import run_episode
+from pathfollow.experiments.bench.loglog import fit_exponent
 from pathfollow.io.atomic import atomic_write_text
 from pathfollow.model.scenario import Scenario, load_scenario, parse_scenario
 from pathfollow.nav.distance_field import clear_cache
@@ -300,22 +301,6 @@ def point(raw: dict[str, Any], controller: str, warmup: int, repeats: int) -> di
 
 
 # ----------------------------------------------------------------------------- fit
-
-
-def fit_line(sizes: Sequence[float], costs: Sequence[float]) -> tuple[float, float]:
-    """(slope, intercept) of the least-squares line log(cost) = intercept + slope *
-    log(size) over the points with size > 0 and cost > 0; NaNs with fewer than two
-    distinct sizes."""
-    pts = [(math.log(s), math.log(c)) for s, c in zip(sizes, costs, strict=True) if s > 0 and c > 0]
-    if len({x for x, _ in pts}) < 2:
-        return math.nan, math.nan
-    slope, intercept = np.polyfit([p[0] for p in pts], [p[1] for p in pts], 1)
-    return float(slope), float(intercept)
-
-
-def fit_exponent(sizes: Sequence[float], costs: Sequence[float]) -> float:
-    """The exponent k of cost ~ size^k: `fit_line`'s slope."""
-    return fit_line(sizes, costs)[0]
 
 
 # ----------------------------------------------------------------------------- run

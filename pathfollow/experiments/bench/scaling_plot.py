@@ -2,7 +2,7 @@
 
 Each size sweep's panel has the wall-clock cost of a step (ms, filled points) and of
 the start-up (ms, hollow points) against the size, each with its least-squares line in
-log-log space (`scaling.fit_line`) and its exponent k in the legend; a point of size 0
+log-log space (`loglog.fit_line`) and its exponent k in the legend; a point of size 0
 has no place on a log axis and is quoted in the corner instead. The controller sweep's
 panel has one bar per controller (step cost, log axis) and its start-up as a marker.
 matplotlib (Agg backend) is imported only when the plot is drawn (docs/cli.md,
@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pathfollow.experiments.bench.scaling import fit_line
+from pathfollow.experiments.bench.loglog import fit_line
 from pathfollow.io.atomic import atomic_write
 
 COLUMNS = 3  # panels per row
