@@ -71,9 +71,9 @@ def main() -> None:
         print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
     print()
     for scenario_name in SCENARIOS:
-        ms, cells = replan_ms(scenario_name)
+        ms, grid_cells = replan_ms(scenario_name)
         print(
-            f"A* replan on {scenario_name} ({cells} cells, grid rebuild + search): "
+            f"A* replan on {scenario_name} ({grid_cells} cells, grid rebuild + search): "
             f"median {ms:.3f} ms over {REPLANS}"
         )
 

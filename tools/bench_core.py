@@ -14,6 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from pathfollow.episode.frame import Frame
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.model.scenario import load_scenario
 
@@ -41,7 +42,7 @@ def render_figures() -> tuple[float, float, float, int]:
 
     scenario = load_scenario("moving")
     renderer = Renderer(scenario, scale=20.0)
-    frames = []
+    frames: list[Frame] = []
     run_episode(
         scenario, "direct", 0, stop_on_reach=False, frames=FrameOptions(frames.append, every=2)
     )

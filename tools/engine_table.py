@@ -54,20 +54,20 @@ def table(out: Path, boids: int | None = None) -> list[str]:
     ]
     for name in sorted(times, key=_order):
         worlds = times[name]
-        reached = [sum(w.get(c) is not None for w in worlds.values()) for c in ("pf", *ENGINES)]
+        counts = [sum(w.get(c) is not None for w in worlds.values()) for c in ("pf", *ENGINES)]
         ratios = []
         pf_all = []
         for w in worlds.values():
-            engines = [w[c] for c in ENGINES if w.get(c) is not None]
+            engines = [t for c in ENGINES if (t := w.get(c)) is not None]
             pf = w.get("pf")
             if pf is not None and engines:
-                ratios.append(pf / min(engines))  # type: ignore[type-var]
+                ratios.append(pf / min(engines))
             if pf is not None and all(w.get(c) is not None for c in ENGINES):
                 pf_all.append(pf)
         cells = [
             name,
             str(len(worlds)),
-            " / ".join(map(str, reached)),
+            " / ".join(map(str, counts)),
             f"{statistics.fmean(pf_all):.2f}" if pf_all else "-",
             f"{statistics.fmean(ratios):.3f}" if ratios else "-",
             f"{max(ratios):.2f}" if ratios else "-",
