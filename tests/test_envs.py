@@ -71,11 +71,11 @@ def test_expert_policy_reproduces_pathfollow_run_step_for_step(
     expert = ExpertPolicy(controller)
     expert.reset(env)
     assert env.episode is not None
-    positions = [env.episode.world.follower_position]
+    positions = [env.episode.world.follower_pose(0)[0]]
     done, info = False, {}
     while not done:
         _, _, terminated, truncated, info = env.step(expert(env))
-        positions.append(env.episode.world.follower_position)
+        positions.append(env.episode.world.follower_pose(0)[0])
         done = terminated or truncated
     result, recorder = run_episode(scenario, controller, 5, record_trace=True, mode=mode)
     assert positions == [(row[3], row[4]) for row in recorder.rows]

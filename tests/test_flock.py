@@ -722,7 +722,7 @@ def test_zero_boids_world_steps_fine() -> None:
     obs = world.observe(0)
     assert obs.boids.shape == (0, 2)
     assert world.flock.velocities().shape == (0, 2)
-    assert world.world.follower_position != scenario.followers[0].position
+    assert world.world.follower_pose(0)[0] != scenario.followers[0].position
 
 
 CORNER_POCKET = [  # an L of wall around the world's lower-left corner: a 2 x 2 pocket
@@ -969,7 +969,7 @@ def test_threaded_update_is_the_serial_one_bit_for_bit() -> None:
     for k in range(120):
         ep.advance([ep.controller.act(ep.observe(0))])
         rows[:, 1:3] = world.obstacle_positions()
-        fx, fy = world.follower_position
+        fx, fy = world.follower_pose(0)[0]
         px, py = world.player_position
         for kernel, state in ((_flock_step, serial), (_flock_step_parallel, threaded)):
             kernel(

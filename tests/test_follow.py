@@ -117,7 +117,7 @@ def test_a_follower_cannot_push_or_enter_the_player() -> None:
     closest = math.inf
     for _ in range(120):  # 2 s straight at the player at 20 units/s
         world.step((20.0, 0.0))
-        closest = min(closest, math.dist(world.follower_position, world.player_position))
+        closest = min(closest, math.dist(world.follower_pose(0)[0], world.player_position))
         assert world.player_position == (10.0, 10.0)  # a script, not pushed
     assert closest >= 1.0 - CONTACT_TOLERANCE
     assert world.player_contacts == 1

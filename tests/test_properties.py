@@ -44,10 +44,10 @@ def test_random_layouts_never_tunnel(
     assume(scenario is not None)
     world = World(scenario)
     for k in range(120):
-        before = world.follower_position
+        before = world.follower_pose(0)[0]
         world.step(commands[k % len(commands)])
-        after = world.follower_position
-        assert all(math.isfinite(v) for v in (*after, *world.follower_velocity))
+        after = world.follower_pose(0)[0]
+        assert all(math.isfinite(v) for v in (*after, *world.follower_pose(0)[1]))
         assert not world.step_tunnelled, f"tunnelled at step {k + 1}"
         assert centre_hits(scenario, before, after) is None, f"centre in a wall at step {k + 1}"
         # Overlap stays well below the radius: the circle never sinks into a wall.
@@ -61,4 +61,4 @@ def test_non_finite_command_is_refused(bad: float, other: float) -> None:
     for cmd in ((bad, other), (other, bad)):
         with pytest.raises(CommandError, match="finite"):
             world.step(cmd)
-    assert world.steps == 0 and world.follower_position == (5.0, 5.0)
+    assert world.steps == 0 and world.follower_pose(0)[0] == (5.0, 5.0)

@@ -33,7 +33,7 @@ def test_two_seeds_two_worlds_one_seed_one_world() -> None:
     assert [ob.start_offset for ob in a.obstacles] != [ob.start_offset for ob in c.obstacles]
     # the episode runs the drawn world
     ep = Episode.start(moving, "direct", 4)
-    assert ep.scenario == a and ep.world.follower_position == a.followers[0].position
+    assert ep.scenario == a and ep.world.follower_pose(0)[0] == a.followers[0].position
 
 
 def test_seeds_now_change_the_outcome_of_seed_blind_controllers() -> None:

@@ -26,9 +26,9 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
     steps = min(max_steps(scenario), 1800)
     deepest = 0.0
     for k in range(steps):
-        before = world.follower_position
+        before = world.follower_pose(0)[0]
         ep.advance([ep.controller.act(ep.observe(0))])
-        after = world.follower_position
+        after = world.follower_pose(0)[0]
         assert not world.step_tunnelled, f"world reported tunnelling at step {k + 1}"
         hit = centre_hits(scenario, before, after)
         assert hit is None, f"follower centre touched {hit} at step {k + 1}: {after}"
@@ -46,7 +46,7 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
 def test_reported_penetration_matches_geometry() -> None:
     scenario = scenario_from(walls=[{"box": {"center": [20.0, 20.0], "size": [4.0, 4.0]}}])
     world = World(scenario)
-    world.follower_body.position = (17.8, 20.0)  # circle overlaps the box face x=18 by 0.3
+    world.follower_bodies[0].position = (17.8, 20.0)  # circle overlaps the box face x=18 by 0.3
     world.step((0.0, 0.0))
     assert world.step_penetration == pytest.approx(0.3, abs=0.02)
     assert world.step_penetration_label == "walls[0]"
@@ -55,7 +55,7 @@ def test_reported_penetration_matches_geometry() -> None:
 def test_tunnel_detector_fires_on_a_crossing() -> None:
     scenario = scenario_from(walls=[{"polyline": [[20.0, 0.0], [20.0, 40.0]], "thickness": 0.2}])
     world = World(scenario)
-    vec = world.follower_body.position.__class__
+    vec = world.follower_bodies[0].position.__class__
     assert world._tunnelled([vec(19.0, 5.0), vec(21.0, 5.0)])  # across the wall
     assert world._tunnelled([vec(19.0, 5.0), vec(20.0, 5.0)])  # into it
     assert not world._tunnelled([vec(18.0, 5.0), vec(19.0, 5.0)])
@@ -71,18 +71,18 @@ def test_substep_rule_on_fast_follower_and_thin_walls() -> None:
     per_substep = scenario.followers[0].max_speed * world.h
     assert per_substep <= SAFE_FRACTION * 0.025 + 1e-12
     for k in range(60):
-        before = world.follower_position
+        before = world.follower_pose(0)[0]
         world.step((1e9, 0.0))  # far past max_speed: clipped to 30 units/s
-        assert centre_hits(scenario, before, world.follower_position) is None, k
+        assert centre_hits(scenario, before, world.follower_pose(0)[0]) is None, k
         assert not world.step_tunnelled
-    assert world.follower_position[0] < 20.0
-    assert world.follower_position[0] == pytest.approx(20.0 - 0.025 - 0.5, abs=0.05)
+    assert world.follower_pose(0)[0][0] < 20.0
+    assert world.follower_pose(0)[0][0] == pytest.approx(20.0 - 0.025 - 0.5, abs=0.05)
 
 
 def test_speed_is_capped() -> None:
     world = World(scenario_from())
     world.step((300.0, 400.0))
-    speed = math.hypot(*world.follower_velocity)
+    speed = math.hypot(*world.follower_pose(0)[1])
     assert speed == pytest.approx(world.max_speeds[0])
 
 
@@ -93,11 +93,11 @@ def test_speed_is_capped() -> None:
 )
 def test_bad_command_never_reaches_the_physics(command: object) -> None:
     world = World(scenario_from())
-    start = world.follower_position
+    start = world.follower_pose(0)[0]
     with pytest.raises(CommandError):
         world.step(command)
     assert world.steps == 0
-    assert world.follower_position == start
+    assert world.follower_pose(0)[0] == start
 
 
 def test_player_walks_its_path_and_stands() -> None:
@@ -176,7 +176,7 @@ def test_direct_chipmunk_calls_agree_with_pymunk_api() -> None:
             contacts += not sees
             info = world.space.point_query_nearest(a, 2.0 * max(w, h), SOLID_FILTER)
             assert world.clearance(a) == info.distance
-        origin = world.follower_position
+        origin = world.follower_pose(0)[0]
         angles = np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False)
         directions = np.column_stack((np.cos(angles), np.sin(angles)))
         expected = []

@@ -35,7 +35,7 @@ def flock_update_ms(count: int) -> float:
     times = []
     for _ in range(FLOCK_STEPS):
         t0 = time.perf_counter()
-        flock.step(world.dt, world.follower_position, world.player_position, rows)
+        flock.step(world.dt, world.follower_pose(0)[0], world.player_position, rows)
         times.append(time.perf_counter() - t0)
     return statistics.median(times) * 1e3
 

@@ -45,7 +45,7 @@ def profile(boids: int) -> dict[str, float]:
             t3 = clock()
             rows = ep.obstacle_rows
             rows[:, 1:3] = world.obstacle_positions()
-            ep.flock.step(world.dt, world.follower_position, world.player_position, rows)
+            ep.flock.step(world.dt, world.follower_pose(0)[0], world.player_position, rows)
             t4 = clock()
             rec.record(world, commands)
             t5 = clock()

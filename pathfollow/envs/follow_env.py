@@ -271,7 +271,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         world = self.episode.world
         return {
             "t": world.t,
-            "distance": math.dist(world.follower_position, world.target_of(0)),
+            "distance": math.dist(world.follower_pose(0)[0], world.target_of(0)),
             "reached": self.reached,
         }
 

@@ -50,7 +50,7 @@ class EnvView:
 
         if self._renderer is None or not same_world(self._renderer.scenario, ep.scenario):
             self._renderer = Renderer(ep.scenario)
-        frame = frame_of(ep, [ep.world.follower_position], reached, finished=False)
+        frame = frame_of(ep, [ep.world.follower_pose(0)[0]], reached, finished=False)
         self._renderer.draw(frame)
         pixels: np.ndarray = self._renderer.rgb_array()
         if self.render_mode == "rgb_array":

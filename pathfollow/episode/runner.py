@@ -225,7 +225,7 @@ class Episode:
         rows = self.obstacle_rows
         if len(rows):
             rows[:, 1:3] = self._obstacle_view()[:, 0:2]  # the next observation's, too
-        self.flock.step(world.dt, world.follower_position, world.player_position, rows)
+        self.flock.step(world.dt, world.follower_pose(0)[0], world.player_position, rows)
 
     def step(self) -> list[Vec]:
         """Decide and advance one step (the loop `run_episode` and `play` share)."""
@@ -291,7 +291,7 @@ def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Fr
     return Frame(
         t=world.t,
         player=world.player_position,
-        follower=world.follower_position,
+        follower=world.follower_pose(0)[0],
         obstacles=tuple(world.obstacle_positions()),
         trail=tuple(trail),
         reached=reached,
@@ -345,7 +345,7 @@ def run_episode(
     commands: list[Vec] = [(0.0, 0.0)] * n
     rec.record(world, commands)
     watch = FollowWatch(world)
-    trail: list[Vec] = [world.follower_position]
+    trail: list[Vec] = [world.follower_pose(0)[0]]
     reached = ep.reached()
     time_to_target = 0.0 if reached else None
     if frames is not None:
@@ -368,11 +368,11 @@ def run_episode(
             reached = True
             time_to_target = world.t
         if frames is not None and world.steps % frames.every == 0:
-            trail.append(world.follower_position)
+            trail.append(world.follower_pose(0)[0])
             done = world.steps >= limit or (reached and stop_on_reach)
             frames.sink(frame_of(ep, trail, reached, finished=done))
     if frames is not None and world.steps % frames.every != 0:
-        trail.append(world.follower_position)
+        trail.append(world.follower_pose(0)[0])
         frames.sink(frame_of(ep, trail, reached, finished=True))
     wall_s = time.perf_counter() - wall_start
     return result_of(ep, rec, watch, reached, time_to_target, wall_s), rec

@@ -235,7 +235,6 @@ class World:
             self.follower_bodies.append(body)
             self.follower_shapes.append(shape)
             self.follower_index[shape] = i
-        self.follower_body = self.follower_bodies[0]
         squad = self.scenario.followers
         self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
         self.max_speeds = [f.max_speed for f in squad]
@@ -485,17 +484,9 @@ class World:
 
     # ------------------------------------------------------------------ reading
 
-    @property
-    def follower_position(self) -> Vec:
-        """Where the (first) follower was at the end of the last step (cached: pymunk
-        reads cost)."""
-        return self._poses[0][0]
-
-    @property
-    def follower_velocity(self) -> Vec:
-        return self._poses[0][1]
-
     def follower_positions(self) -> list[Vec]:
+        """Every follower's position (units) at the end of the last step, in squad
+        order (cached: pymunk reads cost)."""
         return [pose[0] for pose in self._poses]
 
     def target_of(self, i: int) -> Vec:

@@ -108,7 +108,7 @@ def play(
     steps_per_frame = max(1, round(1.0 / (fps * scenario.dt))) if fps > 0 else 1
     session = PlaySession()
     ep = Episode.start(scenario, controller, seed, "follow")  # a companion walks with you
-    trail: list[Vec] = [ep.world.follower_position]
+    trail: list[Vec] = [ep.world.follower_pose(0)[0]]
     held: set[int] = set()
     clock = pygame.time.Clock()
     try:
@@ -135,7 +135,7 @@ def play(
                     ep = Episode.start(
                         scenario, controller, seed, "follow"
                     )  # a companion walks with you
-                    trail = [ep.world.follower_position]
+                    trail = [ep.world.follower_pose(0)[0]]
                 elif event.key == pygame.K_k:
                     shot = _screenshot(renderer, screenshot_dir, len(session.screenshots))
                     if shot is not None:
@@ -154,14 +154,14 @@ def play(
                 for _ in range(steps_per_frame):
                     ep.step()
                     session.steps += 1
-                trail.append(world.follower_position)
+                trail.append(world.follower_pose(0)[0])
                 del trail[:-TRAIL_LIMIT]
             session.reached = ep.reached()
             renderer.draw(frame_of(ep, trail, session.reached, finished=False))
             screen.blit(renderer.surface, (0, 0))
             pygame.display.flip()
             session.frames += 1
-            session.player, session.follower = world.player_position, world.follower_position
+            session.player, session.follower = world.player_position, world.follower_pose(0)[0]
             if fps > 0:
                 clock.tick(fps)
         return session
