@@ -25,14 +25,14 @@ def test_common_contract(name: str) -> None:
     for scenario_name in ("moving", "complex", "walking_player"):
         ep = Episode.start(load_scenario(scenario_name), name, 0)
         limit = ep.scenario.followers[0].max_speed
-        assert ep.controller.name == name
+        assert ep.controllers[0].name == name
         for _ in range(90):
-            command = ep.controller.act(ep.observe(0))
+            command = ep.controllers[0].act(ep.observe(0))
             vx, vy = (float(c) for c in command)
             assert math.isfinite(vx) and math.isfinite(vy)
             assert math.hypot(vx, vy) <= limit * (1 + 1e-9) + 1e-9 or name == "direct"
             ep.advance([command])
-        hints = ep.controller.debug()
+        hints = ep.controllers[0].debug()
         assert set(hints) <= {"waypoint", "force"}
 
 
@@ -100,7 +100,7 @@ def test_astar_replans_around_a_block_that_closes_its_path() -> None:
 
 def test_astar_goes_straight_when_it_sees_the_player() -> None:
     ep = Episode.start(scenario_from(), "astar", 0)
-    vx, vy = ep.controller.act(ep.observe(0))
+    vx, vy = ep.controllers[0].act(ep.observe(0))
     assert math.atan2(vy, vx) == pytest.approx(math.atan2(30.0, 30.0))
     assert math.hypot(vx, vy) == pytest.approx(ep.scenario.followers[0].max_speed)
 

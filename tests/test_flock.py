@@ -967,7 +967,7 @@ def test_threaded_update_is_the_serial_one_bit_for_bit() -> None:
     rows = ep.obstacle_rows
     world = ep.world
     for k in range(120):
-        ep.advance([ep.controller.act(ep.observe(0))])
+        ep.advance([ep.controllers[0].act(ep.observe(0))])
         rows[:, 1:3] = world.obstacle_positions()
         fx, fy = world.follower_pose(0)[0]
         px, py = world.player_position

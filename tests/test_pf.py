@@ -125,7 +125,7 @@ def test_paper_variant_takes_the_largest_beta_among_visible_ring_boids() -> None
         walls=[{"box": {"center": [20.0, 20.0], "size": [2.0, 12.0]}}],
     )
     ep = Episode.start(scenario, PotentialFieldController(PAPER, name="pf-paper"), 0)
-    ctrl = ep.controller
+    ctrl = ep.controllers[0]
     assert isinstance(ctrl, PotentialFieldController)
     f, p = (10.0, 20.0), (30.0, 20.0)
     boids = np.array(

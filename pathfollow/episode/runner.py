@@ -80,10 +80,6 @@ class Episode:
     )
 
     @property
-    def controller(self) -> Controller:
-        return self.controllers[0]
-
-    @property
     def label(self) -> str:
         """The squad's controllers as one name (`pf`, or `pf+astar` when they differ)."""
         return squad_label([c.name for c in self.controllers])
@@ -287,7 +283,7 @@ def _near_pairs(positions: list[Vec], squad: Sequence[Any]) -> list[tuple[int, i
 def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Frame:
     """What the renderer needs of the episode's current state."""
     world = ep.world
-    hints = ep.controller.debug()
+    hints = ep.controllers[0].debug()
     return Frame(
         t=world.t,
         player=world.player_position,
