@@ -116,7 +116,7 @@ def test_trace_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     result = json.loads(capsys.readouterr().out)
     with trace.open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0][:5] == ["t", "player_x", "player_y", "follower_x", "follower_y"]
+    assert rows[0][:5] == ["t", "player_x", "player_y", "follower0_x", "follower0_y"]
     assert len(rows) == result["steps"] + 2  # header, start state, one row per step
     assert float(rows[1][0]) == 0.0
     assert float(rows[-1][0]) == pytest.approx(result["steps"] / 60.0)

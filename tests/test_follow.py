@@ -309,7 +309,7 @@ def test_followers_holding_beyond_their_reach_distance_arrive_and_are_measured()
     player = rows[:, 1:3]
     within = np.ones(len(rows), dtype=bool)
     for i, f in enumerate(scenario.followers):
-        x, y = ("follower_x", "follower_y") if i == 0 else (f"follower{i}_x", f"follower{i}_y")
+        x, y = f"follower{i}_x", f"follower{i}_y"
         pos = rows[:, [columns.index(x), columns.index(y)]]
         assert f.follow_distance is not None
         arrival = max(f.reach_distance, f.follow_distance + 1.0)

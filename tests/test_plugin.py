@@ -202,6 +202,14 @@ def test_trace_audit_agrees_with_the_physics_and_catches_tunnelling(tmp_path: Pa
     trace.write_text(recorder.trace_csv())
     clean = testing.audit_trace(moving, trace, seed=0)  # moving varies: the seed's world
     assert clean.tunnel_steps == 0 and clean.max_penetration <= 0.1
+    # A trace written with follower 0's old unnumbered names reads the same.
+    header, rest = recorder.trace_csv().split("\n", 1)
+    assert header.split(",")[3:5] == ["follower0_x", "follower0_y"]
+    legacy = tmp_path / "legacy.csv"
+    legacy.write_text(
+        header.replace("0_", "_").replace("penetration0", "penetration") + "\n" + rest
+    )
+    assert testing.audit_trace(moving, legacy, seed=0) == clean
 
 
 @pytest.mark.parametrize(

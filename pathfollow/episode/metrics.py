@@ -20,22 +20,11 @@ from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.sim.world import World
 
-TRACE_COLUMNS = (
-    "t",
-    "player_x",
-    "player_y",
-    "follower_x",
-    "follower_y",
-    "follower_vx",
-    "follower_vy",
-    "command_x",
-    "command_y",
-    "penetration",
-)
+TRACE_COLUMNS = ("t", "player_x", "player_y")  # then `follower_columns(i)` for each i
 
 
-def squad_columns(i: int) -> tuple[str, ...]:
-    """Trace columns of squad member i >= 1, after the standard ones (docs/cli.md)."""
+def follower_columns(i: int) -> tuple[str, ...]:
+    """The trace columns of follower i, in their order (docs/format.md, "Traces")."""
     return tuple(
         f"{stem}{i}_{axis}" if axis else f"{stem}{i}"
         for stem, axis in (
@@ -153,7 +142,7 @@ class Recorder:
         self.record_trace = record_trace
         self.scenario: Scenario | None = None  # the world recorded, when the runner says
         self.columns = TRACE_COLUMNS + tuple(
-            name for i in range(1, squad_size) for name in squad_columns(i)
+            name for i in range(squad_size) for name in follower_columns(i)
         )
         self.rows: list[tuple[float, ...]] = []
         self.max_penetration = 0.0
@@ -197,7 +186,7 @@ class Recorder:
             for i, command in enumerate(commands):
                 position, velocity = world.follower_pose(i)
                 row += (*position, *velocity, float(command[0]), float(command[1]))
-                row.append(world.step_penetrations[i])  # follower 0: unsuffixed columns
+                row.append(world.step_penetrations[i])
             self.rows.append(tuple(row))
 
     def decision_ms(self) -> tuple[float, float]:

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.base.geometry import Piece, Vec, detour_lower_bound
-from pathfollow.episode.metrics import EpisodeResult, Recorder
+from pathfollow.episode.metrics import EpisodeResult, Recorder, follower_columns
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Expect, Scenario, load_scenario
@@ -144,6 +144,11 @@ class TraceAudit:
     max_player_overlap: float = 0.0  # units: deepest follower-player overlap (v1.4 body)
 
 
+# Follower 0's trace columns as traces named them before every follower was numbered
+# (`follower_x` for `follower0_x`, ...): such a CSV is still read.
+LEGACY_COLUMNS = {name.replace("0", "", 1): name for name in follower_columns(0)}
+
+
 def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[float, ...]]]:
     if isinstance(trace, Recorder):
         if not trace.record_trace:
@@ -151,7 +156,7 @@ def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[
         return list(trace.columns), trace.rows
     with Path(trace).open(newline="", encoding="utf-8") as fh:
         reader = csv.reader(fh)
-        header = next(reader)
+        header = [LEGACY_COLUMNS.get(name, name) for name in next(reader)]
         return header, [tuple(float(v) for v in row) for row in reader]
 
 
@@ -173,9 +178,7 @@ def audit_trace(
     columns, rows = _trace_columns(trace)
     index = {name: i for i, name in enumerate(columns)}
     squad = scenario.followers
-    xy = [(index["follower_x"], index["follower_y"])] + [
-        (index[f"follower{i}_x"], index[f"follower{i}_y"]) for i in range(1, len(squad))
-    ]
+    xy = [(index[f"follower{i}_x"], index[f"follower{i}_y"]) for i in range(len(squad))]
     walls = solid_pieces(scenario, None)  # built once; obstacles move, so per row
     scripts = [(f"obstacles[{i}]", ob, ob.script()) for i, ob in enumerate(scenario.obstacles)]
     deepest, when, into = 0.0, None, None

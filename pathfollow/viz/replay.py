@@ -7,7 +7,7 @@ arrays. The page draws in the renderer's palette (`palette.PALETTE`).
 
 What is embedded, per physics step k = 0 .. steps (row 0 is the start):
 - `player` and, per follower, `followers[i]`: positions x, y as float64, exactly the
-  trace's values (docs/cli.md, `--trace`), so the page's positions equal the trace
+  trace's values (docs/format.md, "Traces"), so the page's positions equal the trace
   rows bit for bit; `states[i]`: vx, vy, command x, command y and penetration, float32;
 - `obstacles`: each obstacle's centre, float32;
 - `waypoint` and `force` (the first follower's controller hints), float32, NaN when
@@ -41,7 +41,7 @@ import numpy as np
 
 from pathfollow.base.geometry import Capsule, ConvexPolygon
 from pathfollow.episode.frame import Frame
-from pathfollow.episode.metrics import TRACE_COLUMNS, EpisodeResult, Recorder, squad_columns
+from pathfollow.episode.metrics import EpisodeResult, Recorder, follower_columns
 from pathfollow.io.atomic import atomic_write_text
 from pathfollow.model.scenario import BoxShape, Scenario
 from pathfollow.model.substeps import BOUNDARY_RADIUS
@@ -146,8 +146,8 @@ def replay_data(
     steps = rows.shape[0]
     if len(frames.obstacles) != steps:
         raise ValueError(f"{len(frames.obstacles)} frames for {steps} trace rows")
-    columns = [TRACE_COLUMNS[3:10], *(squad_columns(i) for i in range(1, len(scenario.followers)))]
-    # Per follower: x, y, vx, vy, command x, command y, penetration (docs/cli.md, --trace).
+    columns = [follower_columns(i) for i in range(len(scenario.followers))]
+    # Per follower: x, y, vx, vy, command x, command y, penetration (docs/format.md).
     followers = [rows[:, [trace.columns.index(name) for name in names]] for names in columns]
     penetration = np.max([f[:, 6] for f in followers], axis=0)
     w, h = scenario.size
