@@ -144,8 +144,8 @@ class TraceAudit:
     max_player_overlap: float = 0.0  # units: deepest follower-player overlap (v1.4 body)
 
 
-# Follower 0's trace columns as traces named them before every follower was numbered
-# (`follower_x` for `follower0_x`, ...): such a CSV is still read.
+# Follower 0's columns under their unnumbered names (`follower_x` for `follower0_x`,
+# ...), which a trace CSV may use: read as the numbered ones.
 LEGACY_COLUMNS = {name.replace("0", "", 1): name for name in follower_columns(0)}
 
 
