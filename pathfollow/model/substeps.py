@@ -15,6 +15,7 @@ cause (the speeds, or a feature too thin for them), so the loader can name its k
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -40,26 +41,37 @@ def min_half_width(vertices: tuple[Vec, ...]) -> float:
     the same IEEE operations in the same order per vertex, so the same value to the bit
     as the loop, in milliseconds instead of a minute."""
     n = len(vertices)
-    if n >= VECTORISE_FROM:
-        import numpy as np  # only here: the model stays light for small files
-
-        xs = np.array([v[0] for v in vertices], dtype=np.float64)
-        ys = np.array([v[1] for v in vertices], dtype=np.float64)
+    spread = _array_spread(vertices) if n >= VECTORISE_FROM else _loop_spread(vertices)
     best = math.inf
     for i in range(n):
         (ax, ay), (bx, by) = vertices[i], vertices[(i + 1) % n]
         length = math.hypot(bx - ax, by - ay)
-        if length <= 0.0:
-            continue
-        if n >= VECTORISE_FROM:
-            cross = np.abs((bx - ax) * (ys - ay) - (by - ay) * (xs - ax))
-            spread = float(np.max(cross)) / length
-        else:
-            spread = max(
-                abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) / length for vx, vy in vertices
-            )
-        best = min(best, spread)
+        if length > 0.0:
+            best = min(best, spread(ax, ay, bx, by) / length)
     return best / 2.0
+
+
+def _loop_spread(vertices: tuple[Vec, ...]) -> Callable[[float, float, float, float], float]:
+    """The largest |cross product| of a vertex with edge a-b (its distance times the
+    edge's length), vertex by vertex."""
+
+    def spread(ax: float, ay: float, bx: float, by: float) -> float:
+        return max(abs((bx - ax) * (vy - ay) - (by - ay) * (vx - ax)) for vx, vy in vertices)
+
+    return spread
+
+
+def _array_spread(vertices: tuple[Vec, ...]) -> Callable[[float, float, float, float], float]:
+    """The same as `_loop_spread`, one numpy operation over all vertices."""
+    import numpy as np  # only here: the model stays light for small files
+
+    xs = np.array([v[0] for v in vertices], dtype=np.float64)
+    ys = np.array([v[1] for v in vertices], dtype=np.float64)
+
+    def spread(ax: float, ay: float, bx: float, by: float) -> float:
+        return float(np.max(np.abs((bx - ax) * (ys - ay) - (by - ay) * (xs - ax))))
+
+    return spread
 
 
 def closing_speed(scenario: Scenario) -> float:

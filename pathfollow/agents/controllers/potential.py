@@ -329,8 +329,8 @@ class PotentialFieldController:
             self.in_the_way[:] = lingering
             costly = self._costly_sweeps(t)
             live.restrict(self.footprints.grid(positions, lingering, costly).free)
-            live.to(p)
             if self.shuttles is not None:
+                live.to(p)  # the detour to weigh against waiting
                 self._wait_or_detour(obs, f, p, positions, lingering, costly)
         live.to(p)
         return live if live.reachable_from(f) else self.nav
@@ -395,6 +395,7 @@ class PotentialFieldController:
         blocks = [speed < limit for speed in speeds.tolist()]
         if self.shuttles is None:
             return blocks
+        to_player = math.dist(f, p)
         for i, ((ox, oy), (vx, vy)) in enumerate(
             zip(obs.obstacles.tolist(), obs.obstacle_velocities.tolist(), strict=True)
         ):
@@ -403,7 +404,6 @@ class PotentialFieldController:
                 continue
             ux, uy = vx / speed, vy / speed
             level = (f[0] - ox) * ux + (f[1] - oy) * uy  # units the follower is ahead
-            to_player = math.dist(f, p)
             onward = (p[0] - f[0]) * ux + (p[1] - f[1]) * uy  # units the player is on
             if level >= 0.0 and to_player > 0.0 and self.max_speed * onward > speed * to_player:
                 blocks[i] = False  # heading for the player, it keeps ahead
