@@ -158,7 +158,7 @@ def test_paired_seeds_give_every_controller_the_same_world() -> None:
     assert flocks[0] == flocks[1] == flocks[2]
     for _ in range(30):
         for ep in starts:
-            ep.advance([(0.0, 0.0)])
+            ep.step(commands=[(0.0, 0.0)])
     assert starts[0].flock.positions().tolist() == starts[2].flock.positions().tolist()
     assert starts[0].world.obstacle_positions() == starts[1].world.obstacle_positions()
 

@@ -92,11 +92,11 @@ def test_realtime_factor_has_three_significant_figures(
 ) -> None:
     from pathfollow.episode import runner
 
-    real = runner.result_of
+    real = runner.Episode.result
 
-    def with_factor(*args: Any, **kwargs: Any) -> Any:
-        return dataclasses.replace(real(*args, **kwargs), realtime_factor=factor)
+    def with_factor(self: Any) -> Any:
+        return dataclasses.replace(real(self), realtime_factor=factor)
 
-    monkeypatch.setattr(runner, "result_of", with_factor)
+    monkeypatch.setattr(runner.Episode, "result", with_factor)
     assert main(["run", "moving", "--time-limit", "0.05", "--boids", "0"]) == 0
     assert f", realtime {shown}, decision median" in capsys.readouterr().out

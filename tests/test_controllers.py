@@ -31,7 +31,7 @@ def test_common_contract(name: str) -> None:
             vx, vy = (float(c) for c in command)
             assert math.isfinite(vx) and math.isfinite(vy)
             assert math.hypot(vx, vy) <= limit * (1 + 1e-9) + 1e-9 or name == "direct"
-            ep.advance([command])
+            ep.step(commands=[command])
         hints = ep.controllers[0].debug()
         assert set(hints) <= {"waypoint", "force"}
 

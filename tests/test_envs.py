@@ -164,7 +164,7 @@ def test_squad_agents_see_their_mates_and_end_together() -> None:
         steps += 1
         done = any(terms.values()) or any(truncs.values())
     assert all(terms.values()) and not any(truncs.values()) and env.agents == []
-    assert env.episode is not None and env.episode.reached()
+    assert env.episode is not None and env.episode.reached
 
 
 def test_the_scalar_cost_to_go_equals_the_array_one() -> None:
@@ -254,7 +254,7 @@ def test_reset_options_choose_one_episode_s_world_and_unknown_keys_are_refused()
     env.reset(seed=0)
     assert env.episode is not None and len(env.episode.flock.positions()) > 0
     env.reset(seed=0, options={"boids": 0, "max_episode_seconds": 0.05})
-    assert len(env.episode.flock.positions()) == 0 and env.limit == 3
+    assert len(env.episode.flock.positions()) == 0 and env.episode.step_limit == 3
     assert len(play_out(env, (0.0, 0.0))) == 3  # truncated at 0.05 s
     env.reset(seed=0, options={"family": "maze", "difficulty": 1})
     assert env.episode.scenario.name == "maze-d1"

@@ -584,7 +584,7 @@ def test_speeds_stay_within_cruise_and_max(name: str, speeds: tuple[float, float
     speeds_seen = []
     for k in range(600):
         # A follower that moves about keeps the anchor and the flock busy.
-        world.advance([(3.0 * math.cos(k / 50.0), 3.0 * math.sin(k / 70.0))])
+        world.step(commands=[(3.0 * math.cos(k / 50.0), 3.0 * math.sin(k / 70.0))])
         s = np.hypot(world.flock.vx, world.flock.vy)
         assert np.all(s >= low - 1e-9) and np.all(s <= high + 1e-9), (
             f"step {k}: speeds in [{s.min()}, {s.max()}], allowed [{low}, {high}]"
@@ -605,7 +605,7 @@ def record_world(world: Episode, steps: int) -> dict[str, Any]:
     vs = np.empty((steps, n, 2))
     obs = np.empty((steps, m, 2))
     for k in range(steps):
-        world.advance([(0.0, 0.0)])
+        world.step(commands=[(0.0, 0.0)])
         xs[k], ys[k] = world.flock.px, world.flock.py
         vs[k] = world.flock.velocities()
         obs[k] = np.reshape(world.world.obstacle_positions(), (m, 2))
@@ -718,7 +718,7 @@ def test_zero_boids_world_steps_fine() -> None:
     world = Episode.start(scenario, "direct", 0)
     assert world.flock.count == 0
     for _ in range(30):
-        world.advance([(1.0, 1.0)])
+        world.step(commands=[(1.0, 1.0)])
     obs = world.observe(0)
     assert obs.boids.shape == (0, 2)
     assert world.flock.velocities().shape == (0, 2)
@@ -777,7 +777,7 @@ def test_same_seed_gives_identical_world_boids() -> None:
     worlds = [Episode.start(scenario, "direct", 7) for _ in range(2)]
     for w in worlds:
         for _ in range(300):
-            w.advance([(1.0, 0.5)])
+            w.step(commands=[(1.0, 0.5)])
     assert np.array_equal(worlds[0].observe(0).boids, worlds[1].observe(0).boids)
 
 
@@ -967,7 +967,7 @@ def test_threaded_update_is_the_serial_one_bit_for_bit() -> None:
     rows = ep.obstacle_rows
     world = ep.world
     for k in range(120):
-        ep.advance([ep.controllers[0].act(ep.observe(0))])
+        ep.step(commands=[ep.controllers[0].act(ep.observe(0))])
         rows[:, 1:3] = world.obstacle_positions()
         fx, fy = world.follower_pose(0)[0]
         px, py = world.player_position

@@ -274,7 +274,8 @@ def test_big_squad_spacing_screens_pairs_without_changing_a_bit() -> None:
     """From NEAR_PAIRS_FROM followers on, keep_apart screens pairs with numpy: its
     commands must equal the all-pairs loop's bit for bit, step after step, in a packed
     squad of 16 whose mates keep coming within spacing of each other."""
-    from pathfollow.episode.runner import NEAR_PAIRS_FROM, SPACING, Episode, keep_apart
+    from pathfollow.episode.runner import Episode
+    from pathfollow.episode.spacing import NEAR_PAIRS_FROM, SPACING, keep_apart
 
     raw = tomllib.loads((BUNDLED_DIR / "moving.toml").read_text())
     raw.pop("vary")  # a packed squad has no room for drawn starts
@@ -312,5 +313,5 @@ def test_big_squad_spacing_screens_pairs_without_changing_a_bit() -> None:
         screened = keep_apart(raw_commands, world)
         assert screened == all_pairs(raw_commands)
         pushed += screened != raw_commands
-        ep.advance(screened)
+        ep.step(commands=screened)
     assert pushed > 10, "the mates never came within spacing: the comparison proved little"

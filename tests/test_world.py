@@ -27,7 +27,7 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
     deepest = 0.0
     for k in range(steps):
         before = world.follower_pose(0)[0]
-        ep.advance([ep.controllers[0].act(ep.observe(0))])
+        ep.step(commands=[ep.controllers[0].act(ep.observe(0))])
         after = world.follower_pose(0)[0]
         assert not world.step_tunnelled, f"world reported tunnelling at step {k + 1}"
         hit = centre_hits(scenario, before, after)
@@ -38,7 +38,7 @@ def test_bundled_scenario_collisions(bundled_path: Path) -> None:
         depth = overlap(scenario, after, expected)
         assert depth <= PENETRATION_BOUND, f"overlap {depth:.4f} at step {k + 1}"
         deepest = max(deepest, world.step_penetration)
-        if ep.reached():
+        if ep.reached:
             break
     assert deepest <= PENETRATION_BOUND
 

@@ -30,7 +30,7 @@ def flock_update_ms(count: int) -> float:
     scenario = load_scenario("moving", [f"flock.count={count}"])
     ep = Episode.start(scenario, "direct", 0)
     for _ in range(60):  # let the flock leave its spawn disc
-        ep.advance([(0.0, 0.0)])
+        ep.step(commands=[(0.0, 0.0)])
     world, flock, rows = ep.world, ep.flock, ep.obstacle_rows
     times = []
     for _ in range(FLOCK_STEPS):

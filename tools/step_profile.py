@@ -1,10 +1,11 @@
-"""Where a step's time goes: in-process timers around each part of the episode loop.
+"""Where a step's time goes: in-process timers around each part of `Episode.step`.
 
 `python tools/step_profile.py [BOIDS ...]` runs moving.toml with `pf` (seed 0, 60 s, not
-stopping on reach) and times, per step, the parts `run_episode` runs: the observation,
+stopping on reach) and times, per step, the parts of `Episode.step`: the observation,
 the controller's decision (with arrival), the world's physics step, the flock's update,
-the recorder, the follow bookkeeping and the reach test. The loop is `run_episode`'s,
-taken apart; each figure is the smallest of `REPEATS` episodes' means (the run least
+the recorder (measurements and the reach test) and the follow bookkeeping. Each part
+is timed by wrapping the episode's own object for that part, so the loop timed is the
+episode's; each figure is the smallest of `REPEATS` episodes' means (the run least
 disturbed by the rest of the machine), in microseconds. docs/performance.md ("The
 profile of a step") quotes it.
 """
@@ -14,48 +15,50 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Callable
+from typing import Any
 
-from pathfollow.episode.follow import FollowWatch
-from pathfollow.episode.metrics import Recorder
 from pathfollow.episode.runner import Episode, run_episode
 from pathfollow.model.scenario import load_scenario
 
 REPEATS = 5
-PARTS = ("observe", "decide", "world", "flock", "record", "follow", "reach")
+PARTS = ("observe", "decide", "world", "flock", "record", "follow")
+
+
+def timed(owner: Any, method: str, spent: dict[str, float], part: str) -> None:
+    """Replace `owner.method` (on that object only) by a wrapper that adds the wall
+    time of each call to `spent[part]`."""
+    inner: Callable[..., Any] = getattr(owner, method)
+    clock = time.perf_counter
+
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        t0 = clock()
+        out = inner(*args, **kwargs)
+        spent[part] += clock() - t0
+        return out
+
+    setattr(owner, method, wrapper)
 
 
 def profile(boids: int) -> dict[str, float]:
     scenario = load_scenario("moving", [f"flock.count={boids}"])
     best = {part: math.inf for part in PARTS}
-    clock = time.perf_counter
     for _ in range(REPEATS):
-        ep = Episode.start(scenario, "pf", 0)
-        world = ep.world
-        rec = Recorder(False, 1)
-        watch = FollowWatch(world)
+        ep = Episode.start(scenario, "pf", 0, stop_on_reach=False)
         spent = dict.fromkeys(PARTS, 0.0)
-        steps = round(scenario.time_limit / scenario.dt)
-        for _ in range(steps):
-            t0 = clock()
-            obs = ep.observe(0)
-            t1 = clock()
-            commands = [ep.command_of(ep.controllers[0], obs)]
-            t2 = clock()
-            world.step_squad(commands)
-            t3 = clock()
-            rows = ep.obstacle_rows
-            rows[:, 1:3] = world.obstacle_positions()
-            ep.flock.step(world.dt, world.follower_pose(0)[0], world.player_position, rows)
-            t4 = clock()
-            rec.record(world, commands)
-            t5 = clock()
-            watch.record(world)
-            t6 = clock()
-            ep.within_reach()
-            t7 = clock()
-            marks = (t0, t1, t2, t3, t4, t5, t6, t7)
-            for k, part in enumerate(PARTS):
-                spent[part] += marks[k + 1] - marks[k]
+        for owner, method, part in (
+            (ep, "observe", "observe"),
+            (ep, "command_of", "decide"),
+            (ep.world, "step_squad", "world"),
+            (ep.flock, "step", "flock"),
+            (ep.recorder, "record", "record"),
+            (ep.watch, "record", "follow"),
+        ):
+            timed(owner, method, spent, part)
+        steps = 0
+        while not ep.finished:
+            ep.step()
+            steps += 1
         for part in PARTS:
             best[part] = min(best[part], spent[part] / steps * 1e6)
     return best

@@ -30,7 +30,6 @@ one episode (envs/options.py).
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 from typing import Any
 
@@ -50,9 +49,8 @@ from pathfollow.envs.options import (
     scenario_of,
 )
 from pathfollow.envs.view import RENDER_FPS, RENDER_MODES, EnvView, check_render_mode
-from pathfollow.episode.follow import IN_RANGE_SLACK, FollowWatch
-from pathfollow.episode.metrics import Recorder
-from pathfollow.episode.runner import Episode, max_steps, result_of
+from pathfollow.episode.follow import IN_RANGE_SLACK
+from pathfollow.episode.runner import Episode
 from pathfollow.experiments.lower_bound import lower_bound_time
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.navfield import NavigationField
@@ -212,19 +210,11 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         ep = Episode.start(scenario, choices, episode_seed, self.mode)
         self.episode = ep
         self.caster = RayCaster(ep.scenario)
-        self.limit = max_steps(ep.scenario)
-        self.recorder = Recorder(False, len(ep.controllers))
-        self.recorder.scenario = ep.scenario
-        self.recorder.record(ep.world, [(0.0, 0.0)] * len(ep.controllers))
-        self.watch = FollowWatch(ep.world)
         me = ep.scenario.followers[0]
         self.nav = NavigationField(ep.scenario, clearance=me.radius)
         self.to_go = cost_to_go(self.nav, ep.world, 0)
-        self.reached = ep.reached()
-        self.time_to_target: float | None = 0.0 if self.reached else None
         self.contacts = contact_count(ep.world)
         self.count = SuccessCount(ep.scenario.mode)
-        self.wall_start = time.perf_counter()
         if self.render_mode == "human":
             self.render()
         return self._observation(), self._info()
@@ -234,27 +224,18 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         if ep is None:
             raise RuntimeError("call reset() before step()")
         command = command_from(action, ep.scenario.followers[0].max_speed)
-        commands = ep.decide(fixed={0: command})
-        ep.advance(commands)
+        was_reached = ep.reached
+        ep.step(fixed={0: command})
         world = ep.world
-        self.recorder.record(world, commands)
-        self.watch.record(world)
-        newly = not self.reached and all(ep.within_reach())
-        if newly:
-            self.reached, self.time_to_target = True, world.t
-        reward = self._reward(newly)
+        reward = self._reward(ep.reached and not was_reached)
         me = ep.scenario.followers[0]
-        self.count.record(self.reached, in_range(world, 0, me.keep_distance))
-        terminated = self.reached and ep.scenario.mode == "reach"
-        truncated = not terminated and world.steps >= self.limit
+        self.count.record(ep.reached, in_range(world, 0, me.keep_distance))
+        terminated = ep.reached and ep.scenario.mode == "reach"
+        truncated = not terminated and ep.out_of_time
         info = self._info()
         if terminated or truncated:
-            info["is_success"] = self.count.success(self.reached)
-            wall_s = time.perf_counter() - self.wall_start
-            result = result_of(
-                ep, self.recorder, self.watch, self.reached, self.time_to_target, wall_s
-            )
-            info["result"] = result.to_json()
+            info["is_success"] = self.count.success(ep.reached)
+            info["result"] = ep.result().to_json()
             info["lower_bound"] = lower_bound_time(ep.scenario)
         if self.render_mode == "human":
             self.render()
@@ -272,7 +253,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         return {
             "t": world.t,
             "distance": math.dist(world.follower_pose(0)[0], world.target_of(0)),
-            "reached": self.reached,
+            "reached": self.episode.reached,
         }
 
     def _reward(self, newly_reached: bool) -> float:
@@ -285,7 +266,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         reward -= CONTACT_PENALTY * (contacts - self.contacts)
         self.contacts = contacts
         if ep.scenario.mode == "follow":
-            return reward + in_range_reward(world, 0, me.keep_distance, self.reached)
+            return reward + in_range_reward(world, 0, me.keep_distance, ep.reached)
         if newly_reached:
             reward += REACH_BONUS
         if self.reward_kind == "progress":
@@ -299,7 +280,7 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
     def render(self) -> np.ndarray | None:
         """The world now (envs/view.py): an (H, W, 3) uint8 array in rgb_array mode,
         None in human mode (shown in a window) or without a render mode."""
-        return self.view.render(self.episode, getattr(self, "reached", False))
+        return self.view.render(self.episode)
 
     def close(self) -> None:
         """Shut the human window, if one is open."""

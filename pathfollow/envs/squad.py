@@ -50,7 +50,7 @@ from pathfollow.envs.options import (
     scenario_of,
 )
 from pathfollow.envs.view import RENDER_FPS, RENDER_MODES, EnvView, check_render_mode
-from pathfollow.episode.runner import Episode, max_steps
+from pathfollow.episode.runner import Episode
 from pathfollow.model.scenario import Scenario, bundled_scenarios, parse_scenario
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.raycast import RayCaster
@@ -144,12 +144,10 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         self.episode = ep
         self.caster = RayCaster(ep.scenario)
         self.agents = list(self.possible_agents)
-        self.limit = max_steps(ep.scenario)
         self.navs = [
             NavigationField(ep.scenario, clearance=f.radius) for f in ep.scenario.followers
         ]
         self.to_go = [cost_to_go(nav, ep.world, k) for k, nav in enumerate(self.navs)]
-        self.reached = ep.reached()
         self.contacts = contact_count(ep.world)
         self.counts = [SuccessCount(self.mode) for _ in self.possible_agents]
         if self.render_mode == "human":
@@ -172,9 +170,9 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             k: command_from(actions[agent], ep.scenario.followers[k].max_speed)
             for k, agent in enumerate(self.possible_agents)
         }
-        ep.advance(ep.decide(fixed=fixed))
-        newly = not self.reached and ep.reached()
-        self.reached = self.reached or newly
+        was_reached = ep.reached
+        ep.step(fixed=fixed)
+        newly = ep.reached and not was_reached
         world = ep.world
         contacts = contact_count(world)
         shared = -CONTACT_PENALTY * (contacts - self.contacts) / len(self.agents)
@@ -184,23 +182,23 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
             f = ep.scenario.followers[k]
             r = shared - PENETRATION_PENALTY * world.step_penetrations[k]
             if self.mode == "follow":
-                r += in_range_reward(world, k, f.keep_distance, self.reached)
+                r += in_range_reward(world, k, f.keep_distance, ep.reached)
             else:
                 to_go = cost_to_go(self.navs[k], world, k)
                 r += (self.to_go[k] - to_go) / f.max_speed + (REACH_BONUS if newly else 0.0)
                 self.to_go[k] = to_go
             rewards[agent] = r
         for k, count in enumerate(self.counts):
-            count.record(self.reached, in_range(world, k, ep.scenario.followers[k].keep_distance))
-        terminated = self.reached and self.mode == "reach"
-        truncated = not terminated and world.steps >= self.limit
+            count.record(ep.reached, in_range(world, k, ep.scenario.followers[k].keep_distance))
+        terminated = ep.reached and self.mode == "reach"
+        truncated = not terminated and ep.out_of_time
         observations = self._observations()
         infos = self._infos()
         terminations = {a: terminated for a in self.agents}
         truncations = {a: truncated for a in self.agents}
         if terminated or truncated:
             for k, agent in enumerate(self.possible_agents):
-                infos[agent]["is_success"] = self.counts[k].success(self.reached)
+                infos[agent]["is_success"] = self.counts[k].success(ep.reached)
             self.agents = []
         if self.render_mode == "human":
             self.render()
@@ -209,7 +207,7 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
     def render(self) -> np.ndarray | None:
         """The world now, the whole squad in it (envs/view.py): an (H, W, 3) uint8 array
         in rgb_array mode, None in human mode (shown in a window) or without one."""
-        return self.view.render(self.episode, getattr(self, "reached", False))
+        return self.view.render(self.episode)
 
     def close(self) -> None:
         """Shut the human window, if one is open."""
@@ -219,13 +217,14 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         """Each agent's `t`, `distance` (units, its follower to its own target) and
         `reached` (the squad's), as Follow-v0's info."""
         assert self.episode is not None
-        world = self.episode.world
+        ep = self.episode
+        world = ep.world
         positions = world.follower_positions()
         return {
             agent: {
                 "t": world.t,
                 "distance": math.dist(positions[k], world.target_of(k)),
-                "reached": self.reached,
+                "reached": ep.reached,
             }
             for k, agent in enumerate(self.possible_agents)
             if agent in self.agents

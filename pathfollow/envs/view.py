@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pathfollow.episode.runner import Episode, frame_of
+from pathfollow.episode.runner import Episode
 from pathfollow.model.scenario import Scenario
 
 RENDER_MODES = ("rgb_array", "human")
@@ -41,7 +41,7 @@ class EnvView:
         self._renderer: Any = None
         self._window: Any = None
 
-    def render(self, ep: Episode | None, reached: bool) -> np.ndarray | None:
+    def render(self, ep: Episode | None) -> np.ndarray | None:
         """The (H, W, 3) uint8 picture in rgb_array mode; None in human mode (the
         picture goes to the window), without a render mode and before a reset."""
         if self.render_mode is None or ep is None:
@@ -50,8 +50,7 @@ class EnvView:
 
         if self._renderer is None or not same_world(self._renderer.scenario, ep.scenario):
             self._renderer = Renderer(ep.scenario)
-        frame = frame_of(ep, [ep.world.follower_pose(0)[0]], reached, finished=False)
-        self._renderer.draw(frame)
+        self._renderer.draw(ep.frame(finished=False))
         pixels: np.ndarray = self._renderer.rgb_array()
         if self.render_mode == "rgb_array":
             return pixels

@@ -1,4 +1,11 @@
-"""Run one episode: World + flock + controllers + Recorder, optionally feeding frames.
+"""One episode, owned by one object: `Episode` builds the world, the flock and the
+controllers, steps them, measures every step, decides when the squad has reached and
+when the episode is over, keeps the trail for drawing, and produces the result.
+
+Callers (`run_episode` here, both environments, `pathfollow play`, the pytest checks,
+the bench) only start an episode, step it (its controllers decide, or a policy gives
+some or all of the commands), read its state (`reached`, `finished`, `frame()`) and
+read its result; none of them measures or tests reach on its own.
 
 The flock is a component of the episode, stepped after the physics each step; the
 world knows nothing of it. Each controller gets an `Observation` of its own follower
@@ -15,9 +22,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -30,6 +37,7 @@ from pathfollow.base.geometry import Vec
 from pathfollow.episode.follow import FollowWatch
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder
+from pathfollow.episode.spacing import keep_apart
 from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.vary import draw
@@ -42,11 +50,14 @@ ControllerChoice = Controller | str | None
 
 @dataclass(frozen=True)
 class FrameOptions:
+    """Where `run_episode` sends its frames, and how often."""
+
     sink: FrameSink
     every: int = 1  # physics steps between frames
 
 
 def max_steps(scenario: Scenario) -> int:
+    """The steps of an episode that runs to the scenario's time limit."""
     return max(1, math.ceil(scenario.time_limit / scenario.dt - 1e-9))
 
 
@@ -63,21 +74,78 @@ def episode_generators(seed: int, followers: int) -> list[np.random.Generator]:
     return children
 
 
-@dataclass
-class Episode:
-    """The live objects of one episode, exposed for tests and tools that step by hand."""
+def _controllers_for(
+    scenario: Scenario, controller: ControllerChoice | Sequence[ControllerChoice]
+) -> list[Controller]:
+    """One controller per follower from the caller's choice (see `Episode.start`)."""
+    squad = scenario.followers
+    choices: list[ControllerChoice]
+    if isinstance(controller, str | None) or not isinstance(controller, Sequence):
+        if controller is not None and not isinstance(controller, str) and len(squad) > 1:
+            raise ValueError("one controller instance cannot drive a squad: give names")
+        choices = [controller] * len(squad)
+    else:
+        choices = list(controller)
+        if len(choices) != len(squad):
+            raise ValueError(f"{len(choices)} controllers given for {len(squad)} followers")
+    own = controller_names_for(scenario)
+    return [
+        make_controller(c or name) if isinstance(c, str | None) else c
+        for c, name in zip(choices, own, strict=True)
+    ]
 
-    scenario: Scenario
-    world: World
-    flock: Flock
-    controllers: list[Controller]  # one per follower, in squad order
-    seed: int
-    obstacle_rows: np.ndarray  # the flock kernel's obstacle rows, kept current
-    redraws: int = 0  # illegal [vary] draws thrown away before this episode's world
-    # Arrays made once per world step (`_per_step`): name -> (the step, the array).
-    _step_arrays: dict[str, tuple[int, np.ndarray]] = dataclasses.field(
-        default_factory=dict, repr=False
-    )
+
+class Episode:
+    """The live objects of one episode and its measurements (module docstring).
+
+    Make one with `Episode.start`; then `step()` until `finished`, and read `result()`.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        world: World,
+        flock: Flock,
+        controllers: list[Controller],
+        seed: int,
+        *,
+        redraws: int = 0,
+        stop_on_reach: bool | None = None,
+        record_trace: bool = False,
+        latency: str = "ideal",
+        trail_every: int | None = None,
+        trail_limit: int | None = None,
+        time_limit: bool = True,
+    ) -> None:
+        if latency not in LATENCY_MODES:
+            raise ValueError(f"latency must be one of {', '.join(LATENCY_MODES)}, got {latency!r}")
+        self.scenario = scenario
+        self.world = world
+        self.flock = flock
+        self.controllers = controllers  # one per follower, in squad order
+        self.seed = seed
+        self.redraws = redraws  # illegal [vary] draws thrown away before this world
+        self.obstacle_rows = obstacle_rows(scenario, world.obstacle_positions())
+        self.stop_on_reach = scenario.mode == "reach" if stop_on_reach is None else stop_on_reach
+        self.step_limit = max_steps(scenario) if time_limit else None
+        self._charged = latency == "charged"
+        self._owed = 0.0  # s of simulated time the controllers' thinking still owes
+        self._wall_start = time.perf_counter()
+        # Arrays made once per world step (`_per_step`): name -> (the step, the array).
+        self._step_arrays: dict[str, tuple[int, np.ndarray]] = {}
+        n = len(controllers)
+        self.commands: list[Vec] = [(0.0, 0.0)] * n  # the last step's
+        self.recorder = Recorder(record_trace, n)
+        self.recorder.scenario = scenario
+        self.recorder.record(world, self.commands)
+        self.watch = FollowWatch(world)
+        self.reached = self.recorder.all_within  # the squad has reached (it stays so)
+        self.time_to_target: float | None = 0.0 if self.reached else None  # s
+        # The lead follower's drawn trail: a point every `trail_every` steps (None: none).
+        self._trail_every = trail_every
+        self.trail: deque[Vec] = deque(maxlen=trail_limit)
+        if trail_every is not None:
+            self.trail.append(world.follower_pose(0)[0])
 
     @property
     def label(self) -> str:
@@ -91,12 +159,35 @@ class Episode:
         controller: ControllerChoice | Sequence[ControllerChoice] = None,
         seed: int | None = None,
         mode: str | None = None,
+        *,
+        stop_on_reach: bool | None = None,
+        record_trace: bool = False,
+        latency: str = "ideal",
+        trail_every: int | None = None,
+        trail_limit: int | None = None,
+        time_limit: bool = True,
     ) -> Episode:
         """Build the world, the flock and the controllers, and reset each controller
-        for its follower. `controller` is one choice for every follower (a name, or an
-        instance for a squad of one) or a sequence with one per follower; None keeps
-        each follower's own (`controller_names_for`). `mode` overrides the scenario's
-        `[scenario] mode` ("reach" or "follow")."""
+        for its follower.
+
+        `controller` is one choice for every follower (a name, or an instance for a
+        squad of one) or a sequence with one per follower; None keeps each follower's
+        own (`controller_names_for`). `mode` overrides the scenario's `[scenario] mode`
+        ("reach" or "follow"); `stop_on_reach` defaults to the mode's: a reach episode
+        is finished at the first reach, a follow episode runs on to the time limit.
+        `time_limit=False` never finishes it (an interactive session).
+
+        `record_trace` keeps a trace row per step (`Recorder.trace_csv`). `trail_every`
+        keeps the lead follower's trail for drawing, a point every that many steps (at
+        most `trail_limit` of the newest); None keeps none.
+
+        `latency="charged"` spends each decision's measured wall time as simulated
+        time (docs/cli.md, `bench --latency`): the wall time is owed, and for every
+        whole `dt` owed one step runs on the previous commands without consulting the
+        controllers. Charged runs depend on the machine's speed, so they are not
+        bit-reproducible.
+        """
+        wall_start = time.perf_counter()
         seed = scenario.seed if seed is None else seed
         if mode is not None and mode != scenario.mode:
             if mode not in ("reach", "follow"):
@@ -104,28 +195,44 @@ class Episode:
             scenario = dataclasses.replace(scenario, mode=mode)
         drawn = draw(scenario, seed)  # the world of this seed, when the file has [vary]
         scenario = drawn.scenario
-        squad = scenario.followers
-        flock_rng, *controller_rngs = episode_generators(seed, len(squad))
-        choices: list[ControllerChoice]
-        if isinstance(controller, str | None) or not isinstance(controller, Sequence):
-            if controller is not None and not isinstance(controller, str) and len(squad) > 1:
-                raise ValueError("one controller instance cannot drive a squad: give names")
-            choices = [controller] * len(squad)
-        else:
-            choices = list(controller)
-            if len(choices) != len(squad):
-                raise ValueError(f"{len(choices)} controllers given for {len(squad)} followers")
-        own = controller_names_for(scenario)
-        controllers = [
-            make_controller(c or name) if isinstance(c, str | None) else c
-            for c, name in zip(choices, own, strict=True)
-        ]
+        flock_rng, *controller_rngs = episode_generators(seed, len(scenario.followers))
+        controllers = _controllers_for(scenario, controller)
         world = World(scenario)
         flock = Flock(scenario, flock_rng)
         for i, (ctrl, child) in enumerate(zip(controllers, controller_rngs, strict=True)):
             ctrl.reset(scenario, i, child)
-        rows = obstacle_rows(scenario, world.obstacle_positions())
-        return cls(scenario, world, flock, controllers, seed, rows, drawn.redraws)
+        episode = cls(
+            scenario,
+            world,
+            flock,
+            controllers,
+            seed,
+            redraws=drawn.redraws,
+            stop_on_reach=stop_on_reach,
+            record_trace=record_trace,
+            latency=latency,
+            trail_every=trail_every,
+            trail_limit=trail_limit,
+            time_limit=time_limit,
+        )
+        episode._wall_start = wall_start
+        return episode
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def out_of_time(self) -> bool:
+        """The time limit has been reached (never, for an episode without one)."""
+        return self.step_limit is not None and self.world.steps >= self.step_limit
+
+    @property
+    def finished(self) -> bool:
+        """Out of time, or reached in an episode that stops on reach."""
+        return self.out_of_time or (self.reached and self.stop_on_reach)
+
+    def within_reach(self) -> list[bool]:
+        """Each follower within its reach distance of its target (player or slot) now."""
+        return [self.world.within_reach(i) for i in range(len(self.controllers))]
 
     def observe(self, i: int) -> Observation:
         """Follower i's view: itself as `follower`, its target (the player or its slot)
@@ -175,35 +282,7 @@ class Episode:
         """The obstacles' (x, y, vx, vy) rows now, read-only."""
         return self._per_step("obstacles", self.world.obstacle_array)
 
-    def within_reach(self) -> list[bool]:
-        """Each follower within its reach distance of its target (player or slot)."""
-        return [self.world.within_reach(i) for i in range(len(self.controllers))]
-
-    def reached(self) -> bool:
-        return all(self.within_reach())
-
-    def decide(
-        self, decision_times: list[float] | None = None, fixed: dict[int, Vec] | None = None
-    ) -> list[Vec]:
-        """Every controller's command for the current state (squad mates kept apart);
-        each decision's wall time (s) is appended to `decision_times` when given. In
-        follow mode each command passes through arrival and station-keeping
-        (agents/arrival.py) once the follower is near its target and sees it.
-        `fixed` gives some followers' commands directly (a learned policy's, in
-        pathfollow.envs): their controllers are not asked, and only squad spacing
-        applies to them."""
-        clock = time.perf_counter
-        decided = []
-        for i, ctrl in enumerate(self.controllers):
-            if fixed is not None and i in fixed:  # commanded from outside (a policy)
-                decided.append(fixed[i])
-                continue
-            obs = self.observe(i)
-            t0 = clock()
-            decided.append(self.command_of(ctrl, obs))
-            if decision_times is not None:
-                decision_times.append(clock() - t0)
-        return keep_apart(decided, self.world) if len(decided) > 1 else decided
+    # ------------------------------------------------------------------ stepping
 
     def command_of(self, ctrl: Controller, obs: Observation) -> Vec:
         """`ctrl`'s command for follower `obs.index`, through arrival and
@@ -214,188 +293,108 @@ class Episode:
             command = arrive(obs, command, f.max_speed, f.keep_distance)
         return command
 
-    def advance(self, commands: list[Vec]) -> None:
-        """One physics step under `commands` (one per follower), then the flock's."""
+    def decide(self, fixed: dict[int, Vec] | None = None) -> list[Vec]:
+        """Every follower's command for the current state, squad mates kept apart
+        (episode/spacing.py), without stepping. In follow mode each controller's
+        command passes through arrival and station-keeping (agents/arrival.py).
+        `fixed` gives some followers' commands directly (a learned policy's): their
+        controllers are not asked, and only squad spacing applies to them. Each
+        decision's wall time goes to the episode's decision-time sample."""
+        clock = time.perf_counter
+        decisions = self.recorder.decisions
+        decided = []
+        for i, ctrl in enumerate(self.controllers):
+            if fixed is not None and i in fixed:  # commanded from outside (a policy)
+                decided.append(fixed[i])
+                continue
+            obs = self.observe(i)
+            t0 = clock()
+            decided.append(self.command_of(ctrl, obs))
+            spent = clock() - t0
+            decisions.append(spent)
+            if self._charged:
+                self._owed += spent
+        return keep_apart(decided, self.world) if len(decided) > 1 else decided
+
+    def step(
+        self, fixed: dict[int, Vec] | None = None, commands: list[Vec] | None = None
+    ) -> list[Vec]:
+        """One step: decide (`decide(fixed)`), or take `commands` as they are (one
+        per follower, no controller asked, no spacing added); then the physics, the
+        flock and the step's measurements. Returns the commands that ran."""
         world = self.world
+        if commands is None:
+            if self._charged and self._owed >= world.dt:
+                self._owed -= world.dt  # still thinking: the previous commands run on
+                commands = self.commands
+            else:
+                commands = self.decide(fixed)
         world.step_squad(commands)
         rows = self.obstacle_rows
         if len(rows):
             rows[:, 1:3] = self._obstacle_view()[:, 0:2]  # the next observation's, too
         self.flock.step(world.dt, world.follower_pose(0)[0], world.player_position, rows)
-
-    def step(self) -> list[Vec]:
-        """Decide and advance one step (the loop `run_episode` and `play` share)."""
-        commands = self.decide()
-        self.advance(commands)
+        self.commands = commands
+        self.recorder.record(world, commands)
+        self.watch.record(world)
+        if not self.reached and self.recorder.all_within:
+            self.reached = True
+            self.time_to_target = world.t
+        every = self._trail_every
+        if every is not None and world.steps % every == 0:
+            self.trail.append(world.follower_pose(0)[0])
         return commands
 
+    # ------------------------------------------------------------------ reading
 
-SPACING = 0.5  # units of gap squad mates keep by steering (beyond touching)
-
-
-def keep_apart(commands: list[Vec], world: World) -> list[Vec]:
-    """Reynolds' separation between squad mates (Reynolds 1999): each pair closer than
-    touching plus SPACING gets opposite pushes, growing linearly to half the max speed
-    at contact. Physics keeps them from overlapping; this keeps them from shoving.
-
-    Pairs are taken i by i, j < i; in a big squad numpy first picks out the pairs
-    near enough to matter (the others add nothing), so the Python loop is over those."""
-    out = [list(c) for c in commands]
-    positions = world.follower_positions()
-    squad = world.scenario.followers
-    for i, j in _near_pairs(positions, squad):
-        (xi, yi), (xj, yj) = positions[i], positions[j]
-        d = math.hypot(xi - xj, yi - yj)
-        touch = squad[i].radius + squad[j].radius
-        if d >= touch + SPACING or d < 1e-12:
-            continue
-        k = (
-            0.5
-            * min(squad[i].max_speed, squad[j].max_speed)
-            * min(1.0, (touch + SPACING - d) / SPACING)
+    def frame(self, finished: bool | None = None) -> Frame:
+        """What the renderer needs of the episode now; `finished` (default: the
+        episode's) makes the caption say reached or not reached."""
+        world = self.world
+        hints = self.controllers[0].debug()
+        here = world.follower_pose(0)[0]
+        trail = list(self.trail)
+        if self._trail_every is None or world.steps % self._trail_every != 0:
+            trail.append(here)  # the lead follower's trail always ends where it is
+        return Frame(
+            t=world.t,
+            player=world.player_position,
+            follower=here,
+            obstacles=tuple(world.obstacle_positions()),
+            trail=tuple(trail),
+            reached=self.reached,
+            controller=self.label,
+            boids=self.flock.positions(),
+            others=tuple(world.follower_positions()[1:]),
+            waypoint=hints.get("waypoint"),
+            force=hints.get("force"),
+            finished=self.finished if finished is None else finished,
+            following=self.scenario.mode == "follow",
+            obstacle_contacts=world.obstacle_contacts,
+            wall_contacts=world.wall_contacts,
         )
-        ux, uy = (xi - xj) / d * k, (yi - yj) / d * k
-        out[i][0] += ux
-        out[i][1] += uy
-        out[j][0] -= ux
-        out[j][1] -= uy
-    return [(c[0], c[1]) for c in out]
+
+    def result(self) -> EpisodeResult:
+        """The `EpisodeResult` of the episode so far (its wall time counted from the
+        start of `Episode.start`)."""
+        return _result_of(self, time.perf_counter() - self._wall_start)
 
 
-NEAR_PAIRS_FROM = 9  # squad size from which pairs are screened with numpy
-
-
-def _near_pairs(positions: list[Vec], squad: Sequence[Any]) -> list[tuple[int, int]]:
-    """The pairs (i, j), j < i, in that order, that may be closer than touching plus
-    SPACING: all of them in a small squad, else those numpy finds within reach (with
-    a margin, so no pair the exact test would keep is dropped)."""
-    n = len(positions)
-    if n < NEAR_PAIRS_FROM:
-        return [(i, j) for i in range(n) for j in range(i)]
-    p = np.array(positions)
-    radii = np.array([f.radius for f in squad])
-    d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
-    reach = radii[:, None] + radii[None, :] + SPACING + 1e-6  # units
-    near = np.tril(d < reach, k=-1)
-    return [(int(i), int(j)) for i, j in zip(*np.nonzero(near), strict=True)]
-
-
-def frame_of(ep: Episode, trail: list[Vec], reached: bool, finished: bool) -> Frame:
-    """What the renderer needs of the episode's current state."""
-    world = ep.world
-    hints = ep.controllers[0].debug()
-    return Frame(
-        t=world.t,
-        player=world.player_position,
-        follower=world.follower_pose(0)[0],
-        obstacles=tuple(world.obstacle_positions()),
-        trail=tuple(trail),
-        reached=reached,
-        controller=ep.label,
-        boids=ep.flock.positions(),
-        others=tuple(world.follower_positions()[1:]),
-        waypoint=hints.get("waypoint"),
-        force=hints.get("force"),
-        finished=finished,
-        following=ep.scenario.mode == "follow",
-        obstacle_contacts=world.obstacle_contacts,
-        wall_contacts=world.wall_contacts,
-    )
-
-
-def run_episode(
-    scenario: Scenario,
-    controller: ControllerChoice | Sequence[ControllerChoice] = None,
-    seed: int | None = None,
-    *,
-    stop_on_reach: bool | None = None,
-    record_trace: bool = False,
-    frames: FrameOptions | None = None,
-    latency: str = "ideal",
-    mode: str | None = None,
-) -> tuple[EpisodeResult, Recorder]:
-    """Run to the time limit or until reached; return the result and its recorder.
-
-    `mode` overrides the scenario's (`reach` or `follow`); `stop_on_reach` defaults to
-    the mode's: a reach episode ends at the first reach, a follow episode runs on to
-    the time limit with arrival and station-keeping, and its result carries the follow
-    metrics (episode/follow.py).
-
-    `latency="charged"` spends each decision's measured wall time as simulated time
-    (docs/cli.md, `bench --latency`): the wall time is owed, and for every whole `dt` owed one
-    step runs on the previous command without consulting the controller. Charged runs
-    depend on the machine's speed, so they are not bit-reproducible.
-    """
-    if latency not in LATENCY_MODES:
-        raise ValueError(f"latency must be one of {', '.join(LATENCY_MODES)}, got {latency!r}")
-    charged = latency == "charged"
-    owed = 0.0  # s of simulated time the controller's thinking still owes
-    wall_start = time.perf_counter()
-    ep = Episode.start(scenario, controller, seed, mode)
-    if stop_on_reach is None:
-        stop_on_reach = ep.scenario.mode == "reach"
-    world = ep.world
-    n = len(ep.controllers)
-    rec = Recorder(record_trace, n)
-    rec.scenario = ep.scenario  # the world that ran (its own draw when the file has [vary])
-    commands: list[Vec] = [(0.0, 0.0)] * n
-    rec.record(world, commands)
-    watch = FollowWatch(world)
-    trail: list[Vec] = [world.follower_pose(0)[0]]
-    reached = ep.reached()
-    time_to_target = 0.0 if reached else None
-    if frames is not None:
-        frames.sink(frame_of(ep, trail, reached, finished=reached))
-    limit = max_steps(scenario)
-    while world.steps < limit and not (reached and stop_on_reach):
-        interrupt.check()
-        if charged and owed >= scenario.dt:
-            owed -= scenario.dt  # still thinking: the previous commands run on
-        else:
-            spent: list[float] = []
-            commands = ep.decide(spent)
-            for seconds in spent:
-                rec.decisions.append(seconds)
-            owed += sum(spent) if charged else 0.0
-        ep.advance(commands)
-        rec.record(world, commands)
-        watch.record(world)
-        if not reached and rec.all_within:  # (Episode.within_reach, as measured by rec)
-            reached = True
-            time_to_target = world.t
-        if frames is not None and world.steps % frames.every == 0:
-            trail.append(world.follower_pose(0)[0])
-            done = world.steps >= limit or (reached and stop_on_reach)
-            frames.sink(frame_of(ep, trail, reached, finished=done))
-    if frames is not None and world.steps % frames.every != 0:
-        trail.append(world.follower_pose(0)[0])
-        frames.sink(frame_of(ep, trail, reached, finished=True))
-    wall_s = time.perf_counter() - wall_start
-    return result_of(ep, rec, watch, reached, time_to_target, wall_s), rec
-
-
-def result_of(
-    ep: Episode,
-    rec: Recorder,
-    watch: FollowWatch,
-    reached: bool,
-    time_to_target: float | None,
-    wall_s: float,
-) -> EpisodeResult:
-    """The `EpisodeResult` of an episode stepped so far (`run_episode`, and the
-    Gymnasium environment's final `info`)."""
+def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
+    """The `EpisodeResult` of an episode stepped so far, `wall_s` its wall time."""
     scenario = ep.scenario
     world = ep.world
+    rec = ep.recorder
     median_ms, p95_ms = rec.decision_ms()
-    follow = watch.results(world, [m.path_length for m in rec.followers])
+    follow = ep.watch.results(world, [m.path_length for m in rec.followers])
     members = follow.pop("members")
-    result = EpisodeResult(
+    return EpisodeResult(
         scenario=scenario.name,
         controller=ep.label,
         seed=ep.seed,
         boids=scenario.flock.count,
-        reached=reached,
-        time_to_target=time_to_target,
+        reached=ep.reached,
+        time_to_target=ep.time_to_target,
         steps=world.steps,
         path_length=sum(m.path_length for m in rec.followers),
         max_penetration=rec.max_penetration,
@@ -435,4 +434,39 @@ def result_of(
         mode=ep.scenario.mode,
         **follow,
     )
-    return result
+
+
+def run_episode(
+    scenario: Scenario,
+    controller: ControllerChoice | Sequence[ControllerChoice] = None,
+    seed: int | None = None,
+    *,
+    stop_on_reach: bool | None = None,
+    record_trace: bool = False,
+    frames: FrameOptions | None = None,
+    latency: str = "ideal",
+    mode: str | None = None,
+) -> tuple[EpisodeResult, Recorder]:
+    """Run an episode until it is finished (`Episode.start` explains the arguments);
+    return its result and its recorder. `frames` gets the first frame, one every
+    `frames.every` steps, and the last."""
+    every = frames.every if frames is not None else None
+    ep = Episode.start(
+        scenario,
+        controller,
+        seed,
+        mode,
+        stop_on_reach=stop_on_reach,
+        record_trace=record_trace,
+        latency=latency,
+        trail_every=every,
+    )
+    world = ep.world
+    if frames is not None:
+        frames.sink(ep.frame())
+    while not ep.finished:
+        interrupt.check()
+        ep.step()
+        if frames is not None and (world.steps % frames.every == 0 or ep.finished):
+            frames.sink(ep.frame())
+    return ep.result(), ep.recorder

@@ -87,7 +87,7 @@ def play(
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from pathfollow.episode.runner import Episode, frame_of
+    from pathfollow.episode.runner import Episode
 
     pygame.display.init()
     renderer = Renderer(scenario, scale=scale)
@@ -107,8 +107,19 @@ def play(
     # Real time at `fps`; one physics step per frame when running flat out (fps 0).
     steps_per_frame = max(1, round(1.0 / (fps * scenario.dt))) if fps > 0 else 1
     session = PlaySession()
-    ep = Episode.start(scenario, controller, seed, "follow")  # a companion walks with you
-    trail: list[Vec] = [ep.world.follower_pose(0)[0]]
+
+    def start() -> Episode:  # a companion walks with you, for as long as you play
+        return Episode.start(
+            scenario,
+            controller,
+            seed,
+            "follow",
+            trail_every=steps_per_frame,
+            trail_limit=TRAIL_LIMIT,
+            time_limit=False,
+        )
+
+    ep = start()
     held: set[int] = set()
     clock = pygame.time.Clock()
     try:
@@ -132,10 +143,7 @@ def play(
                 elif event.key == pygame.K_n:
                     single_step = True
                 elif event.key == pygame.K_r:
-                    ep = Episode.start(
-                        scenario, controller, seed, "follow"
-                    )  # a companion walks with you
-                    trail = [ep.world.follower_pose(0)[0]]
+                    ep = start()
                 elif event.key == pygame.K_k:
                     shot = _screenshot(renderer, screenshot_dir, len(session.screenshots))
                     if shot is not None:
@@ -154,10 +162,8 @@ def play(
                 for _ in range(steps_per_frame):
                     ep.step()
                     session.steps += 1
-                trail.append(world.follower_pose(0)[0])
-                del trail[:-TRAIL_LIMIT]
-            session.reached = ep.reached()
-            renderer.draw(frame_of(ep, trail, session.reached, finished=False))
+            session.reached = ep.reached
+            renderer.draw(ep.frame())
             screen.blit(renderer.surface, (0, 0))
             pygame.display.flip()
             session.frames += 1
