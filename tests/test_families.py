@@ -22,6 +22,7 @@ from pathfollow.experiments.families import (
     reachable,
 )
 from pathfollow.experiments.lower_bound import shortest_path
+from pathfollow.experiments.worlds import resolve_world
 from pathfollow.model.scenario import PolylineWall, ScenarioError, load_scenario, parse_scenario
 from pathfollow.model.toml_text import to_toml
 from pathfollow.nav.navfield import NavigationField
@@ -120,9 +121,9 @@ def test_a_generated_family_is_a_bench_scenario(tmp_path: Path) -> None:
     from pathfollow.experiments import bench
 
     spec = "gen:gates:2"
-    world = bench.scenario_for(spec, 3)
+    world = resolve_world(spec, (), 3)
     assert world.walls == generate("gates", 3, 2).scenario.walls
-    assert bench.scenario_for(spec, 4).walls != world.walls
+    assert resolve_world(spec, (), 4).walls != world.walls
     jobs = bench.plan([spec], ["pf", "astar"], [70], 2, 3, "ideal")
     summary = bench.run_bench(jobs, tmp_path, workers=1)
     assert {g["scenario"] for g in summary} == {"gates-d2"} and all(g["runs"] == 2 for g in summary)

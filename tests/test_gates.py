@@ -18,7 +18,7 @@ from pathfollow.agents.controllers.potential import (
 )
 from pathfollow.agents.controllers.shuttle import ShuttleTracker, step_aside, threatening_shuttle
 from pathfollow.episode.runner import run_episode
-from pathfollow.experiments.bench.planning import scenario_for
+from pathfollow.experiments.worlds import resolve_world
 from pathfollow.model.scenario import parse_scenario
 
 DT = 1.0 / 60.0  # s
@@ -130,7 +130,7 @@ def test_pf_gets_past_the_gates_that_held_or_turned_it_away(seed: int) -> None:
     """Two generated gates-d3 worlds: with the gates learnt pf reaches far sooner than
     without (held for 54.9 s; sent round to the far door, 14.7 s), and at most 1.5x
     the time grid A* takes."""
-    scenario = scenario_for("gen:gates:3", seed)
+    scenario = resolve_world("gen:gates:3", (), seed)
     learnt, _ = run_episode(scenario, "pf", seed)
     blind = PotentialFieldController(dataclasses.replace(PfOptions(), gate_timing=False))
     without, _ = run_episode(scenario, blind, seed)

@@ -1,8 +1,9 @@
 """What the commands share: exit codes, output-path and canvas checks, and loading any
 world spec.
 
-Light: the scenario loader and the MovingAI importer are imported by `load_world` when
-it runs, so the parser and `pathfollow list` do not pay for them.
+Light: the world resolver (and through it the loader, the families and the MovingAI
+importer) is imported by `load_world` when it runs, so the parser and `pathfollow
+list` do not pay for them.
 """
 
 from __future__ import annotations
@@ -109,17 +110,18 @@ def check_canvas(world: tuple[float, float], scale: float, flag: str = "--scale"
 
 
 def load_world(
-    spec: str, overrides: list[str], scen: Path | None, index: int, cell: float
+    spec: str,
+    overrides: list[str],
+    scen: Path | None,
+    index: int,
+    cell: float,
+    seed: int | None = None,
 ) -> Scenario:
-    """A scenario file, a bundled name, or a MovingAI .map (with --scen/--index)."""
-    from pathfollow.model.scenario import apply_overrides, load_scenario, parse_scenario
+    """The world a command's reference names: a scenario file or bundled name, a
+    generated family (`gen:FAMILY:D`, world `seed`) or a MovingAI .map (with --scen and
+    --index); `experiments.worlds.resolve_world`, the one resolve."""
+    from pathfollow.experiments.worlds import resolve_world
 
-    if spec.endswith(".map"):
-        from pathfollow.io.mapimport import import_map
-
-        _, raw = import_map(spec, scen, index, cell)
-        apply_overrides(raw, overrides, spec)
-        return parse_scenario(raw, spec)
-    if scen is not None:
-        raise InputError.message("--scen and --index apply to a MovingAI .map, not a scenario file")
-    return load_scenario(spec, overrides)
+    return resolve_world(
+        spec, overrides, 0 if seed is None else seed, scen=scen, index=index, cell=cell
+    )

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from pathfollow.model.scenario import Scenario
     from pathfollow.viz.frames import FrameDirWriter, GifWriter
     from pathfollow.viz.raster import Renderer
-    from pathfollow.viz.replay import ReplayRecorder
+    from pathfollow.viz.replay import ReplayFrames
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -49,7 +49,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         overrides.append(f"scenario.time_limit={args.time_limit}")
     if args.mode is not None:
         overrides.append(f"scenario.mode={args.mode}")
-    scenario = load_world(args.scenario, overrides, args.scen, args.index, args.cell)
+    scenario = load_world(args.scenario, overrides, args.scen, args.index, args.cell, args.seed)
     _check_controllers(scenario, args.controller)
     for flag, path in (("--gif", args.gif), ("--trace", args.trace), ("--html", args.html)):
         if path is not None:
@@ -79,9 +79,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         sinks.append(_drawing_sink(renderer, gif, frame_dir, outputs))
     replay = None
     if args.html is not None:
-        from pathfollow.viz.replay import ReplayRecorder
+        from pathfollow.viz.replay import ReplayFrames
 
-        replay = ReplayRecorder()
+        replay = ReplayFrames()
     if sinks or replay is not None:
         frames = _frame_options(sinks, every, replay, scenario.dt)
 
@@ -169,7 +169,7 @@ def _print_result(result: EpisodeResult, as_json: bool, written: list[tuple[str,
 
 
 def _frame_options(
-    sinks: list[Callable[[Frame], None]], every: int, replay: ReplayRecorder | None, dt: float
+    sinks: list[Callable[[Frame], None]], every: int, replay: ReplayFrames | None, dt: float
 ) -> FrameOptions:
     """One frame sink for the drawing sinks (every `every` steps and the last) and the
     replay (every step): with a replay, frames come every step and the drawing sinks
@@ -201,7 +201,9 @@ def cmd_play(args: argparse.Namespace) -> int:
             "play needs a display: none found (no DISPLAY or WAYLAND_DISPLAY); "
             "set SDL_VIDEODRIVER to choose a video driver yourself"
         )
-    scenario = load_world(args.scenario, list(args.set), args.scen, args.index, args.cell)
+    scenario = load_world(
+        args.scenario, list(args.set), args.scen, args.index, args.cell, args.seed
+    )
     _check_controllers(scenario, args.controller)
     check_writable_dir(args.screenshots, "--screenshots")
     check_canvas(scenario.size, args.scale)

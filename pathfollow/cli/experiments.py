@@ -46,6 +46,7 @@ def _check_executor(args: argparse.Namespace) -> None:
 def cmd_bench(args: argparse.Namespace) -> int:
     from pathfollow.agents.controllers import make_controller
     from pathfollow.experiments import bench
+    from pathfollow.experiments.worlds import resolve_world
 
     if args.resume is not None:
         return _bench_resume(args)
@@ -98,7 +99,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         make_controller(name)  # unknown names are bad input, before anything runs
     for name in scenarios:
         for spec in bench.expand(name):
-            bench.load_spec(spec)  # validate every scenario before anything runs
+            resolve_world(spec)  # validate every scenario before anything runs
     experiment = (
         scenarios,
         controllers,

@@ -186,7 +186,10 @@ METAVARS = {
 
 def _add_run(sub: _Subcommands) -> None:
     run = sub.add_parser("run", help="run one episode")
-    run.add_argument("scenario", help="scenario file, or the name of a bundled scenario")
+    run.add_argument(
+        "scenario",
+        help="scenario file, bundled name, gen:FAMILY:D (world --seed) or MovingAI .map",
+    )
     run.add_argument("--controller", help="controller name (see `pathfollow list`)")
     run.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
     run.add_argument("--boids", type=str, help="flock size; short for --set flock.count=N")
@@ -356,7 +359,10 @@ def _add_stress(sub: _Subcommands) -> None:
 
 def _add_play(sub: _Subcommands) -> None:
     play = sub.add_parser("play", help="drive the player yourself in a window")
-    play.add_argument("scenario", help="scenario file, bundled name or MovingAI .map")
+    play.add_argument(
+        "scenario",
+        help="scenario file, bundled name, gen:FAMILY:D (world --seed) or MovingAI .map",
+    )
     play.add_argument("--controller", help="controller name (see `pathfollow list`)")
     play.add_argument("--seed", type=_seed, help="episode seed (default: scenario.seed)")
     play.add_argument(

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pathfollow.experiments.families import family_problems, generate
-from pathfollow.model.scenario import Scenario, load_scenario
+from pathfollow.experiments.families import family_problems
+from pathfollow.experiments.worlds import GENERATED, resolve_world
+from pathfollow.model.scenario import Scenario
 
 FOLLOW_RESET_OPTIONS = ("scenario", "family", "difficulty", "boids", "max_episode_seconds")
 SQUAD_RESET_OPTIONS = ("scenario", "boids", "max_episode_seconds")
@@ -79,12 +80,14 @@ def check_seconds(seconds: object, prefix: str = "") -> None:
 
 
 def scenario_of(source: object, prefix: str = "") -> Scenario:
-    """A loaded scenario from a file, a bundled name or a `Scenario` (a bad file is the
-    loader's InputError)."""
+    """A loaded scenario from a `Scenario` or any world reference of
+    `experiments.worlds.resolve_world` (a file, a bundled name, a MovingAI map problem;
+    a `gen:FAMILY:D` reference is its world 0: give `family` for a world per seed). A
+    bad reference is the resolver's InputError."""
     if isinstance(source, Scenario):
         return source
     if isinstance(source, str | Path):
-        return load_scenario(source)
+        return resolve_world(source)
     raise ValueError(
         f"{prefix}scenario={source!r}: must be a scenario file, a bundled name or a Scenario"
     )
@@ -150,7 +153,7 @@ class WorldChoice:
     def world(self, seed: int) -> Scenario:
         """The scenario an episode of `seed` starts from (a family's world `seed`)."""
         if self.family is not None:
-            scenario = generate(self.family, seed, self.difficulty).scenario
+            scenario = resolve_world(f"{GENERATED}{self.family}:{self.difficulty}", (), seed)
         else:
             assert self.scenario is not None
             scenario = self.scenario

@@ -27,8 +27,9 @@ from typing import Any
 from pathfollow.base.geometry import Piece, Vec, detour_lower_bound
 from pathfollow.episode.metrics import EpisodeResult, Recorder, follower_columns
 from pathfollow.episode.runner import FrameOptions, run_episode
+from pathfollow.experiments.worlds import resolve_world
 from pathfollow.model.controller_names import controller_names_for, squad_label
-from pathfollow.model.scenario import Expect, Scenario, load_scenario
+from pathfollow.model.scenario import Expect, Scenario
 from pathfollow.model.vary import draw
 
 DEFAULT_EXPECT = Expect()
@@ -376,7 +377,7 @@ def run_and_check(
     scenario = (
         path_or_scenario
         if isinstance(path_or_scenario, Scenario)
-        else load_scenario(path_or_scenario)
+        else resolve_world(path_or_scenario)
     )
     checked = run_checked(scenario, controller, seed, **expectations)
     if checked.failures:
@@ -393,7 +394,7 @@ def write_artifacts(checked: CheckedEpisode, directory: Path, fps: float = 20.0)
     "Replays"); returns their paths."""
     from pathfollow.viz.frames import GifWriter
     from pathfollow.viz.raster import Renderer
-    from pathfollow.viz.replay import ReplayRecorder, write_replay
+    from pathfollow.viz.replay import ReplayFrames, write_replay
 
     scenario = checked.scenario
     moment = checked.failures[0].moment if checked.failures else checked.result.sim_time
@@ -406,7 +407,7 @@ def write_artifacts(checked: CheckedEpisode, directory: Path, fps: float = 20.0)
     png = directory / f"{stem}-worst.png"
     gif_path = directory / f"{stem}.gif"
     html = directory / f"{stem}.html"
-    replay = ReplayRecorder()
+    replay = ReplayFrames()
 
     def sink(frame: Any) -> None:
         replay.add(frame)

@@ -132,11 +132,11 @@ def _items(node: pytest.Collector) -> Iterator[pytest.Item]:
 
 class ScenarioFile(pytest.File):
     def collect(self) -> Iterator[pytest.Item | pytest.Collector]:
-        from pathfollow.model.scenario import load_scenario
+        from pathfollow.experiments.worlds import resolve_world
         from pathfollow.testing.scenario_cases import cases  # light: the model layer only
 
         try:
-            scenario = load_scenario(self.path)
+            scenario = resolve_world(self.path)
         except InputError as exc:
             yield InvalidScenario.from_parent(self, name="invalid", problems=str(exc))
             return

@@ -25,7 +25,6 @@ from typing import Any
 
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.experiments.bench.outdir import REPLAYS, REPORT, locked
-from pathfollow.experiments.bench.planning import scenario_for
 from pathfollow.experiments.bench.report import (
     counting_time,
     grouped,
@@ -33,8 +32,9 @@ from pathfollow.experiments.bench.report import (
     scenario_labels,
 )
 from pathfollow.experiments.bench.results import read_results
+from pathfollow.experiments.worlds import resolve_world
 from pathfollow.io.atomic import atomic_write_text
-from pathfollow.viz.replay import ReplayRecorder, write_replay
+from pathfollow.viz.replay import ReplayFrames, write_replay
 
 MAX_REPLAYS = 200  # replays written per report at most
 FAILURES_PER_GROUP = 5  # unreached episodes replayed per group, beyond the worst
@@ -77,8 +77,8 @@ def replay_name(row: dict[str, Any], shared: bool = False) -> str:
 
 def replay_row(row: dict[str, Any], path: Path) -> None:
     """Run the episode of a results.csv row again and write its replay."""
-    scenario = scenario_for(row["scenario_file"], row["seed"], [f"flock.count={row['boids']}"])
-    frames = ReplayRecorder()
+    scenario = resolve_world(row["scenario_file"], [f"flock.count={row['boids']}"], row["seed"])
+    frames = ReplayFrames()
     result, trace = run_episode(
         scenario,
         row["controller"],

@@ -24,7 +24,7 @@ JSON. The marks are the step of the reach (the squad's, all members at once), ea
 member's own first reach (None where it never reached), and the step of the deepest
 penetration (None when nothing touched anything: a maximum depth of 0).
 
-`ReplayRecorder` is a frame sink (`FrameOptions(recorder.add, every=1)`); `write_replay`
+`ReplayFrames` is a frame sink (`FrameOptions(recorder.add, every=1)`); `write_replay`
 joins it with the episode's trace recorder into the file.
 """
 
@@ -56,7 +56,7 @@ def _b64(array: np.ndarray, dtype: str) -> str:
     return base64.b64encode(np.ascontiguousarray(array, dtype=dtype).tobytes()).decode("ascii")
 
 
-class ReplayRecorder:
+class ReplayFrames:
     """Collects, from the episode's frames (one per step), what the trace does not hold."""
 
     def __init__(self) -> None:
@@ -139,7 +139,7 @@ def _controllers(result: EpisodeResult, members: int) -> list[str]:
 
 
 def replay_data(
-    scenario: Scenario, result: EpisodeResult, trace: Recorder, frames: ReplayRecorder
+    scenario: Scenario, result: EpisodeResult, trace: Recorder, frames: ReplayFrames
 ) -> dict[str, Any]:
     """The JSON object the page reads (module docstring)."""
     rows = np.array(trace.rows, dtype=np.float64)  # (steps + 1, columns)
@@ -201,6 +201,6 @@ def replay_html(data: dict[str, Any]) -> str:
 
 
 def write_replay(
-    path: Path, scenario: Scenario, result: EpisodeResult, trace: Recorder, frames: ReplayRecorder
+    path: Path, scenario: Scenario, result: EpisodeResult, trace: Recorder, frames: ReplayFrames
 ) -> None:
     atomic_write_text(path, replay_html(replay_data(scenario, result, trace, frames)))

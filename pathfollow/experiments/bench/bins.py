@@ -22,8 +22,8 @@ import statistics
 from collections.abc import Iterable
 from typing import Any
 
-from pathfollow.experiments.bench.planning import GENERATED
 from pathfollow.experiments.difficulty import METRICS
+from pathfollow.experiments.worlds import GENERATED
 
 GENERATOR = "generator_difficulty"  # the bin metric of a `gen:FAMILY:D` spec's knob D
 TERCILES = ("low", "mid", "high")

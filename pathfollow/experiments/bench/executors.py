@@ -26,9 +26,10 @@ from pathfollow.base import interrupt
 from pathfollow.base.errors import InputError
 from pathfollow.base.processes import process_alive
 from pathfollow.episode.runner import run_episode
-from pathfollow.experiments.bench.planning import Job, scenario_for
+from pathfollow.experiments.bench.planning import Job
 from pathfollow.experiments.difficulty import difficulty
 from pathfollow.experiments.lower_bound import lower_bound_time
+from pathfollow.experiments.worlds import resolve_world
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.vary import draw
 
@@ -41,7 +42,7 @@ PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal for when the pare
 def _world(scenario_file: str, seed: int) -> Scenario:
     """The world episode `seed` of a spec runs: world `seed` of a generated family, or
     the spec's scenario as its `[vary]` draws it for the seed (itself without one)."""
-    return draw(scenario_for(scenario_file, seed), seed).scenario
+    return draw(resolve_world(scenario_file, (), seed), seed).scenario
 
 
 @lru_cache(maxsize=256)
@@ -53,7 +54,7 @@ def _measures(world: Scenario) -> tuple[float | None, dict[str, Any]]:
 
 def run_job(job: Job) -> dict[str, Any]:
     """One episode as a results.csv row (a plain dict, so it pickles to any worker)."""
-    scenario = scenario_for(job.scenario_file, job.seed, [f"flock.count={job.boids}"])
+    scenario = resolve_world(job.scenario_file, [f"flock.count={job.boids}"], job.seed)
     result, _ = run_episode(
         scenario, job.controller, job.seed, latency=job.latency, mode=job.mode or None
     )

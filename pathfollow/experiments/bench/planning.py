@@ -22,15 +22,19 @@ from pathlib import Path
 from typing import Any
 
 from pathfollow.base.errors import InputError
-from pathfollow.model.scenario import Scenario, load_scenario, resolve_scenario_path
+from pathfollow.experiments.worlds import (
+    GENERATED,
+    MAP_PROBLEM,
+    generated_family,
+    is_generated,
+)
+from pathfollow.model.scenario import resolve_scenario_path
 
 DEFAULT_SCENARIOS = ("moving", "complex")
 DEFAULT_CONTROLLERS = ("pf", "dpc", "astar")
 DEFAULT_BOIDS = (70, 90)
 DEFAULT_RUNS = 100
 
-MAP_PROBLEM = "#"  # separates map, .scen file and index in a map-problem spec
-GENERATED = "gen:"  # `gen:FAMILY:D`: world S of a generated family is the episode of seed S
 
 # Named suites: (families, difficulties, instances, controllers). `standard` is every
 # family at every difficulty, 25 worlds each, for every controller we have.
@@ -66,22 +70,13 @@ def suite_specs(name: str) -> list[str]:
     return [f"{GENERATED}{f}:{d}" for f in families for d in difficulties]
 
 
-def _generated(spec: str) -> tuple[str, int]:
-    family, _, difficulty = spec.removeprefix(GENERATED).partition(":")
-    if not difficulty.isdigit():
-        raise InputError.single(spec, None, "expected gen:FAMILY:DIFFICULTY, e.g. gen:gates:2")
-    return family, int(difficulty)
-
-
 def expand(spec: str) -> list[str]:
     """Scenario specs for one --scenarios entry: a scenario file or bundled name as it
     is, `gen:FAMILY:D` (a generated family; the episode seed picks the world) as it is,
     and a MovingAI .scen file as one `MAP#SCEN#INDEX` spec per problem (the map is
     found beside the .scen file by its base name)."""
-    if spec.startswith(GENERATED):
-        from pathfollow.experiments.families import check_family
-
-        check_family(*_generated(spec), source=spec)
+    if is_generated(spec):
+        generated_family(spec)  # names a family and a difficulty it has
         return [spec]
     if not spec.endswith(".scen"):
         return [str(resolve_scenario_path(spec))]
@@ -93,35 +88,6 @@ def expand(spec: str) -> list[str]:
         f"{scen.parent / Path(p.map_name).name}{MAP_PROBLEM}{scen}{MAP_PROBLEM}{i}"
         for i, p in enumerate(problems)
     ]
-
-
-def scenario_for(spec: str, seed: int, overrides: Sequence[str] = ()) -> Scenario:
-    """The scenario an episode of `seed` runs for a spec: world `seed` of a generated
-    family, else the spec's scenario (whose own `[vary]` the runner draws from)."""
-    if not spec.startswith(GENERATED):
-        return load_spec(spec, overrides)
-    from pathfollow.experiments.families import generate
-    from pathfollow.model.scenario import apply_overrides, parse_scenario
-
-    family, difficulty = _generated(spec)
-    raw = generate(family, seed, difficulty).raw
-    apply_overrides(raw, overrides, spec)
-    return parse_scenario(raw, spec)
-
-
-def load_spec(spec: str, overrides: Sequence[str] = ()) -> Scenario:
-    """The scenario a spec names (see `expand`), with overrides applied."""
-    if spec.startswith(GENERATED):
-        return scenario_for(spec, 0, overrides)
-    if MAP_PROBLEM not in spec:
-        return load_scenario(spec, overrides)
-    from pathfollow.io.mapimport import import_map
-    from pathfollow.model.scenario import apply_overrides, parse_scenario
-
-    map_path, scen, index = spec.split(MAP_PROBLEM)
-    _, raw = import_map(map_path, scen, int(index))
-    apply_overrides(raw, overrides, spec)
-    return parse_scenario(raw, spec)
 
 
 def plan(
