@@ -73,7 +73,7 @@ def test_not_reached_is_still_success(capsys: pytest.CaptureFixture[str]) -> Non
         (["run", "scenarios/moving.toml", "--boids", "many"], "flock.count"),
         (["run", "scenarios/moving.toml", "--seed", "-1"], "--seed"),
         (["run", "no/such/file.toml"], "no such file"),
-        (["run", "scenarios/moving.toml", "--trace", "/no/such/dir/t.csv"], "does not exist"),
+        (["run", "scenarios/moving.toml", "--trace", "README.md/t.csv"], "is not a directory"),
         (["run", "scenarios/moving.toml", "--frobnicate"], "unrecognized"),
         (["check", "no/such/file.toml"], "no such file"),
         (["explode"], "invalid choice"),

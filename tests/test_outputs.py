@@ -196,6 +196,23 @@ def test_a_folder_name_too_long_is_refused_before_the_run(
     assert "a folder name of" in one_error(capsys)
 
 
+def test_missing_folders_of_every_output_are_made_and_each_path_is_reported(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    where = {flag: tmp_path / flag.strip("-") / "deeper" / f"x.{flag.strip('-')}"
+             for flag in ("--trace", "--gif", "--html")}  # fmt: skip
+    args = [a for flag, path in where.items() for a in (flag, str(path))]
+    assert main(["run", "moving", *SHORT, *args, "--frames", str(tmp_path / "f" / "g")]) == 0
+    out = capsys.readouterr().out
+    for flag, path in where.items():
+        assert path.stat().st_size > 0
+        assert f"  {flag.strip('-')}: {path}" in out
+    assert (tmp_path / "f" / "g" / "frame_00000.png").is_file()
+    folder = tmp_path / "made" / "here" / "x.json"
+    assert atomic.atomic_write_json(folder, {"a": [1]}) == folder
+    assert folder.read_text() == '{\n  "a": [\n    1\n  ]\n}\n'
+
+
 def full_disk_on_fsync(fd: int) -> None:
     raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 

@@ -64,19 +64,25 @@ def _nearest_existing(path: Path) -> Path:
 
 
 def check_writable_file(path: Path, flag: str) -> None:
-    """A file flag must name a writable file in an existing directory (docs/cli.md),
-    with a name that still fits the filesystem once the temporary suffix of an atomic
-    write (pathfollow.io.atomic) is added to it."""
+    """A file flag must name a writable file, not a directory, whose folder exists or
+    can be made (as a directory flag's, `check_writable_dir`), with a name that still
+    fits the filesystem once the temporary suffix of an atomic write
+    (pathfollow.io.atomic) is added to it."""
     from pathfollow.io.atomic import temp_name_extra
 
     parent = path.parent if str(path.parent) else Path(".")
     if _kind(path) == "dir":
         raise InputError.message(f"{flag} {path}: is a directory")
-    if _kind(parent) != "dir":
+    if _kind(parent) != "dir":  # made at the write: its nearest ancestor must allow it
         ancestor = _nearest_existing(parent)
-        if _kind(ancestor) == "other":
+        if _kind(ancestor) != "dir":
             raise InputError.message(f"{flag} {path}: {ancestor} is not a directory")
-        raise InputError.message(f"{flag} {path}: directory {parent} does not exist")
+        if not os.access(ancestor, os.W_OK):
+            raise InputError.message(f"{flag} {path}: not writable")
+        for part in parent.relative_to(ancestor).parts:
+            _check_name(path, flag, part, ancestor, 0)
+        _check_name(path, flag, path.name, ancestor, temp_name_extra())
+        return
     if not os.access(parent, os.W_OK) or (
         _kind(path) != "missing" and not os.access(path, os.W_OK)
     ):

@@ -20,10 +20,10 @@ from pathfollow.cli.common import (
     check_writable_file,
     load_world,
 )
-from pathfollow.cli.outputs import Outputs
 from pathfollow.cli.parser import OVERLAYS
 from pathfollow.cli.summary import result_lines
 from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.outputs import Outputs
 from pathfollow.model.controller_names import controller_names_for
 
 if TYPE_CHECKING:

@@ -1,7 +1,13 @@
-"""Atomic file output: write to a temporary sibling, then `os.replace` it onto the path.
+"""The one place output files are written: atomically, into folders made as needed.
 
-A reader never sees a half-written file, and a failed or interrupted write leaves any
-existing file at the path as it was (POSIX rename semantics; `os.replace` on Windows).
+Every output of pathfollow (traces, GIFs, PNGs, HTML replays, JSON and Markdown
+reports, bench folders' files, generated scenarios) is written here, except bench's
+`results.csv`, which is appended one row per finished episode so a run can resume. A
+file is written to a temporary sibling, then `os.replace`d onto its path: a reader
+never sees a half-written file, and a failed or interrupted write leaves any existing
+file at the path as it was (POSIX rename semantics; `os.replace` on Windows). Missing
+parent folders are made first. Each write returns the path it wrote, for the caller's
+report (`Outputs` collects them for a command).
 
 The temporary sibling of `NAME` is `.NAME.PID.XXXXXXXX.tmp`: hidden, with the writing
 process's id and 8 random hex digits. A process killed mid-write (SIGKILL, a power cut)
@@ -16,6 +22,7 @@ limit before anything runs.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import re
 import secrets
@@ -79,8 +86,9 @@ def remove_stale_temps(target: str | Path) -> list[Path]:
     return removed
 
 
-def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync: bool) -> None:
-    """Write a file through `write(fh)` into a temporary sibling, then rename it onto `path`.
+def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync: bool) -> Path:
+    """Write a file through `write(fh)` into a temporary sibling, then rename it onto
+    `path`, making its missing parent folders first; returns the path written.
 
     The temporary file is created with mode 0o666 minus the umask (as `open` would), not
     0o600 as `tempfile.mkstemp` would, so the result has normal permissions. On any failure
@@ -88,6 +96,7 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync
     `path` left by dead processes are removed first (module docstring).
     """
     target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temps(target)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     for _ in range(100):
@@ -110,8 +119,15 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], object], *, sync
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+    return target
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write UTF-8 text atomically (no newline translation)."""
-    atomic_write(path, lambda fh: fh.write(text.encode("utf-8")), sync=False)
+def atomic_write_text(path: str | Path, text: str) -> Path:
+    """Write UTF-8 text atomically (no newline translation); returns the path."""
+    return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")), sync=False)
+
+
+def atomic_write_json(path: str | Path, value: object) -> Path:
+    """Write `value` as indented JSON (2 spaces, a final newline) atomically; returns
+    the path."""
+    return atomic_write_text(path, json.dumps(value, indent=2) + "\n")

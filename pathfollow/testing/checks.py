@@ -402,7 +402,6 @@ def write_artifacts(checked: CheckedEpisode, directory: Path, fps: float = 20.0)
     every = max(1, round(1.0 / (fps * scenario.dt)))
     renderer = Renderer(scenario)
     gif = GifWriter(renderer.size, every * scenario.dt)
-    directory.mkdir(parents=True, exist_ok=True)
     stem = f"{Path(scenario.source).stem}-{checked.controller}-seed{checked.seed}"
     png = directory / f"{stem}-worst.png"
     gif_path = directory / f"{stem}.gif"

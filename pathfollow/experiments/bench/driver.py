@@ -17,7 +17,6 @@ aside): CSV floats are written with repr and read back bit for bit.
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -39,7 +38,7 @@ from pathfollow.experiments.bench.results import (
     read_results,
     row_key,
 )
-from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.atomic import atomic_write_json
 
 
 def run_bench(
@@ -60,7 +59,7 @@ def run_bench(
     with locked(out):
         refuse_or_clear(out, force)
         if experiment is not None:
-            atomic_write_text(out / MANIFEST, json.dumps(experiment, indent=2) + "\n")
+            atomic_write_json(out / MANIFEST, experiment)
         return _run(jobs, out, workers, executor_kind, scheduler, (), append=False)
 
 

@@ -10,7 +10,6 @@ correlations and the outcome by difficulty bin (`bins`).
 
 from __future__ import annotations
 
-import json
 import math
 import statistics
 import unicodedata
@@ -21,7 +20,7 @@ from typing import Any
 from pathfollow.experiments.bench.bins import bins_markdown, difficulty_bins
 from pathfollow.experiments.bench.stats import ci95, paired_difference, wilson
 from pathfollow.experiments.difficulty import METRICS, spearman
-from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.atomic import atomic_write_json, atomic_write_text
 
 # The paper's published means (s), Tables 2 and 3: {environment: {(boids, controller): t}}.
 PAPER_TABLES: dict[str, dict[tuple[int | None, str], float]] = {
@@ -307,10 +306,10 @@ def write_summary(
     pairs = paired(rows)
     table = correlations(rows)
     bins = difficulty_bins(rows)
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    atomic_write_text(out / "paired.json", json.dumps(pairs, indent=2) + "\n")
-    atomic_write_text(out / "difficulty.json", json.dumps(table, indent=2) + "\n")
-    atomic_write_text(out / "difficulty_bins.json", json.dumps(bins, indent=2) + "\n")
+    atomic_write_json(out / "summary.json", summary)
+    atomic_write_json(out / "paired.json", pairs)
+    atomic_write_json(out / "difficulty.json", table)
+    atomic_write_json(out / "difficulty_bins.json", bins)
     sections = correlation_markdown(table) + bins_markdown(bins)
     text = summary_markdown(summary, pairs) + "\n".join(sections) + "\n"
     atomic_write_text(out / "summary.md", text)

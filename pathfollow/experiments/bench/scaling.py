@@ -40,7 +40,6 @@ docs/cli.md (`pathfollow bench`, `--scaling`) describes.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -55,7 +54,7 @@ from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.episode.runner import run_episode
 from pathfollow.experiments.bench.loglog import fit_exponent
-from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.atomic import atomic_write_json, atomic_write_text
 from pathfollow.model.scenario import Scenario, load_scenario, parse_scenario
 from pathfollow.nav.distance_field import clear_cache
 
@@ -351,7 +350,7 @@ def run_scaling(
         from pathfollow.experiments.bench.scaling_plot import plot_scaling
 
         out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "scaling.json", json.dumps(report, indent=2) + "\n")
+        atomic_write_json(out / "scaling.json", report)
         atomic_write_text(out / "scaling.md", scaling_markdown(report))
         plot_scaling(report, out / "scaling.png")
     return report

@@ -12,14 +12,13 @@ describes.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from pathfollow.episode.runner import run_episode
-from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.atomic import atomic_write_json, atomic_write_text
 from pathfollow.model.scenario import load_scenario
 
 SPEED_BOIDS = (70, 90, 1000, 5000)
@@ -98,7 +97,7 @@ def speed(
     report["targets"] = speed_targets(report)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "speed.json", json.dumps(report, indent=2) + "\n")
+        atomic_write_json(out / "speed.json", report)
         atomic_write_text(out / "speed.md", speed_markdown(report))
     return report
 

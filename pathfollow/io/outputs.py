@@ -1,4 +1,5 @@
-"""`run`'s output files, each written on its own: one that fails does not stop the others.
+"""A command's output files, each written on its own: one that fails does not stop the
+others, and the paths written are reported (`Outputs.written`).
 
 A write that fails for a reason of the machine's (a full disk, a folder removed, a
 permission taken away: an `OSError`) is reported as `FILE: cannot write: REASON` and the
