@@ -24,17 +24,32 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pymunk
 
-from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
+from pathfollow.base.geometry import Vec
 from pathfollow.base.motion import ScriptedPath
-from pathfollow.model.scenario import BoxShape, Scenario
-from pathfollow.model.substeps import BOUNDARY_RADIUS, substeps_for
+from pathfollow.model.scenario import Scenario
+from pathfollow.model.substeps import substeps_for
 from pathfollow.nav.distance_field import wall_distance_field
+from pathfollow.sim.build import COLLISION_SLOP, build
+from pathfollow.sim.categories import (
+    CAT_FOLLOWER,
+    CAT_OBSTACLE,
+    CAT_QUERY,
+    CAT_WALL,
+    FOLLOWER,
+    OBSTACLE,
+    OBSTACLE_FILTER,
+    PLAYER,
+    SOLID_FILTER,
+    WALL,
+    WALL_FILTER,
+)
+from pathfollow.sim.categories import SOLID_STRUCT as _SOLID_FILTER
+from pathfollow.sim.categories import WALL_STRUCT as _WALL_FILTER
 from pathfollow.sim.chipmunk import (
     SpaceQueries,
     body_handle,
@@ -43,51 +58,41 @@ from pathfollow.sim.chipmunk import (
     set_force,
     set_position,
     set_velocity,
-    shape_filter,
+)
+from pathfollow.sim.clearance import (
+    CLEARANCE_SLACK,
+    FIRST_CLEARANCE_BIT,
+    MAX_CLEARANCE_SETS,
+    OBSTACLE_COPIES,
+    QueryFilters,
 )
 
-# Collision types and query categories.
-WALL, OBSTACLE, FOLLOWER, PLAYER = 1, 2, 3, 4
-# The player shares the followers' category: no query looks for either.
-CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
-CAT_QUERY = 0b1000  # the category of clearance queries
-FIRST_CLEARANCE_BIT = 4  # inflated copies for distinct radii take bits 4, 5, ...
-OBSTACLE_COPIES = 1  # the filter group of moving obstacles' inflated copies: a query in
-# this group skips them (`clear_path(..., obstacles=False)`)
-MAX_CLEARANCE_SETS = 28  # distinct follower radii with copies of their own (bits 4-31)
-SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
-WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
-OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
-_SOLID_FILTER = shape_filter(SOLID_FILTER)  # the same filters as Chipmunk structs
-_WALL_FILTER = shape_filter(WALL_FILTER)
-
-COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
-CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a follower
-# in ordinary contact (depth <= 0.03) is still outside every inflated shape
+__all__ = [
+    "CAT_FOLLOWER",
+    "CAT_OBSTACLE",
+    "CAT_QUERY",
+    "CAT_WALL",
+    "CLEARANCE_SLACK",
+    "COLLISION_SLOP",
+    "FIRST_CLEARANCE_BIT",
+    "FOLLOWER",
+    "MAX_CLEARANCE_SETS",
+    "OBSTACLE",
+    "OBSTACLE_COPIES",
+    "OBSTACLE_FILTER",
+    "PLAYER",
+    "SOLID_FILTER",
+    "WALL",
+    "WALL_FILTER",
+    "CommandError",
+    "FollowerSensing",
+    "World",
+]
 
 
 class CommandError(RuntimeError):
     """A controller returned a command the physics must not see (NaN, inf, wrong shape).
     An internal failure (exit 1), never the user's input."""
-
-
-Grow = Callable[[float], pymunk.Shape]  # a solid's query copy, grown by the given units
-
-
-def _grown_segment(body: pymunk.Body, a: Vec, b: Vec, radius: float) -> Grow:
-    return lambda grow: pymunk.Segment(body, a, b, radius + grow)
-
-
-def _grown_poly(body: pymunk.Body, vertices: list[Vec]) -> Grow:
-    return lambda grow: pymunk.Poly(body, vertices, radius=grow)
-
-
-def _grown_box(body: pymunk.Body, size: Vec) -> Grow:
-    return lambda grow: pymunk.Poly.create_box(body, size, radius=grow)
-
-
-def _grown_circle(body: pymunk.Body, radius: float) -> Grow:
-    return lambda grow: pymunk.Circle(body, radius + grow)
 
 
 class World:
@@ -101,18 +106,24 @@ class World:
         self.steps = 0
         # units: within this of its target a follower has reached it (`within_reach`)
         self._arrival = [f.arrival_distance(scenario.mode) for f in scenario.followers]
-        self.space = pymunk.Space()
-        self.space.gravity = (0.0, 0.0)
-        self.space.collision_slop = COLLISION_SLOP
-        self.shape_labels: dict[pymunk.Shape, str] = {}
-        # One set of inflated query copies per distinct follower radius (units grown).
-        growths = sorted({max(0.0, f.radius - CLEARANCE_SLACK) for f in scenario.followers})
-        self.clearance_sets = growths[:MAX_CLEARANCE_SETS]
-        self._build_walls()
-        self._build_obstacles()
-        self._build_followers()
-        self.player_script = scenario.player.script()
-        self._build_player()
+        bodies = build(scenario)
+        self.space = bodies.space
+        self.shape_labels = bodies.shape_labels
+        self.clearance_sets = bodies.clearance_sets
+        self.obstacle_scripts = bodies.obstacle_scripts
+        self.obstacle_bodies = bodies.obstacle_bodies
+        self.follower_bodies = bodies.follower_bodies
+        self.follower_shapes = bodies.follower_shapes
+        self.follower_index = bodies.follower_index
+        self.player_script = bodies.player_script
+        self.player_body = bodies.player_body
+        squad = scenario.followers
+        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
+        self.max_speeds = [f.max_speed for f in squad]
+        filters = QueryFilters(scenario, self.clearance_sets)
+        self.query_filters = filters.filters
+        self._query_structs = filters.structs
+        self._wall_query_structs = filters.wall_structs
         self._queries = SpaceQueries(self.space)
         self._sensing = [FollowerSensing(self, i) for i in range(len(self.follower_bodies))]
         self._follower_handles = [body_handle(body) for body in self.follower_bodies]
@@ -146,127 +157,6 @@ class World:
         )
         self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
         self.space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
-
-    # ------------------------------------------------------------------ construction
-
-    def _add_static(self, shape: pymunk.Shape, label: str) -> None:
-        shape.collision_type = WALL
-        shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
-        shape.friction = 0.0
-        shape.elasticity = 0.0
-        self.shape_labels[shape] = label
-        self.space.add(shape)
-
-    def _add_clearance(self, make: Grow, group: int = 0) -> None:
-        """Query-only copies of a solid, one grown by each follower radius in use
-        (`make(grow)` builds one): a ray against these is a swept-disc test (Minkowski
-        sum), one cheap `segment_query_first`. Copies of set k carry category bit k;
-        a moving obstacle's copies are in group OBSTACLE_COPIES."""
-        for k, grow in enumerate(self.clearance_sets):
-            shape = make(grow)
-            shape.sensor = True
-            shape.filter = pymunk.ShapeFilter(
-                group=group, categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
-            )
-            self.space.add(shape)
-
-    def _build_walls(self) -> None:
-        static = self.space.static_body
-        for index, piece in self.scenario.wall_pieces():
-            label = f"walls[{index}]"
-            if isinstance(piece, Capsule):
-                a, b, r = piece.a, piece.b, piece.radius
-                self._add_static(pymunk.Segment(static, a, b, r), label)
-                self._add_clearance(_grown_segment(static, a, b, r))
-            elif isinstance(piece, ConvexPolygon):
-                vertices = list(piece.vertices)
-                self._add_static(pymunk.Poly(static, vertices), label)
-                self._add_clearance(_grown_poly(static, vertices))
-        w, h = self.scenario.size
-        r = BOUNDARY_RADIUS
-        corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
-        for i in range(4):
-            a, b = corners[i], corners[(i + 1) % 4]
-            self._add_static(pymunk.Segment(static, a, b, r), "boundary")
-            self._add_clearance(_grown_segment(static, a, b, r))
-
-    def _build_obstacles(self) -> None:
-        self.obstacle_scripts: list[ScriptedPath] = []
-        self.obstacle_bodies: list[pymunk.Body] = []
-        for i, ob in enumerate(self.scenario.obstacles):
-            script = ob.script()
-            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            body.position = script.position(0.0)
-            shape: pymunk.Shape
-            grown: Grow
-            if isinstance(ob.shape, BoxShape):
-                body.angle = ob.shape.angle
-                size = ob.shape.size
-                shape = pymunk.Poly.create_box(body, size)
-                grown = _grown_box(body, size)
-            else:
-                radius = ob.shape.radius
-                shape = pymunk.Circle(body, radius)
-                grown = _grown_circle(body, radius)
-            shape.collision_type = OBSTACLE
-            shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
-            shape.friction = 0.0
-            shape.elasticity = 0.0
-            self.shape_labels[shape] = f"obstacles[{i}]"
-            self.space.add(body, shape)
-            self._add_clearance(grown, group=OBSTACLE_COPIES)
-            self.obstacle_scripts.append(script)
-            self.obstacle_bodies.append(body)
-
-    def _build_followers(self) -> None:
-        """One dynamic circle per follower (a squad's followers collide with each other)."""
-        self.follower_bodies: list[pymunk.Body] = []
-        self.follower_shapes: list[pymunk.Shape] = []
-        self.follower_index: dict[pymunk.Shape, int] = {}
-        for i, f in enumerate(self.scenario.followers):
-            body = pymunk.Body(mass=1.0, moment=math.inf)
-            body.position = f.position
-            shape = pymunk.Circle(body, f.radius)
-            shape.collision_type = FOLLOWER
-            shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
-            shape.friction = 0.0
-            shape.elasticity = 0.0
-            self.space.add(body, shape)
-            self.follower_bodies.append(body)
-            self.follower_shapes.append(shape)
-            self.follower_index[shape] = i
-        squad = self.scenario.followers
-        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
-        self.max_speeds = [f.max_speed for f in squad]
-        # Follower i's clearance queries: the filter of its radius's copies, or None
-        # when the squad has more distinct radii than sets (then an exact swept test).
-        self.query_filters: list[pymunk.ShapeFilter | None] = []
-        self._query_structs: list[Any] = []  # the same, as Chipmunk structs
-        self._wall_query_structs: list[Any] = []  # the same, skipping moving obstacles
-        for f in squad:
-            grow = max(0.0, f.radius - CLEARANCE_SLACK)
-            k = self.clearance_sets.index(grow) if grow in self.clearance_sets else -1
-            flt = walls = None
-            if k >= 0:
-                bit = 1 << (FIRST_CLEARANCE_BIT + k)
-                flt = pymunk.ShapeFilter(categories=CAT_QUERY, mask=bit)
-                walls = pymunk.ShapeFilter(group=OBSTACLE_COPIES, categories=CAT_QUERY, mask=bit)
-            self.query_filters.append(flt)
-            self._query_structs.append(None if flt is None else shape_filter(flt))
-            self._wall_query_structs.append(None if walls is None else shape_filter(walls))
-
-    def _build_player(self) -> None:
-        """The player's kinematic circle at its script's start."""
-        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        body.position = self.player_script.position(0.0)
-        shape = pymunk.Circle(body, self.scenario.player.radius)
-        shape.collision_type = PLAYER
-        shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
-        shape.friction = 0.0
-        shape.elasticity = 0.0
-        self.space.add(body, shape)
-        self.player_body = body
-        self.shape_labels[shape] = "player"
 
     # ------------------------------------------------------------------ collisions
 
