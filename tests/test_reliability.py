@@ -242,18 +242,18 @@ def test_a_signal_inside_a_physics_callback_still_stops_the_episode(
     used to be printed and swallowed by cffi, and the bench went on. The handler now
     only records it; the runner raises at the next step."""
     from pathfollow.base import interrupt
-    from pathfollow.sim.world import World
+    from pathfollow.sim.contacts import ContactLog
 
-    original = World._on_contact
+    original = ContactLog._on_contact
     sent = []
 
-    def contact_then_sigint(self: World, *args: Any) -> None:
+    def contact_then_sigint(self: ContactLog, *args: Any) -> None:
         if not sent:
             sent.append(True)
             os.kill(os.getpid(), signal.SIGINT)  # delivered while inside the callback
         original(self, *args)
 
-    monkeypatch.setattr(World, "_on_contact", contact_then_sigint)
+    monkeypatch.setattr(ContactLog, "_on_contact", contact_then_sigint)
     saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     interrupt.install()
     try:

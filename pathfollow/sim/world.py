@@ -66,6 +66,7 @@ from pathfollow.sim.clearance import (
     OBSTACLE_COPIES,
     QueryFilters,
 )
+from pathfollow.sim.contacts import ContactLog
 
 __all__ = [
     "CAT_FOLLOWER",
@@ -141,58 +142,46 @@ class World:
         self._player_sample = self.player_script.sample(0.0)
         self.player_command: tuple[float, float] | None = None  # set by drive_player
         # Per-step measurements, refreshed by step().
-        self.step_penetration = 0.0  # units, deepest overlap during the last step
-        self.step_penetration_label = ""
         self.step_tunnelled = False
-        n = len(self.follower_bodies)
-        self.step_penetrations = [0.0] * n  # per follower, walls and obstacles
-        self.step_tunnelled_each = [False] * n
-        self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
-        self.obstacle_contacts = 0  # contact begin events with moving obstacles
-        self.wall_contacts = 0  # contact begin events with walls and the boundary
-        self.player_contacts = 0  # contact begin events with the player's body
-        self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
-        self.space.on_collision(
-            FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
-        )
-        self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
-        self.space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
+        self.step_tunnelled_each = [False] * len(self.follower_bodies)
+        self._contacts = ContactLog(self.space, self.follower_index, self.shape_labels)
 
-    # ------------------------------------------------------------------ collisions
+    # ------------------------------------------------------------------ contacts
 
-    def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
-        """The follower's index in a follower-vs-something contact, and the something."""
-        a, b = arbiter.shapes
-        if a in self.follower_index:
-            return self.follower_index[a], b
-        return self.follower_index[b], a
+    @property
+    def step_penetration(self) -> float:
+        """Units: the deepest contact with a wall or obstacle during the last step."""
+        return self._contacts.step_penetration
 
-    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        if self._split(arbiter)[1].collision_type == OBSTACLE:
-            self.obstacle_contacts += 1
-        else:
-            self.wall_contacts += 1
+    @property
+    def step_penetration_label(self) -> str:
+        """What the last step's deepest contact was with (`walls[2]`, `boundary`, ...)."""
+        return self._contacts.step_penetration_label
 
-    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if not points:
-            return
-        depth = -min(p.distance for p in points)
-        i, other = self._split(arbiter)
-        if depth > self.step_penetrations[i]:
-            self.step_penetrations[i] = depth
-        if depth > self.step_penetration:
-            self.step_penetration = depth
-            self.step_penetration_label = self.shape_labels.get(other, "?")
+    @property
+    def step_penetrations(self) -> list[float]:
+        """Units: each follower's deepest contact with a wall or obstacle in the last step."""
+        return self._contacts.step_penetrations
 
-    def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        self.player_contacts += 1
+    @property
+    def step_follower_overlap(self) -> float:
+        """Units: the deepest overlap between squad mates during the last step."""
+        return self._contacts.step_follower_overlap
 
-    def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if points:
-            depth = -min(p.distance for p in points)
-            self.step_follower_overlap = max(self.step_follower_overlap, depth)
+    @property
+    def obstacle_contacts(self) -> int:
+        """Contact begin events of followers with moving obstacles so far."""
+        return self._contacts.obstacle_contacts
+
+    @property
+    def wall_contacts(self) -> int:
+        """Contact begin events of followers with walls and the boundary so far."""
+        return self._contacts.wall_contacts
+
+    @property
+    def player_contacts(self) -> int:
+        """Contact begin events of followers with the player's body so far."""
+        return self._contacts.player_contacts
 
     # ------------------------------------------------------------------ stepping
 
@@ -240,11 +229,8 @@ class World:
             self._validated_velocity(c, limit)
             for c, limit in zip(commands, self.max_speeds, strict=True)
         ]
-        self.step_penetration = 0.0
-        self.step_penetration_label = ""
+        self._contacts.start_step()
         self.step_tunnelled = False
-        self.step_penetrations = [0.0] * n
-        self.step_follower_overlap = 0.0
         dt = self.dt
         t0 = self.t
         t1 = (self.steps + 1) * dt
