@@ -27,7 +27,6 @@ import math
 from typing import Any
 
 import numpy as np
-import pymunk
 
 from pathfollow.base.geometry import Vec
 from pathfollow.base.motion import ScriptedPath
@@ -67,6 +66,7 @@ from pathfollow.sim.clearance import (
     QueryFilters,
 )
 from pathfollow.sim.contacts import ContactLog
+from pathfollow.sim.queries import FollowerSensing, SolidQueries
 
 __all__ = [
     "CAT_FOLLOWER",
@@ -123,10 +123,9 @@ class World:
         self.max_speeds = [f.max_speed for f in squad]
         filters = QueryFilters(scenario, self.clearance_sets)
         self.query_filters = filters.filters
-        self._query_structs = filters.structs
-        self._wall_query_structs = filters.wall_structs
         self._queries = SpaceQueries(self.space)
-        self._sensing = [FollowerSensing(self, i) for i in range(len(self.follower_bodies))]
+        self._solids = SolidQueries(self.space, self._queries, scenario, filters)
+        self._sensing = [FollowerSensing(self._solids, i) for i in range(len(self.follower_bodies))]
         self._follower_handles = [body_handle(body) for body in self.follower_bodies]
         self._obstacle_handles = [body_handle(body) for body in self.obstacle_bodies]
         self._player_handle = body_handle(self.player_body)
@@ -410,78 +409,23 @@ class World:
         return self._sensing[i]
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
-        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle).
-
-        `Space.segment_query_first` with a radius misses shapes whose bounding box the
-        bare segment does not cross (Chipmunk's BB-tree walk ignores the radius; see
-        docs/physics.md), so candidates come from a bounding-box query inflated by the
-        radius and each is tested on its own.
-        """
-        flt = SOLID_FILTER if obstacles else WALL_FILTER
-        if radius <= 0.0:
-            struct = _SOLID_FILTER if obstacles else _WALL_FILTER
-            return not self._queries.segment_hits(a, b, 0.0, struct)
-        box = pymunk.BB(
-            min(a[0], b[0]) - radius,
-            min(a[1], b[1]) - radius,
-            max(a[0], b[0]) + radius,
-            max(a[1], b[1]) + radius,
-        )
-        for shape in self.space.bb_query(box, flt):
-            hit = shape.segment_query(a, b, radius)
-            if hit is not None and hit.shape is not None:
-                return False
-        return True
+        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle):
+        `SolidQueries.line_of_sight`."""
+        return self._solids.line_of_sight(a, b, radius, obstacles)
 
     def clear_path(self, a: Vec, b: Vec, follower: int = 0, obstacles: bool = True) -> bool:
         """True when follower `follower`'s disc can move straight from a to b without
         touching a wall or a moving obstacle (as they are now; with `obstacles` False,
-        a wall). One ray against the copies inflated by its radius.
-
-        A start already inside an inflated shape (the follower pressed deeper than
-        CLEARANCE_SLACK into something) counts as blocked.
-        """
-        structs = self._query_structs if obstacles else self._wall_query_structs
-        flt = structs[follower]
-        if flt is None:
-            grow = max(0.0, self.scenario.followers[follower].radius - CLEARANCE_SLACK)
-            return self.line_of_sight(a, b, grow, obstacles)
-        return not self._queries.segment_hits(a, b, 0.0, flt)
+        a wall): `SolidQueries.clear_path`."""
+        return self._solids.clear_path(a, b, follower, obstacles)
 
     def ray_distances(self, origin: Vec, directions: np.ndarray, reach: float) -> np.ndarray:
         """Units along each unit direction (K, 2) from `origin` to the first wall,
-        boundary or obstacle surface, `reach` where nothing is nearer (a range finder)."""
-        out = np.full(len(directions), reach)
-        ox, oy = origin
-        query = self._queries.segment_alpha
-        for k, (dx, dy) in enumerate(directions.tolist()):
-            alpha = query(origin, (ox + dx * reach, oy + dy * reach), 0.0, _SOLID_FILTER)
-            if alpha is not None:
-                out[k] = alpha * reach
-        return out
+        boundary or obstacle surface, `reach` where nothing is nearer (a range finder):
+        `SolidQueries.ray_distances`."""
+        return self._solids.ray_distances(origin, directions, reach)
 
     def clearance(self, p: Vec) -> float:
-        """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
-        reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
-        distance = self._queries.nearest_distance(p, reach, _SOLID_FILTER)
-        return math.inf if distance is None else float(distance)
-
-
-class FollowerSensing:
-    """The `Sensing` view of one follower (pathfollow.agents.observation.Sensing): the
-    world's queries with the follower's own radius, and nothing that changes it."""
-
-    __slots__ = ("_follower", "_world")
-
-    def __init__(self, world: World, follower: int) -> None:
-        self._world = world
-        self._follower = follower
-
-    def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
-        return self._world.clear_path(a, b, self._follower, obstacles)
-
-    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
-        return self._world.line_of_sight(a, b, radius, obstacles)
-
-    def clearance(self, p: Vec) -> float:
-        return self._world.clearance(p)
+        """Distance from point p to the nearest wall or obstacle surface (negative inside):
+        `SolidQueries.clearance`."""
+        return self._solids.clearance(p)
