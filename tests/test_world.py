@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from pathfollow.episode.runner import Episode, max_steps
-from pathfollow.model.scenario import load_scenario
+from pathfollow.model.scenario import load_scenario, parse_scenario
 from pathfollow.model.substeps import SAFE_FRACTION
 from pathfollow.sim.world import CommandError, World
 from pathfollow.testing.checks import centre_hits, overlap
@@ -186,3 +186,54 @@ def test_direct_chipmunk_calls_agree_with_pymunk_api() -> None:
             expected.append(8.0 if hit is None else hit.alpha * 8.0)
         assert world.ray_distances(origin, directions, 8.0).tolist() == expected
     assert contacts > 0, "no random segment met a wall: the query test proved nothing"
+
+
+def test_a_driven_player_moves_stands_at_walls_and_goes_back_to_its_script() -> None:
+    """`drive_player` (the `play` app's keyboard): the player moves at the given
+    velocity, capped at its speed, stands rather than enter a wall, and None hands it
+    back to its script's clock."""
+    scenario = scenario_from(
+        player={"position": [30.0, 30.0], "speed": 2.0, "path": [[30.0, 30.0], [30.0, 20.0]]},
+        walls=[{"polyline": [[33.0, 25.0], [33.0, 35.0]], "thickness": 0.2}],
+    )
+    world = World(scenario)
+    world.drive_player((10.0, 0.0))  # capped at 2 units/s
+    assert world.player_command == pytest.approx((2.0, 0.0))
+    world.step((0.0, 0.0))
+    assert world.player_position == pytest.approx((30.0 + 2.0 * scenario.dt, 30.0))
+    assert world.player_velocity == pytest.approx((2.0, 0.0))
+    assert world.player_body.position.x == pytest.approx(world.player_position[0])
+    for _ in range(120):  # 2 s towards the wall at x = 32.9: it stops short of it
+        world.step((0.0, 0.0))
+    x, _ = world.player_position
+    assert x + scenario.player.radius <= 32.9 + 1e-9
+    assert world.player_velocity == (0.0, 0.0)
+    with pytest.raises(CommandError):
+        world.drive_player((math.nan, 0.0))
+    world.drive_player(None)
+    assert world.player_command is None
+    world.step((0.0, 0.0))
+    assert world.player_position == scenario.player.script().position(world.t)
+
+
+def test_the_sensing_view_answers_as_the_world() -> None:
+    """`sensing(i)` asks what `World`'s own queries answer, with follower i's radius."""
+    scenario = parse_scenario(
+        {
+            "scenario": {"name": "t", "size": [40.0, 40.0]},
+            "player": {"position": [35.0, 35.0]},
+            "followers": [{"position": [5.0, 5.0]}, {"position": [8.0, 5.0], "radius": 0.9}],
+            "walls": [{"box": {"center": [20.0, 20.0], "size": [2.0, 10.0]}}],
+        },
+        "squad.toml",
+    )
+    world = World(scenario)
+    a, b, grazing = (10.0, 20.0), (30.0, 25.9), ((10.0, 25.6), (30.0, 25.6))
+    for i in range(2):
+        view = world.sensing(i)
+        assert view is world.sensing(i)
+        for p, q in ((a, b), grazing, ((10.0, 35.0), (30.0, 35.0))):
+            assert view.clear_path(p, q) is world.clear_path(p, q, i)
+            assert view.line_of_sight(p, q, 0.5) is world.line_of_sight(p, q, 0.5)
+        assert view.clearance(a) == world.clearance(a)
+    assert world.clear_path(*grazing, 0) and not world.clear_path(*grazing, 1)

@@ -29,10 +29,8 @@ from typing import Any
 import numpy as np
 
 from pathfollow.base.geometry import Vec
-from pathfollow.base.motion import ScriptedPath
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import substeps_for
-from pathfollow.nav.distance_field import wall_distance_field
 from pathfollow.sim.build import COLLISION_SLOP, build
 from pathfollow.sim.categories import (
     CAT_FOLLOWER,
@@ -67,6 +65,7 @@ from pathfollow.sim.clearance import (
 )
 from pathfollow.sim.contacts import ContactLog
 from pathfollow.sim.queries import FollowerSensing, SolidQueries
+from pathfollow.sim.scripted import ScriptedMotion
 
 __all__ = [
     "CAT_FOLLOWER",
@@ -127,19 +126,9 @@ class World:
         self._solids = SolidQueries(self.space, self._queries, scenario, filters)
         self._sensing = [FollowerSensing(self._solids, i) for i in range(len(self.follower_bodies))]
         self._follower_handles = [body_handle(body) for body in self.follower_bodies]
-        self._obstacle_handles = [body_handle(body) for body in self.obstacle_bodies]
-        self._player_handle = body_handle(self.player_body)
         inv_h = 1.0 / self.h  # 1/s
         self._gains = [body.mass * inv_h for body in self.follower_bodies]
-        # The velocity each kinematic body (the obstacles, then the player) was last
-        # given; all start at rest.
-        self._kinematic_velocity: list[tuple[float, float]] = [(0.0, 0.0)] * (
-            len(self.obstacle_bodies) + 1
-        )
-        # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
-        self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
-        self._player_sample = self.player_script.sample(0.0)
-        self.player_command: tuple[float, float] | None = None  # set by drive_player
+        self._motion = ScriptedMotion(scenario, bodies)
         # Per-step measurements, refreshed by step().
         self.step_tunnelled = False
         self.step_tunnelled_each = [False] * len(self.follower_bodies)
@@ -218,7 +207,7 @@ class World:
 
         Body state is read and written through `chipmunk` (the same Chipmunk calls as
         pymunk's properties, without their Python overhead: docs/performance.md), and a
-        kinematic body's velocity is set only when it changes (`_kinematic_velocity`).
+        kinematic body's velocity is set only when it changes (scripted.py).
         """
         handles = self._follower_handles
         n = len(handles)
@@ -234,44 +223,9 @@ class World:
         t0 = self.t
         t1 = (self.steps + 1) * dt
         h = self.h
-        kinematic_v = self._kinematic_velocity
-        # The player's sample at the end of the step, and how its body gets there: at
-        # one velocity when it stays on one straight leg (or is driven), else set from
-        # the script on every substep, as the obstacles are.
-        x0, y0, _, _, leg0 = self._player_sample
-        if self.player_command is None:
-            player_next = self.player_script.sample(t1)
-        else:
-            player_next = self._driven_player(*self.player_command)
-        player_turns = self.player_command is None and player_next[4] != leg0
-        player_slot = len(self.obstacle_bodies)  # the player's entry in kinematic_v
-        if not player_turns:
-            velocity = ((player_next[0] - x0) / dt, (player_next[1] - y0) / dt)
-            if kinematic_v[player_slot] != velocity:  # a repeat costs a setter: skip it
-                set_velocity(self._player_handle, velocity)
-                kinematic_v[player_slot] = velocity
-        # Obstacles on one straight leg for the whole step move linearly: one velocity
-        # does it. Those that turn within the step are set from the script per substep.
-        turning: list[tuple[ScriptedPath, Any, int]] = []
-        samples = [script.sample(t1) for script in self.obstacle_scripts]
-        for k, (script, ob_handle, (x0, y0, _, _, leg0), (x1, y1, _, _, leg1)) in enumerate(
-            zip(
-                self.obstacle_scripts,
-                self._obstacle_handles,
-                self._obstacle_samples,
-                samples,
-                strict=True,
-            )
-        ):
-            if leg0 == leg1:
-                velocity = ((x1 - x0) / dt, (y1 - y0) / dt)
-                if kinematic_v[k] != velocity:
-                    set_velocity(ob_handle, velocity)
-                    kinematic_v[k] = velocity
-            else:
-                turning.append((script, ob_handle, k))
-        if player_turns:
-            turning.append((self.player_script, self._player_handle, player_slot))
+        motion = self._motion
+        kinematic_v = motion.kinematic_velocity
+        turning, samples, player_next = motion.begin_step(t1)
         # Every follower's position after each substep: tunnelling is judged on these
         # short hops, not on the step's chord (which cuts corners a fast follower slid
         # round within the step).
@@ -311,33 +265,21 @@ class World:
         self._poses = poses
         self.step_tunnelled = any(tunnelled_each)
         self.steps += 1
-        # Snap to the script so obstacles sit exactly where it puts them at every step.
-        for ob_handle, (x1, y1, _, _, _) in zip(self._obstacle_handles, samples, strict=True):
-            set_position(ob_handle, (x1, y1))
-        self._obstacle_samples = samples
-        self._player_sample = player_next
-        set_position(self._player_handle, player_next[:2])
+        motion.end_step(samples, player_next)
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
         instead of by its script; None hands it back to the script's clock."""
         if velocity is None:
-            self.player_command = None
+            self._motion.player_command = None
             return
         vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
-        self.player_command = (vx, vy)
+        self._motion.player_command = (vx, vy)
 
-    def _driven_player(self, vx: float, vy: float) -> tuple[float, float, float, float, int]:
-        """The player's next sample when driven: it moves unless that would put its disc
-        into a wall or out of the world (it then stands)."""
-        x, y, _, _, _ = self._player_sample
-        nx, ny = x + vx * self.dt, y + vy * self.dt
-        radius = self.scenario.player.radius
-        field = wall_distance_field(self.scenario)
-        inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
-        if inside and (vx or vy):
-            return nx, ny, vx, vy, -1
-        return x, y, 0.0, 0.0, -1
+    @property
+    def player_command(self) -> tuple[float, float] | None:
+        """The player's velocity (units/s) when driven by `drive_player`, else None."""
+        return self._motion.player_command
 
     def _physics_step(self, h: float) -> None:
         self.space.step(h)  # the only call of space.step in the project
@@ -366,7 +308,7 @@ class World:
 
     def target_of(self, i: int) -> Vec:
         """Follower i's target: the player, or its formation slot beside the player."""
-        px, py, _, _, _ = self._player_sample
+        px, py, _, _, _ = self._motion.player_sample
         offset = self.scenario.followers[i].offset
         return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
@@ -377,11 +319,11 @@ class World:
 
     @property
     def player_position(self) -> Vec:
-        x, y, _, _, _ = self._player_sample
+        x, y, _, _, _ = self._motion.player_sample
         return (x, y)
 
     def obstacle_positions(self) -> list[Vec]:
-        return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
+        return [(x, y) for x, y, _, _, _ in self._motion.obstacle_samples]
 
     def follower_pose(self, i: int) -> tuple[Vec, Vec]:
         """Follower i's position (units) and velocity (units/s) at the end of the last step."""
@@ -389,16 +331,16 @@ class World:
 
     @property
     def player_velocity(self) -> Vec:
-        _, _, vx, vy, _ = self._player_sample
+        _, _, vx, vy, _ = self._motion.player_sample
         return (vx, vy)
 
     def obstacle_states(self) -> list[tuple[float, float, float, float]]:
         """Each obstacle's (x, y, vx, vy) now, units and units/s."""
-        return [(x, y, vx, vy) for x, y, vx, vy, _ in self._obstacle_samples]
+        return [(x, y, vx, vy) for x, y, vx, vy, _ in self._motion.obstacle_samples]
 
     def obstacle_array(self) -> np.ndarray:
         """`obstacle_states` as a read-only (M, 4) float array."""
-        samples = self._obstacle_samples
+        samples = self._motion.obstacle_samples
         states = np.array(samples, dtype=np.float64).reshape(-1, 5)[:, :4]
         states.flags.writeable = False
         return states
