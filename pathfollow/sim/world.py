@@ -1,28 +1,32 @@
 """The simulated world: one pymunk 7 Space per episode, stepped at a fixed dt.
 
-Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
-for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
-their script exactly, the player (a kinematic circle moved exactly along its script,
-or by the keyboard in `play`: followers collide with it and cannot push it; walls and
-obstacles never touch it, its script being checked against the walls), and every
-follower of the squad, a dynamic circle driven by its controller's velocity command
-and by collision response only. The flock is not part
-of the physics: the episode steps it beside the world (pathfollow.episode.runner).
+`World` is the object the rest of the package uses; each of its jobs is a module of
+its own, and `World` composes them and answers for them:
 
-`World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
-and docs/physics.md: fixed step, one call site). Collision handling uses pymunk 7's
-`Space.on_collision`. Each substep measures every follower's contact depth, and each
-step checks on the substep hops that no centre entered or crossed a wall
-("tunnelling"; the segment-query test of docs/physics.md).
+- build.py builds the space from a validated `Scenario` (walls, the boundary, moving
+  obstacles, the player and every follower of the squad), with the query-only copies
+  of the solids grown by the followers' radii of clearance.py (one set per distinct
+  radius) and the collision types and filters of categories.py;
+- stepping.py advances it by whole steps in substeps: the rule of
+  pathfollow.model.substeps, and the only call of `space.step` (pymunk's own advice,
+  and docs/physics.md: fixed step, one call site), after which tunnelling.py checks
+  each follower's substep hops (the segment-query test of docs/physics.md);
+- scripted.py moves the kinematic bodies, the obstacles and the player, exactly along
+  their scripts (or the player by the keyboard, `drive_player`);
+- contacts.py counts contacts and measures each substep's contact depth
+  (`Space.on_collision`);
+- queries.py answers the read-only queries of the solids (`clear_path`,
+  `line_of_sight`, `ray_distances`, `clearance`) and gives each follower's controller
+  its `Sensing` view.
 
-Substeps follow the rule in pathfollow.model.substeps, over every follower of the squad.
-Planning queries (`clear_path`) run against query-only copies of the solids grown by
-the follower's radius; a squad gets one set of copies per distinct radius.
+`World` itself checks every command before anything moves (`CommandError`) and reads
+out the state the parts keep (poses, the player, the obstacles, reach). The flock is
+not part of the physics: the episode steps it beside the world
+(pathfollow.episode.runner).
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Any
 
@@ -30,7 +34,6 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.model.substeps import substeps_for
 from pathfollow.sim.build import COLLISION_SLOP, build
 from pathfollow.sim.categories import (
     CAT_FOLLOWER,
@@ -45,17 +48,7 @@ from pathfollow.sim.categories import (
     WALL,
     WALL_FILTER,
 )
-from pathfollow.sim.categories import SOLID_STRUCT as _SOLID_FILTER
-from pathfollow.sim.categories import WALL_STRUCT as _WALL_FILTER
-from pathfollow.sim.chipmunk import (
-    SpaceQueries,
-    body_handle,
-    get_position,
-    get_velocity,
-    set_force,
-    set_position,
-    set_velocity,
-)
+from pathfollow.sim.chipmunk import SpaceQueries
 from pathfollow.sim.clearance import (
     CLEARANCE_SLACK,
     FIRST_CLEARANCE_BIT,
@@ -66,6 +59,8 @@ from pathfollow.sim.clearance import (
 from pathfollow.sim.contacts import ContactLog
 from pathfollow.sim.queries import FollowerSensing, SolidQueries
 from pathfollow.sim.scripted import ScriptedMotion
+from pathfollow.sim.stepping import Stepper
+from pathfollow.sim.tunnelling import tunnelled
 
 __all__ = [
     "CAT_FOLLOWER",
@@ -101,9 +96,6 @@ class World:
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
         self.dt = scenario.dt
-        self.substeps = substeps_for(scenario)
-        self.h = scenario.dt / self.substeps  # s per substep
-        self.steps = 0
         # units: within this of its target a follower has reached it (`within_reach`)
         self._arrival = [f.arrival_distance(scenario.mode) for f in scenario.followers]
         bodies = build(scenario)
@@ -117,22 +109,96 @@ class World:
         self.follower_index = bodies.follower_index
         self.player_script = bodies.player_script
         self.player_body = bodies.player_body
-        squad = scenario.followers
-        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
-        self.max_speeds = [f.max_speed for f in squad]
+        self.max_speeds = [f.max_speed for f in scenario.followers]
         filters = QueryFilters(scenario, self.clearance_sets)
         self.query_filters = filters.filters
         self._queries = SpaceQueries(self.space)
         self._solids = SolidQueries(self.space, self._queries, scenario, filters)
         self._sensing = [FollowerSensing(self._solids, i) for i in range(len(self.follower_bodies))]
-        self._follower_handles = [body_handle(body) for body in self.follower_bodies]
-        inv_h = 1.0 / self.h  # 1/s
-        self._gains = [body.mass * inv_h for body in self.follower_bodies]
-        self._motion = ScriptedMotion(scenario, bodies)
-        # Per-step measurements, refreshed by step().
-        self.step_tunnelled = False
-        self.step_tunnelled_each = [False] * len(self.follower_bodies)
         self._contacts = ContactLog(self.space, self.follower_index, self.shape_labels)
+        self._motion = ScriptedMotion(scenario, bodies)
+        self._stepper = Stepper(
+            scenario, self.space, self.follower_bodies, self._motion, self._contacts, self._queries
+        )
+        self.substeps = self._stepper.substeps
+        self.h = self._stepper.h  # s per substep
+
+    # ------------------------------------------------------------------ stepping
+
+    @property
+    def steps(self) -> int:
+        """Steps taken so far."""
+        return self._stepper.steps
+
+    @property
+    def t(self) -> float:
+        """Simulated time, s. Computed from the step count so it never drifts."""
+        return self._stepper.steps * self.dt
+
+    @staticmethod
+    def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
+        """Two finite numbers, scaled down to speed `limit`; CommandError otherwise."""
+        try:
+            cx, cy = command
+            vx, vy = float(cx), float(cy)
+        except (TypeError, ValueError):
+            raise CommandError(f"command must be 2 numbers (vx, vy), got {command!r}") from None
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise CommandError(f"command must be finite, got ({vx!r}, {vy!r})")
+        speed = math.hypot(vx, vy)
+        if speed > limit:
+            k = limit / speed if speed > 0 else 0.0
+            vx, vy = vx * k, vy * k
+        return vx, vy
+
+    def step(self, command: Any) -> None:
+        """Advance by one dt with the (first) follower commanded to velocity `command`
+        (units/s); other followers of a squad hold still. See `step_squad`."""
+        self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
+
+    def step_squad(self, commands: Any) -> None:
+        """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
+
+        Each command is clipped to its follower's max_speed. A non-finite or malformed
+        command raises CommandError before anything moves. The step itself is
+        `Stepper.step` (stepping.py).
+        """
+        n = len(self.max_speeds)
+        if len(commands) != n:
+            raise CommandError(f"expected {n} commands, got {len(commands)}")
+        velocities = [
+            self._validated_velocity(c, limit)
+            for c, limit in zip(commands, self.max_speeds, strict=True)
+        ]
+        self._stepper.step(velocities)
+
+    def drive_player(self, velocity: Vec | None) -> None:
+        """Drive the player by hand (units/s, capped at its speed) from the next step on,
+        instead of by its script; None hands it back to the script's clock."""
+        if velocity is None:
+            self._motion.player_command = None
+            return
+        vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
+        self._motion.player_command = (vx, vy)
+
+    @property
+    def player_command(self) -> tuple[float, float] | None:
+        """The player's velocity (units/s) when driven by `drive_player`, else None."""
+        return self._motion.player_command
+
+    @property
+    def step_tunnelled(self) -> bool:
+        """Some follower's centre crossed a wall or ended inside a solid in the last step."""
+        return self._stepper.step_tunnelled
+
+    @property
+    def step_tunnelled_each(self) -> list[bool]:
+        """`step_tunnelled` per follower (one list, updated in place by every step)."""
+        return self._stepper.step_tunnelled_each
+
+    def _tunnelled(self, trail: list[tuple[float, float]]) -> bool:
+        """tunnelling.py's test of one centre's substep positions `trail`."""
+        return tunnelled(self._queries, trail)
 
     # ------------------------------------------------------------------ contacts
 
@@ -171,140 +237,12 @@ class World:
         """Contact begin events of followers with the player's body so far."""
         return self._contacts.player_contacts
 
-    # ------------------------------------------------------------------ stepping
-
-    @property
-    def t(self) -> float:
-        """Simulated time, s. Computed from the step count so it never drifts."""
-        return self.steps * self.dt
-
-    @staticmethod
-    def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
-        """Two finite numbers, scaled down to speed `limit`; CommandError otherwise."""
-        try:
-            cx, cy = command
-            vx, vy = float(cx), float(cy)
-        except (TypeError, ValueError):
-            raise CommandError(f"command must be 2 numbers (vx, vy), got {command!r}") from None
-        if not (math.isfinite(vx) and math.isfinite(vy)):
-            raise CommandError(f"command must be finite, got ({vx!r}, {vy!r})")
-        speed = math.hypot(vx, vy)
-        if speed > limit:
-            k = limit / speed if speed > 0 else 0.0
-            vx, vy = vx * k, vy * k
-        return vx, vy
-
-    def step(self, command: Any) -> None:
-        """Advance by one dt with the (first) follower commanded to velocity `command`
-        (units/s); other followers of a squad hold still. See `step_squad`."""
-        self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
-
-    def step_squad(self, commands: Any) -> None:
-        """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
-
-        Each command is clipped to its follower's max_speed. A non-finite or malformed
-        command raises CommandError before anything moves.
-
-        Body state is read and written through `chipmunk` (the same Chipmunk calls as
-        pymunk's properties, without their Python overhead: docs/performance.md), and a
-        kinematic body's velocity is set only when it changes (scripted.py).
-        """
-        handles = self._follower_handles
-        n = len(handles)
-        if len(commands) != n:
-            raise CommandError(f"expected {n} commands, got {len(commands)}")
-        velocities = [
-            self._validated_velocity(c, limit)
-            for c, limit in zip(commands, self.max_speeds, strict=True)
-        ]
-        self._contacts.start_step()
-        self.step_tunnelled = False
-        dt = self.dt
-        t0 = self.t
-        t1 = (self.steps + 1) * dt
-        h = self.h
-        motion = self._motion
-        kinematic_v = motion.kinematic_velocity
-        turning, samples, player_next = motion.begin_step(t1)
-        # Every follower's position after each substep: tunnelling is judged on these
-        # short hops, not on the step's chord (which cuts corners a fast follower slid
-        # round within the step).
-        hops: list[list[tuple[float, float]]] = []
-        for handle in handles:
-            p = get_position(handle)
-            hops.append([(p.x, p.y)])
-        gains = self._gains  # mass / h per follower, 1/s: force per unit velocity error
-        driven = list(zip(handles, velocities, gains, hops, strict=True))
-        for k in range(self.substeps):
-            for script, ob_handle, slot in turning:
-                ts = t0 + k * h
-                xa, ya, _, _, _ = script.sample(ts)
-                xb, yb, _, _, _ = script.sample(ts + h)
-                set_position(ob_handle, (xa, ya))
-                velocity = ((xb - xa) / h, (yb - ya) / h)
-                set_velocity(ob_handle, velocity)
-                kinematic_v[slot] = velocity
-            # A force that brings the velocity to the command during this substep's
-            # velocity integration, which pymunk runs before the contact solver: the
-            # solver then removes any component into a wall. Setting body.velocity
-            # directly would be applied before collision detection and push the body
-            # into walls every substep.
-            for handle, (vx, vy), gain, _ in driven:
-                v = get_velocity(handle)
-                set_force(handle, ((vx - v.x) * gain, (vy - v.y) * gain))
-            self._physics_step(h)
-            for handle, _, _, trail in driven:
-                p = get_position(handle)
-                trail.append((p.x, p.y))
-        poses = []
-        tunnelled_each = self.step_tunnelled_each
-        for i, (handle, trail) in enumerate(zip(handles, hops, strict=True)):
-            v = get_velocity(handle)
-            poses.append((trail[-1], (v.x, v.y)))
-            tunnelled_each[i] = self._tunnelled(trail)
-        self._poses = poses
-        self.step_tunnelled = any(tunnelled_each)
-        self.steps += 1
-        motion.end_step(samples, player_next)
-
-    def drive_player(self, velocity: Vec | None) -> None:
-        """Drive the player by hand (units/s, capped at its speed) from the next step on,
-        instead of by its script; None hands it back to the script's clock."""
-        if velocity is None:
-            self._motion.player_command = None
-            return
-        vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
-        self._motion.player_command = (vx, vy)
-
-    @property
-    def player_command(self) -> tuple[float, float] | None:
-        """The player's velocity (units/s) when driven by `drive_player`, else None."""
-        return self._motion.player_command
-
-    def _physics_step(self, h: float) -> None:
-        self.space.step(h)  # the only call of space.step in the project
-
-    def _tunnelled(self, trail: list[tuple[float, float]]) -> bool:
-        """The centre crossed a wall on one of the step's substep hops, or ended inside
-        a solid. The whole step's chord is tried first: when it meets no wall, no hop
-        can have (the common case, one query)."""
-        before, after = trail[0], trail[-1]
-        if not (math.isfinite(after[0]) and math.isfinite(after[1])):
-            return True
-        hits = self._queries.segment_hits
-        if before != after and hits(before, after, 0.0, _WALL_FILTER):
-            for a, b in itertools.pairwise(trail):
-                if a != b and hits(a, b, 0.0, _WALL_FILTER):
-                    return True
-        inside = self._queries.nearest_distance(after, 0.0, _SOLID_FILTER)
-        return inside is not None and inside < 0.0
-
     # ------------------------------------------------------------------ reading
 
     def follower_positions(self) -> list[Vec]:
         """Every follower's position (units) at the end of the last step, in squad
         order (cached: pymunk reads cost)."""
-        return [pose[0] for pose in self._poses]
+        return [pose[0] for pose in self._stepper.poses]
 
     def target_of(self, i: int) -> Vec:
         """Follower i's target: the player, or its formation slot beside the player."""
@@ -315,22 +253,25 @@ class World:
     def within_reach(self, i: int) -> bool:
         """Follower i is within its arrival distance of its target (player or slot):
         its reach distance, or in follow mode its range (`Follower.arrival_distance`)."""
-        return math.dist(self._poses[i][0], self.target_of(i)) <= self._arrival[i]
+        return math.dist(self._stepper.poses[i][0], self.target_of(i)) <= self._arrival[i]
 
     @property
     def player_position(self) -> Vec:
+        """The player's position (units) now."""
         x, y, _, _, _ = self._motion.player_sample
         return (x, y)
 
     def obstacle_positions(self) -> list[Vec]:
+        """Each obstacle's position (units) now, exactly its script's."""
         return [(x, y) for x, y, _, _, _ in self._motion.obstacle_samples]
 
     def follower_pose(self, i: int) -> tuple[Vec, Vec]:
         """Follower i's position (units) and velocity (units/s) at the end of the last step."""
-        return self._poses[i]
+        return self._stepper.poses[i]
 
     @property
     def player_velocity(self) -> Vec:
+        """The player's velocity (units/s) now."""
         _, _, vx, vy, _ = self._motion.player_sample
         return (vx, vy)
 
