@@ -12,7 +12,8 @@ value is the one pymunk's own API would give, bit for bit (tests/test_world.py c
 them against it). pymunk is pinned to 7.x in pyproject.toml, since `pymunk._chipmunk`
 and `Body._body` are pymunk's internals.
 
-Nothing here owns physics: `World._physics_step` still calls `Space.step`.
+Nothing here owns physics: `Space.step` is called by `Stepper._physics_step` alone
+(stepping.py).
 """
 
 from __future__ import annotations

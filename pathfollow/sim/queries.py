@@ -2,12 +2,10 @@
 now) for planning and sensing, and each follower's `Sensing` view of them.
 
 `clear_path` is one ray against the query-only copies grown by the follower's radius
-(clearance.py: a swept-disc test by Minkowski sum). `line_of_sight` with a radius works
-round a pymunk pitfall: `Space.segment_query_first` with a radius misses shapes whose
-bounding box the bare segment does not cross (Chipmunk's BB-tree walk ignores the
-radius; docs/physics.md), so candidates come from a bounding-box query inflated by the
-radius and each is tested on its own. The rest go through chipmunk.py's direct calls,
-which give pymunk's own values bit for bit.
+(clearance.py: a swept-disc test by Minkowski sum). `line_of_sight` with a radius
+tests candidate shapes one by one, round a pymunk pitfall of segment queries with a
+radius (docs/physics.md, "A pymunk pitfall"). The other queries go through
+chipmunk.py's direct calls, which give pymunk's own values bit for bit.
 """
 
 from __future__ import annotations
@@ -28,7 +26,7 @@ from pathfollow.sim.clearance import QueryFilters, growth
 class SolidQueries:
     """Swept tests, a range finder and clearance against one world's solids."""
 
-    __slots__ = ("_queries", "_query_structs", "_space", "_wall_query_structs", "scenario")
+    __slots__ = ("_queries", "_query_structs", "_scenario", "_space", "_wall_query_structs")
 
     def __init__(
         self,
@@ -39,7 +37,7 @@ class SolidQueries:
     ) -> None:
         self._space = space
         self._queries = queries
-        self.scenario = scenario
+        self._scenario = scenario
         self._query_structs: list[Any] = filters.structs
         self._wall_query_structs: list[Any] = filters.wall_structs
 
@@ -78,7 +76,7 @@ class SolidQueries:
         structs = self._query_structs if obstacles else self._wall_query_structs
         flt = structs[follower]
         if flt is None:
-            grow = growth(self.scenario.followers[follower].radius)
+            grow = growth(self._scenario.followers[follower].radius)
             return self.line_of_sight(a, b, grow, obstacles)
         return not self._queries.segment_hits(a, b, 0.0, flt)
 
@@ -96,7 +94,7 @@ class SolidQueries:
 
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
-        reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
+        reach = 2.0 * max(self._scenario.size)  # units: farther than anything in the world
         distance = self._queries.nearest_distance(p, reach, SOLID_STRUCT)
         return math.inf if distance is None else float(distance)
 

@@ -13,12 +13,10 @@ substep each follower's path of substep hops is checked for tunnelling
 
 Body state is read and written through chipmunk.py (the same Chipmunk calls as
 pymunk's properties, without their Python overhead: docs/performance.md). The
-substep loop reads only locals.
+substep loop reads only locals, besides its one `_physics_step` call.
 """
 
 from __future__ import annotations
-
-from typing import Any
 
 import pymunk
 
@@ -105,9 +103,7 @@ class Stepper:
             p = get_position(handle)
             hops.append([(p.x, p.y)])
         gains = self._gains  # mass / h per follower, 1/s: force per unit velocity error
-        driven: list[tuple[Any, tuple[float, float], float, list[tuple[float, float]]]] = list(
-            zip(handles, velocities, gains, hops, strict=True)
-        )
+        driven = list(zip(handles, velocities, gains, hops, strict=True))
         for k in range(self.substeps):
             for script, ob_handle, slot in turning:
                 ts = t0 + k * h
