@@ -22,6 +22,7 @@ class ContactLog:
     it registers on `space` (`start_step` clears the depths)."""
 
     __slots__ = (
+        "_squad",
         "follower_index",
         "obstacle_contacts",
         "player_contacts",
@@ -40,10 +41,11 @@ class ContactLog:
         shape_labels: dict[pymunk.Shape, str],
     ) -> None:
         self.follower_index = follower_index
+        self._squad = len(follower_index)  # followers
         self.shape_labels = shape_labels
         self.step_penetration = 0.0  # units, deepest overlap during the last step
         self.step_penetration_label = ""
-        self.step_penetrations = [0.0] * len(follower_index)  # per follower, walls and obstacles
+        self.step_penetrations = [0.0] * self._squad  # per follower, walls and obstacles
         self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
@@ -57,7 +59,7 @@ class ContactLog:
         """Clear the last step's depths (a fresh `step_penetrations` list)."""
         self.step_penetration = 0.0
         self.step_penetration_label = ""
-        self.step_penetrations = [0.0] * len(self.follower_index)
+        self.step_penetrations = [0.0] * self._squad
         self.step_follower_overlap = 0.0
 
     def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
