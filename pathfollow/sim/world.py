@@ -1,93 +1,93 @@
 """The simulated world: one pymunk 7 Space per episode, stepped at a fixed dt.
 
-Built from a validated `Scenario`: static walls (pymunk Segments for polylines, Polys
-for boxes and polygons), the implicit boundary, kinematic moving obstacles that follow
-their script exactly, the player (a kinematic circle moved exactly along its script,
-or by the keyboard in `play`: followers collide with it and cannot push it; walls and
-obstacles never touch it, its script being checked against the walls), and every
-follower of the squad, a dynamic circle driven by its controller's velocity command
-and by collision response only. The flock is not part
-of the physics: the episode steps it beside the world (pathfollow.episode.runner).
+`World` is the object the rest of the package uses; each of its jobs is a module of
+its own, and `World` composes them and answers for them:
 
-`World._physics_step` is the only place that calls `space.step` (pymunk's own advice,
-and docs/physics.md: fixed step, one call site). Collision handling uses pymunk 7's
-`Space.on_collision`. Each substep measures every follower's contact depth, and each
-step checks on the substep hops that no centre entered or crossed a wall
-("tunnelling"; the segment-query test of docs/physics.md).
+- build.py builds the space from a validated `Scenario` (walls, the boundary, moving
+  obstacles, the player and every follower of the squad), with the query-only copies
+  of the solids grown by the followers' radii of clearance.py (one set per distinct
+  radius) and the collision types and filters of categories.py;
+- stepping.py advances it by whole steps in substeps: the rule of
+  pathfollow.model.substeps, and the only call of `space.step` (pymunk's own advice,
+  and docs/physics.md: fixed step, one call site), after which tunnelling.py checks
+  each follower's substep hops (the segment-query test of docs/physics.md);
+- scripted.py moves the kinematic bodies, the obstacles and the player, exactly along
+  their scripts (or the player by the keyboard, `drive_player`);
+- contacts.py counts contacts and measures each substep's contact depth
+  (`Space.on_collision`);
+- queries.py answers the read-only queries of the solids (`clear_path`,
+  `line_of_sight`, `ray_distances`, `clearance`) and gives each follower's controller
+  its `Sensing` view.
 
-Substeps follow the rule in pathfollow.model.substeps, over every follower of the squad.
-Planning queries (`clear_path`) run against query-only copies of the solids grown by
-the follower's radius; a squad gets one set of copies per distinct radius.
+`World` itself checks every command before anything moves (`CommandError`) and reads
+out the state the parts keep (poses, the player, the obstacles, reach). The flock is
+not part of the physics: the episode steps it beside the world
+(pathfollow.episode.runner).
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import pymunk
 
-from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
-from pathfollow.base.motion import ScriptedPath
-from pathfollow.model.scenario import BoxShape, Scenario
-from pathfollow.model.substeps import BOUNDARY_RADIUS, substeps_for
-from pathfollow.nav.distance_field import wall_distance_field
-from pathfollow.sim.chipmunk import (
-    SpaceQueries,
-    body_handle,
-    get_position,
-    get_velocity,
-    set_force,
-    set_position,
-    set_velocity,
-    shape_filter,
+from pathfollow.base.geometry import Vec
+from pathfollow.model.scenario import Scenario
+from pathfollow.sim.build import COLLISION_SLOP, build
+from pathfollow.sim.categories import (
+    CAT_FOLLOWER,
+    CAT_OBSTACLE,
+    CAT_QUERY,
+    CAT_WALL,
+    FOLLOWER,
+    OBSTACLE,
+    OBSTACLE_FILTER,
+    PLAYER,
+    SOLID_FILTER,
+    WALL,
+    WALL_FILTER,
 )
+from pathfollow.sim.chipmunk import SpaceQueries
+from pathfollow.sim.clearance import (
+    CLEARANCE_SLACK,
+    FIRST_CLEARANCE_BIT,
+    MAX_CLEARANCE_SETS,
+    OBSTACLE_COPIES,
+    QueryFilters,
+)
+from pathfollow.sim.contacts import ContactLog
+from pathfollow.sim.queries import FollowerSensing, SolidQueries
+from pathfollow.sim.scripted import ScriptedMotion
+from pathfollow.sim.stepping import Stepper
+from pathfollow.sim.tunnelling import tunnelled
 
-# Collision types and query categories.
-WALL, OBSTACLE, FOLLOWER, PLAYER = 1, 2, 3, 4
-# The player shares the followers' category: no query looks for either.
-CAT_WALL, CAT_OBSTACLE, CAT_FOLLOWER = 0b001, 0b010, 0b100
-CAT_QUERY = 0b1000  # the category of clearance queries
-FIRST_CLEARANCE_BIT = 4  # inflated copies for distinct radii take bits 4, 5, ...
-OBSTACLE_COPIES = 1  # the filter group of moving obstacles' inflated copies: a query in
-# this group skips them (`clear_path(..., obstacles=False)`)
-MAX_CLEARANCE_SETS = 28  # distinct follower radii with copies of their own (bits 4-31)
-SOLID_FILTER = pymunk.ShapeFilter(mask=CAT_WALL | CAT_OBSTACLE)
-WALL_FILTER = pymunk.ShapeFilter(mask=CAT_WALL)
-OBSTACLE_FILTER = pymunk.ShapeFilter(mask=CAT_OBSTACLE)
-_SOLID_FILTER = shape_filter(SOLID_FILTER)  # the same filters as Chipmunk structs
-_WALL_FILTER = shape_filter(WALL_FILTER)
-
-COLLISION_SLOP = 0.002  # units: overlap pymunk tolerates before it pushes apart
-CLEARANCE_SLACK = 0.05  # units: inflation is follower radius minus this, so a follower
-# in ordinary contact (depth <= 0.03) is still outside every inflated shape
+__all__ = [
+    "CAT_FOLLOWER",
+    "CAT_OBSTACLE",
+    "CAT_QUERY",
+    "CAT_WALL",
+    "CLEARANCE_SLACK",
+    "COLLISION_SLOP",
+    "FIRST_CLEARANCE_BIT",
+    "FOLLOWER",
+    "MAX_CLEARANCE_SETS",
+    "OBSTACLE",
+    "OBSTACLE_COPIES",
+    "OBSTACLE_FILTER",
+    "PLAYER",
+    "SOLID_FILTER",
+    "WALL",
+    "WALL_FILTER",
+    "CommandError",
+    "FollowerSensing",
+    "World",
+]
 
 
 class CommandError(RuntimeError):
     """A controller returned a command the physics must not see (NaN, inf, wrong shape).
     An internal failure (exit 1), never the user's input."""
-
-
-Grow = Callable[[float], pymunk.Shape]  # a solid's query copy, grown by the given units
-
-
-def _grown_segment(body: pymunk.Body, a: Vec, b: Vec, radius: float) -> Grow:
-    return lambda grow: pymunk.Segment(body, a, b, radius + grow)
-
-
-def _grown_poly(body: pymunk.Body, vertices: list[Vec]) -> Grow:
-    return lambda grow: pymunk.Poly(body, vertices, radius=grow)
-
-
-def _grown_box(body: pymunk.Body, size: Vec) -> Grow:
-    return lambda grow: pymunk.Poly.create_box(body, size, radius=grow)
-
-
-def _grown_circle(body: pymunk.Body, radius: float) -> Grow:
-    return lambda grow: pymunk.Circle(body, radius + grow)
 
 
 class World:
@@ -96,220 +96,44 @@ class World:
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
         self.dt = scenario.dt
-        self.substeps = substeps_for(scenario)
-        self.h = scenario.dt / self.substeps  # s per substep
-        self.steps = 0
         # units: within this of its target a follower has reached it (`within_reach`)
         self._arrival = [f.arrival_distance(scenario.mode) for f in scenario.followers]
-        self.space = pymunk.Space()
-        self.space.gravity = (0.0, 0.0)
-        self.space.collision_slop = COLLISION_SLOP
-        self.shape_labels: dict[pymunk.Shape, str] = {}
-        # One set of inflated query copies per distinct follower radius (units grown).
-        growths = sorted({max(0.0, f.radius - CLEARANCE_SLACK) for f in scenario.followers})
-        self.clearance_sets = growths[:MAX_CLEARANCE_SETS]
-        self._build_walls()
-        self._build_obstacles()
-        self._build_followers()
-        self.player_script = scenario.player.script()
-        self._build_player()
+        bodies = build(scenario)
+        self.space = bodies.space
+        self.shape_labels = bodies.shape_labels
+        self.clearance_sets = bodies.clearance_sets
+        self.obstacle_scripts = bodies.obstacle_scripts
+        self.obstacle_bodies = bodies.obstacle_bodies
+        self.follower_bodies = bodies.follower_bodies
+        self.follower_shapes = bodies.follower_shapes
+        self.follower_index = bodies.follower_index
+        self.player_script = bodies.player_script
+        self.player_body = bodies.player_body
+        self.max_speeds = [f.max_speed for f in scenario.followers]
+        filters = QueryFilters(scenario, self.clearance_sets)
+        self.query_filters = filters.filters
         self._queries = SpaceQueries(self.space)
-        self._sensing = [FollowerSensing(self, i) for i in range(len(self.follower_bodies))]
-        self._follower_handles = [body_handle(body) for body in self.follower_bodies]
-        self._obstacle_handles = [body_handle(body) for body in self.obstacle_bodies]
-        self._player_handle = body_handle(self.player_body)
-        inv_h = 1.0 / self.h  # 1/s
-        self._gains = [body.mass * inv_h for body in self.follower_bodies]
-        # The velocity each kinematic body (the obstacles, then the player) was last
-        # given; all start at rest.
-        self._kinematic_velocity: list[tuple[float, float]] = [(0.0, 0.0)] * (
-            len(self.obstacle_bodies) + 1
+        self._solids = SolidQueries(self.space, self._queries, scenario, filters)
+        self._sensing = [FollowerSensing(self._solids, i) for i in range(len(self.follower_bodies))]
+        self._contacts = ContactLog(self.space, self.follower_index, self.shape_labels)
+        self._motion = ScriptedMotion(scenario, bodies)
+        self._stepper = Stepper(
+            scenario, self.space, self.follower_bodies, self._motion, self._contacts, self._queries
         )
-        # Script samples (x, y, vx, vy, leg) at the current time, refreshed by step().
-        self._obstacle_samples = [script.sample(0.0) for script in self.obstacle_scripts]
-        self._player_sample = self.player_script.sample(0.0)
-        self.player_command: tuple[float, float] | None = None  # set by drive_player
-        # Per-step measurements, refreshed by step().
-        self.step_penetration = 0.0  # units, deepest overlap during the last step
-        self.step_penetration_label = ""
-        self.step_tunnelled = False
-        n = len(self.follower_bodies)
-        self.step_penetrations = [0.0] * n  # per follower, walls and obstacles
-        self.step_tunnelled_each = [False] * n
-        self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
-        self.obstacle_contacts = 0  # contact begin events with moving obstacles
-        self.wall_contacts = 0  # contact begin events with walls and the boundary
-        self.player_contacts = 0  # contact begin events with the player's body
-        self.space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
-        self.space.on_collision(
-            FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact
-        )
-        self.space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
-        self.space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
-
-    # ------------------------------------------------------------------ construction
-
-    def _add_static(self, shape: pymunk.Shape, label: str) -> None:
-        shape.collision_type = WALL
-        shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
-        shape.friction = 0.0
-        shape.elasticity = 0.0
-        self.shape_labels[shape] = label
-        self.space.add(shape)
-
-    def _add_clearance(self, make: Grow, group: int = 0) -> None:
-        """Query-only copies of a solid, one grown by each follower radius in use
-        (`make(grow)` builds one): a ray against these is a swept-disc test (Minkowski
-        sum), one cheap `segment_query_first`. Copies of set k carry category bit k;
-        a moving obstacle's copies are in group OBSTACLE_COPIES."""
-        for k, grow in enumerate(self.clearance_sets):
-            shape = make(grow)
-            shape.sensor = True
-            shape.filter = pymunk.ShapeFilter(
-                group=group, categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
-            )
-            self.space.add(shape)
-
-    def _build_walls(self) -> None:
-        static = self.space.static_body
-        for index, piece in self.scenario.wall_pieces():
-            label = f"walls[{index}]"
-            if isinstance(piece, Capsule):
-                a, b, r = piece.a, piece.b, piece.radius
-                self._add_static(pymunk.Segment(static, a, b, r), label)
-                self._add_clearance(_grown_segment(static, a, b, r))
-            elif isinstance(piece, ConvexPolygon):
-                vertices = list(piece.vertices)
-                self._add_static(pymunk.Poly(static, vertices), label)
-                self._add_clearance(_grown_poly(static, vertices))
-        w, h = self.scenario.size
-        r = BOUNDARY_RADIUS
-        corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
-        for i in range(4):
-            a, b = corners[i], corners[(i + 1) % 4]
-            self._add_static(pymunk.Segment(static, a, b, r), "boundary")
-            self._add_clearance(_grown_segment(static, a, b, r))
-
-    def _build_obstacles(self) -> None:
-        self.obstacle_scripts: list[ScriptedPath] = []
-        self.obstacle_bodies: list[pymunk.Body] = []
-        for i, ob in enumerate(self.scenario.obstacles):
-            script = ob.script()
-            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            body.position = script.position(0.0)
-            shape: pymunk.Shape
-            grown: Grow
-            if isinstance(ob.shape, BoxShape):
-                body.angle = ob.shape.angle
-                size = ob.shape.size
-                shape = pymunk.Poly.create_box(body, size)
-                grown = _grown_box(body, size)
-            else:
-                radius = ob.shape.radius
-                shape = pymunk.Circle(body, radius)
-                grown = _grown_circle(body, radius)
-            shape.collision_type = OBSTACLE
-            shape.filter = pymunk.ShapeFilter(categories=CAT_OBSTACLE)
-            shape.friction = 0.0
-            shape.elasticity = 0.0
-            self.shape_labels[shape] = f"obstacles[{i}]"
-            self.space.add(body, shape)
-            self._add_clearance(grown, group=OBSTACLE_COPIES)
-            self.obstacle_scripts.append(script)
-            self.obstacle_bodies.append(body)
-
-    def _build_followers(self) -> None:
-        """One dynamic circle per follower (a squad's followers collide with each other)."""
-        self.follower_bodies: list[pymunk.Body] = []
-        self.follower_shapes: list[pymunk.Shape] = []
-        self.follower_index: dict[pymunk.Shape, int] = {}
-        for i, f in enumerate(self.scenario.followers):
-            body = pymunk.Body(mass=1.0, moment=math.inf)
-            body.position = f.position
-            shape = pymunk.Circle(body, f.radius)
-            shape.collision_type = FOLLOWER
-            shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
-            shape.friction = 0.0
-            shape.elasticity = 0.0
-            self.space.add(body, shape)
-            self.follower_bodies.append(body)
-            self.follower_shapes.append(shape)
-            self.follower_index[shape] = i
-        squad = self.scenario.followers
-        self._poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in squad]
-        self.max_speeds = [f.max_speed for f in squad]
-        # Follower i's clearance queries: the filter of its radius's copies, or None
-        # when the squad has more distinct radii than sets (then an exact swept test).
-        self.query_filters: list[pymunk.ShapeFilter | None] = []
-        self._query_structs: list[Any] = []  # the same, as Chipmunk structs
-        self._wall_query_structs: list[Any] = []  # the same, skipping moving obstacles
-        for f in squad:
-            grow = max(0.0, f.radius - CLEARANCE_SLACK)
-            k = self.clearance_sets.index(grow) if grow in self.clearance_sets else -1
-            flt = walls = None
-            if k >= 0:
-                bit = 1 << (FIRST_CLEARANCE_BIT + k)
-                flt = pymunk.ShapeFilter(categories=CAT_QUERY, mask=bit)
-                walls = pymunk.ShapeFilter(group=OBSTACLE_COPIES, categories=CAT_QUERY, mask=bit)
-            self.query_filters.append(flt)
-            self._query_structs.append(None if flt is None else shape_filter(flt))
-            self._wall_query_structs.append(None if walls is None else shape_filter(walls))
-
-    def _build_player(self) -> None:
-        """The player's kinematic circle at its script's start."""
-        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        body.position = self.player_script.position(0.0)
-        shape = pymunk.Circle(body, self.scenario.player.radius)
-        shape.collision_type = PLAYER
-        shape.filter = pymunk.ShapeFilter(categories=CAT_FOLLOWER)
-        shape.friction = 0.0
-        shape.elasticity = 0.0
-        self.space.add(body, shape)
-        self.player_body = body
-        self.shape_labels[shape] = "player"
-
-    # ------------------------------------------------------------------ collisions
-
-    def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
-        """The follower's index in a follower-vs-something contact, and the something."""
-        a, b = arbiter.shapes
-        if a in self.follower_index:
-            return self.follower_index[a], b
-        return self.follower_index[b], a
-
-    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        if self._split(arbiter)[1].collision_type == OBSTACLE:
-            self.obstacle_contacts += 1
-        else:
-            self.wall_contacts += 1
-
-    def _on_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if not points:
-            return
-        depth = -min(p.distance for p in points)
-        i, other = self._split(arbiter)
-        if depth > self.step_penetrations[i]:
-            self.step_penetrations[i] = depth
-        if depth > self.step_penetration:
-            self.step_penetration = depth
-            self.step_penetration_label = self.shape_labels.get(other, "?")
-
-    def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        self.player_contacts += 1
-
-    def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if points:
-            depth = -min(p.distance for p in points)
-            self.step_follower_overlap = max(self.step_follower_overlap, depth)
+        self.substeps = self._stepper.substeps
+        self.h = self._stepper.h  # s per substep
 
     # ------------------------------------------------------------------ stepping
 
     @property
+    def steps(self) -> int:
+        """Steps taken so far."""
+        return self._stepper.steps
+
+    @property
     def t(self) -> float:
         """Simulated time, s. Computed from the step count so it never drifts."""
-        return self.steps * self.dt
+        return self._stepper.steps * self.dt
 
     @staticmethod
     def _validated_velocity(command: Any, limit: float) -> tuple[float, float]:
@@ -336,194 +160,128 @@ class World:
         """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
 
         Each command is clipped to its follower's max_speed. A non-finite or malformed
-        command raises CommandError before anything moves.
-
-        Body state is read and written through `chipmunk` (the same Chipmunk calls as
-        pymunk's properties, without their Python overhead: docs/performance.md), and a
-        kinematic body's velocity is set only when it changes (`_kinematic_velocity`).
+        command raises CommandError before anything moves. The step itself is
+        `Stepper.step` (stepping.py).
         """
-        handles = self._follower_handles
-        n = len(handles)
+        n = len(self.max_speeds)
         if len(commands) != n:
             raise CommandError(f"expected {n} commands, got {len(commands)}")
         velocities = [
             self._validated_velocity(c, limit)
             for c, limit in zip(commands, self.max_speeds, strict=True)
         ]
-        self.step_penetration = 0.0
-        self.step_penetration_label = ""
-        self.step_tunnelled = False
-        self.step_penetrations = [0.0] * n
-        self.step_follower_overlap = 0.0
-        dt = self.dt
-        t0 = self.t
-        t1 = (self.steps + 1) * dt
-        h = self.h
-        kinematic_v = self._kinematic_velocity
-        # The player's sample at the end of the step, and how its body gets there: at
-        # one velocity when it stays on one straight leg (or is driven), else set from
-        # the script on every substep, as the obstacles are.
-        x0, y0, _, _, leg0 = self._player_sample
-        if self.player_command is None:
-            player_next = self.player_script.sample(t1)
-        else:
-            player_next = self._driven_player(*self.player_command)
-        player_turns = self.player_command is None and player_next[4] != leg0
-        player_slot = len(self.obstacle_bodies)  # the player's entry in kinematic_v
-        if not player_turns:
-            velocity = ((player_next[0] - x0) / dt, (player_next[1] - y0) / dt)
-            if kinematic_v[player_slot] != velocity:  # a repeat costs a setter: skip it
-                set_velocity(self._player_handle, velocity)
-                kinematic_v[player_slot] = velocity
-        # Obstacles on one straight leg for the whole step move linearly: one velocity
-        # does it. Those that turn within the step are set from the script per substep.
-        turning: list[tuple[ScriptedPath, Any, int]] = []
-        samples = [script.sample(t1) for script in self.obstacle_scripts]
-        for k, (script, ob_handle, (x0, y0, _, _, leg0), (x1, y1, _, _, leg1)) in enumerate(
-            zip(
-                self.obstacle_scripts,
-                self._obstacle_handles,
-                self._obstacle_samples,
-                samples,
-                strict=True,
-            )
-        ):
-            if leg0 == leg1:
-                velocity = ((x1 - x0) / dt, (y1 - y0) / dt)
-                if kinematic_v[k] != velocity:
-                    set_velocity(ob_handle, velocity)
-                    kinematic_v[k] = velocity
-            else:
-                turning.append((script, ob_handle, k))
-        if player_turns:
-            turning.append((self.player_script, self._player_handle, player_slot))
-        # Every follower's position after each substep: tunnelling is judged on these
-        # short hops, not on the step's chord (which cuts corners a fast follower slid
-        # round within the step).
-        hops: list[list[tuple[float, float]]] = []
-        for handle in handles:
-            p = get_position(handle)
-            hops.append([(p.x, p.y)])
-        gains = self._gains  # mass / h per follower, 1/s: force per unit velocity error
-        driven = list(zip(handles, velocities, gains, hops, strict=True))
-        for k in range(self.substeps):
-            for script, ob_handle, slot in turning:
-                ts = t0 + k * h
-                xa, ya, _, _, _ = script.sample(ts)
-                xb, yb, _, _, _ = script.sample(ts + h)
-                set_position(ob_handle, (xa, ya))
-                velocity = ((xb - xa) / h, (yb - ya) / h)
-                set_velocity(ob_handle, velocity)
-                kinematic_v[slot] = velocity
-            # A force that brings the velocity to the command during this substep's
-            # velocity integration, which pymunk runs before the contact solver: the
-            # solver then removes any component into a wall. Setting body.velocity
-            # directly would be applied before collision detection and push the body
-            # into walls every substep.
-            for handle, (vx, vy), gain, _ in driven:
-                v = get_velocity(handle)
-                set_force(handle, ((vx - v.x) * gain, (vy - v.y) * gain))
-            self._physics_step(h)
-            for handle, _, _, trail in driven:
-                p = get_position(handle)
-                trail.append((p.x, p.y))
-        poses = []
-        tunnelled_each = self.step_tunnelled_each
-        for i, (handle, trail) in enumerate(zip(handles, hops, strict=True)):
-            v = get_velocity(handle)
-            poses.append((trail[-1], (v.x, v.y)))
-            tunnelled_each[i] = self._tunnelled(trail)
-        self._poses = poses
-        self.step_tunnelled = any(tunnelled_each)
-        self.steps += 1
-        # Snap to the script so obstacles sit exactly where it puts them at every step.
-        for ob_handle, (x1, y1, _, _, _) in zip(self._obstacle_handles, samples, strict=True):
-            set_position(ob_handle, (x1, y1))
-        self._obstacle_samples = samples
-        self._player_sample = player_next
-        set_position(self._player_handle, player_next[:2])
+        self._stepper.step(velocities)
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
         instead of by its script; None hands it back to the script's clock."""
         if velocity is None:
-            self.player_command = None
+            self._motion.player_command = None
             return
         vx, vy = self._validated_velocity(velocity, max(self.scenario.player.speed, 0.0))
-        self.player_command = (vx, vy)
+        self._motion.player_command = (vx, vy)
 
-    def _driven_player(self, vx: float, vy: float) -> tuple[float, float, float, float, int]:
-        """The player's next sample when driven: it moves unless that would put its disc
-        into a wall or out of the world (it then stands)."""
-        x, y, _, _, _ = self._player_sample
-        nx, ny = x + vx * self.dt, y + vy * self.dt
-        radius = self.scenario.player.radius
-        field = wall_distance_field(self.scenario)
-        inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
-        if inside and (vx or vy):
-            return nx, ny, vx, vy, -1
-        return x, y, 0.0, 0.0, -1
+    @property
+    def player_command(self) -> tuple[float, float] | None:
+        """The player's velocity (units/s) when driven by `drive_player`, else None."""
+        return self._motion.player_command
 
-    def _physics_step(self, h: float) -> None:
-        self.space.step(h)  # the only call of space.step in the project
+    @property
+    def step_tunnelled(self) -> bool:
+        """Some follower's centre crossed a wall or ended inside a solid in the last step."""
+        return self._stepper.step_tunnelled
+
+    @property
+    def step_tunnelled_each(self) -> list[bool]:
+        """`step_tunnelled` per follower (one list, updated in place by every step)."""
+        return self._stepper.step_tunnelled_each
 
     def _tunnelled(self, trail: list[tuple[float, float]]) -> bool:
-        """The centre crossed a wall on one of the step's substep hops, or ended inside
-        a solid. The whole step's chord is tried first: when it meets no wall, no hop
-        can have (the common case, one query)."""
-        before, after = trail[0], trail[-1]
-        if not (math.isfinite(after[0]) and math.isfinite(after[1])):
-            return True
-        hits = self._queries.segment_hits
-        if before != after and hits(before, after, 0.0, _WALL_FILTER):
-            for a, b in itertools.pairwise(trail):
-                if a != b and hits(a, b, 0.0, _WALL_FILTER):
-                    return True
-        inside = self._queries.nearest_distance(after, 0.0, _SOLID_FILTER)
-        return inside is not None and inside < 0.0
+        """tunnelling.py's test of one centre's substep positions `trail`."""
+        return tunnelled(self._queries, trail)
+
+    # ------------------------------------------------------------------ contacts
+
+    @property
+    def step_penetration(self) -> float:
+        """Units: the deepest contact with a wall or obstacle during the last step."""
+        return self._contacts.step_penetration
+
+    @property
+    def step_penetration_label(self) -> str:
+        """What the last step's deepest contact was with (`walls[2]`, `boundary`, ...)."""
+        return self._contacts.step_penetration_label
+
+    @property
+    def step_penetrations(self) -> list[float]:
+        """Units: each follower's deepest contact with a wall or obstacle in the last step."""
+        return self._contacts.step_penetrations
+
+    @property
+    def step_follower_overlap(self) -> float:
+        """Units: the deepest overlap between squad mates during the last step."""
+        return self._contacts.step_follower_overlap
+
+    @property
+    def obstacle_contacts(self) -> int:
+        """Contact begin events of followers with moving obstacles so far."""
+        return self._contacts.obstacle_contacts
+
+    @property
+    def wall_contacts(self) -> int:
+        """Contact begin events of followers with walls and the boundary so far."""
+        return self._contacts.wall_contacts
+
+    @property
+    def player_contacts(self) -> int:
+        """Contact begin events of followers with the player's body so far."""
+        return self._contacts.player_contacts
 
     # ------------------------------------------------------------------ reading
 
     def follower_positions(self) -> list[Vec]:
         """Every follower's position (units) at the end of the last step, in squad
         order (cached: pymunk reads cost)."""
-        return [pose[0] for pose in self._poses]
+        return [pose[0] for pose in self._stepper.poses]
 
     def target_of(self, i: int) -> Vec:
         """Follower i's target: the player, or its formation slot beside the player."""
-        px, py, _, _, _ = self._player_sample
+        px, py, _, _, _ = self._motion.player_sample
         offset = self.scenario.followers[i].offset
         return (px, py) if offset is None else (px + offset[0], py + offset[1])
 
     def within_reach(self, i: int) -> bool:
         """Follower i is within its arrival distance of its target (player or slot):
         its reach distance, or in follow mode its range (`Follower.arrival_distance`)."""
-        return math.dist(self._poses[i][0], self.target_of(i)) <= self._arrival[i]
+        return math.dist(self._stepper.poses[i][0], self.target_of(i)) <= self._arrival[i]
 
     @property
     def player_position(self) -> Vec:
-        x, y, _, _, _ = self._player_sample
+        """The player's position (units) now."""
+        x, y, _, _, _ = self._motion.player_sample
         return (x, y)
 
     def obstacle_positions(self) -> list[Vec]:
-        return [(x, y) for x, y, _, _, _ in self._obstacle_samples]
+        """Each obstacle's position (units) now, exactly its script's."""
+        return [(x, y) for x, y, _, _, _ in self._motion.obstacle_samples]
 
     def follower_pose(self, i: int) -> tuple[Vec, Vec]:
         """Follower i's position (units) and velocity (units/s) at the end of the last step."""
-        return self._poses[i]
+        return self._stepper.poses[i]
 
     @property
     def player_velocity(self) -> Vec:
-        _, _, vx, vy, _ = self._player_sample
+        """The player's velocity (units/s) now."""
+        _, _, vx, vy, _ = self._motion.player_sample
         return (vx, vy)
 
     def obstacle_states(self) -> list[tuple[float, float, float, float]]:
         """Each obstacle's (x, y, vx, vy) now, units and units/s."""
-        return [(x, y, vx, vy) for x, y, vx, vy, _ in self._obstacle_samples]
+        return [(x, y, vx, vy) for x, y, vx, vy, _ in self._motion.obstacle_samples]
 
     def obstacle_array(self) -> np.ndarray:
         """`obstacle_states` as a read-only (M, 4) float array."""
-        samples = self._obstacle_samples
+        samples = self._motion.obstacle_samples
         states = np.array(samples, dtype=np.float64).reshape(-1, 5)[:, :4]
         states.flags.writeable = False
         return states
@@ -534,78 +292,23 @@ class World:
         return self._sensing[i]
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
-        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle).
-
-        `Space.segment_query_first` with a radius misses shapes whose bounding box the
-        bare segment does not cross (Chipmunk's BB-tree walk ignores the radius; see
-        docs/physics.md), so candidates come from a bounding-box query inflated by the
-        radius and each is tested on its own.
-        """
-        flt = SOLID_FILTER if obstacles else WALL_FILTER
-        if radius <= 0.0:
-            struct = _SOLID_FILTER if obstacles else _WALL_FILTER
-            return not self._queries.segment_hits(a, b, 0.0, struct)
-        box = pymunk.BB(
-            min(a[0], b[0]) - radius,
-            min(a[1], b[1]) - radius,
-            max(a[0], b[0]) + radius,
-            max(a[1], b[1]) + radius,
-        )
-        for shape in self.space.bb_query(box, flt):
-            hit = shape.segment_query(a, b, radius)
-            if hit is not None and hit.shape is not None:
-                return False
-        return True
+        """True when a disc of `radius` swept from a to b touches no wall (nor obstacle):
+        `SolidQueries.line_of_sight`."""
+        return self._solids.line_of_sight(a, b, radius, obstacles)
 
     def clear_path(self, a: Vec, b: Vec, follower: int = 0, obstacles: bool = True) -> bool:
         """True when follower `follower`'s disc can move straight from a to b without
         touching a wall or a moving obstacle (as they are now; with `obstacles` False,
-        a wall). One ray against the copies inflated by its radius.
-
-        A start already inside an inflated shape (the follower pressed deeper than
-        CLEARANCE_SLACK into something) counts as blocked.
-        """
-        structs = self._query_structs if obstacles else self._wall_query_structs
-        flt = structs[follower]
-        if flt is None:
-            grow = max(0.0, self.scenario.followers[follower].radius - CLEARANCE_SLACK)
-            return self.line_of_sight(a, b, grow, obstacles)
-        return not self._queries.segment_hits(a, b, 0.0, flt)
+        a wall): `SolidQueries.clear_path`."""
+        return self._solids.clear_path(a, b, follower, obstacles)
 
     def ray_distances(self, origin: Vec, directions: np.ndarray, reach: float) -> np.ndarray:
         """Units along each unit direction (K, 2) from `origin` to the first wall,
-        boundary or obstacle surface, `reach` where nothing is nearer (a range finder)."""
-        out = np.full(len(directions), reach)
-        ox, oy = origin
-        query = self._queries.segment_alpha
-        for k, (dx, dy) in enumerate(directions.tolist()):
-            alpha = query(origin, (ox + dx * reach, oy + dy * reach), 0.0, _SOLID_FILTER)
-            if alpha is not None:
-                out[k] = alpha * reach
-        return out
+        boundary or obstacle surface, `reach` where nothing is nearer (a range finder):
+        `SolidQueries.ray_distances`."""
+        return self._solids.ray_distances(origin, directions, reach)
 
     def clearance(self, p: Vec) -> float:
-        """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
-        reach = 2.0 * max(self.scenario.size)  # units: farther than anything in the world
-        distance = self._queries.nearest_distance(p, reach, _SOLID_FILTER)
-        return math.inf if distance is None else float(distance)
-
-
-class FollowerSensing:
-    """The `Sensing` view of one follower (pathfollow.agents.observation.Sensing): the
-    world's queries with the follower's own radius, and nothing that changes it."""
-
-    __slots__ = ("_follower", "_world")
-
-    def __init__(self, world: World, follower: int) -> None:
-        self._world = world
-        self._follower = follower
-
-    def clear_path(self, a: Vec, b: Vec, obstacles: bool = True) -> bool:
-        return self._world.clear_path(a, b, self._follower, obstacles)
-
-    def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
-        return self._world.line_of_sight(a, b, radius, obstacles)
-
-    def clearance(self, p: Vec) -> float:
-        return self._world.clearance(p)
+        """Distance from point p to the nearest wall or obstacle surface (negative inside):
+        `SolidQueries.clearance`."""
+        return self._solids.clearance(p)
