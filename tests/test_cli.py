@@ -191,7 +191,9 @@ HEAVY = "{'numba', 'pymunk', 'pygame'}"
         "import pathfollow.cli.main as m; m.main(['list'])",
         "import pathfollow.cli.main as m; m.main(['check', 'moving'])",
         "import pathfollow.cli.main as m\n"
-        "for argv in (['--help'], ['run', '--help'], ['bench', '--help'], ['path', '--help']):\n"
+        "from pathfollow.cli.bench_parser import SUBCOMMANDS\n"
+        "for argv in (['--help'], ['run', '--help'], ['bench', '--help'], ['path', '--help'],\n"
+        "             *(['bench', name, '--help'] for name in SUBCOMMANDS)):\n"
         "    try:\n        m.main(argv)\n    except SystemExit as e:\n        assert e.code == 0\n",
         "import pathfollow.testing.plugin",
         "import pytest\n"

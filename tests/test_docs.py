@@ -99,6 +99,10 @@ def test_every_flag_and_command_is_in_cli_md() -> None:
     assert not missing, f"docs/cli.md does not document {missing}"
     commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     assert all(f"pathfollow {c}" in CLI for c in commands.choices)
+    bench = commands.choices["bench"]
+    subcommands = next(a for a in bench._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [c for c in subcommands.choices if f"## `pathfollow bench {c}`" not in CLI]
+    assert not missing, f"docs/cli.md has no section on bench {missing}"
 
 
 def test_every_json_field_is_in_cli_md() -> None:

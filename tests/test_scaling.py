@@ -1,4 +1,4 @@
-"""`bench --scaling`: the exponent fit, the generated sweep worlds, the outputs, and the
+"""`bench scaling`: the exponent fit, the generated sweep worlds, the outputs, and the
 navigation-field shortcuts the sweeps led to (each the same answer as the long way)."""
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def test_bench_scaling_quick_writes_every_sweep(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    assert main(["bench", "--scaling", "--quick", "--out", str(out)]) == 0
+    assert main(["bench", "scaling", "--quick", "--out", str(out)]) == 0
     assert "| sweep |" in capsys.readouterr().out
     report = json.loads((out / "scaling.json").read_text())
     sweeps = {s["name"]: s for s in report["sweeps"]}
@@ -92,6 +92,7 @@ def test_bench_scaling_quick_writes_every_sweep(
 def test_quick_and_movingai_need_their_measurement(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
+    """In the deprecated `bench --speed`/`--scaling` form, as before it was deprecated."""
     assert main(["bench", "--quick"]) == 2
     assert "--quick applies to --speed and --scaling only" in capsys.readouterr().err
     assert main(["bench", "--scaling", "--movingai", str(tmp_path)]) == 2

@@ -1,7 +1,7 @@
 """Regenerate the measured parts of docs/performance.md and the README's performance table.
 
-    pathfollow bench --speed --movingai ../shared/movingai --out out/speed
-    pathfollow bench --scaling --out out/scaling
+    pathfollow bench speed --movingai ../shared/movingai --out out/speed
+    pathfollow bench scaling --out out/scaling
     python tools/performance.py out/speed out/scaling
 
 Copies each run's Markdown between the `<!-- NAME:begin -->` and `<!-- NAME:end -->`
@@ -52,7 +52,7 @@ def main() -> None:
     replace_between(
         ROOT / "README.md",
         "performance",
-        f"`pathfollow bench --speed`, {machine()} "
+        f"`pathfollow bench speed`, {machine()} "
         "([docs/performance.md](docs/performance.md) has the rest):\n\n"
         + targets_markdown(speed["targets"]),
     )

@@ -100,7 +100,7 @@ follower and a moving obstacle; the deepest penetration is into anything solid, 
 what it was.
 
 {contacts}
-## Speed (`pathfollow bench --speed`): pf on moving.toml, one 60 s episode per size
+## Speed (`pathfollow bench speed`): pf on moving.toml, one 60 s episode per size
 
 {bench.speed_markdown(speed)}
 {reading}"""

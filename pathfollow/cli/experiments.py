@@ -44,13 +44,27 @@ def _check_executor(args: argparse.Namespace) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from pathfollow.agents.controllers import make_controller
-    from pathfollow.experiments import bench
-    from pathfollow.experiments.worlds import resolve_world
+    """`pathfollow bench`: a subcommand (pathfollow.cli.bench), or without one the
+    experiment of `bench run`, or a deprecated `--speed`/`--scaling` form."""
+    if args.bench_command not in (None, "run"):
+        from pathfollow.cli.bench import command
+
+        return command(args.bench_command)(args)
+    if args.bench_command is None and (
+        args.speed or args.scaling or args.quick or args.movingai is not None
+    ):
+        return _deprecated_measurement(args)
+    return _experiment(args)
+
+
+def _deprecated_measurement(args: argparse.Namespace) -> int:
+    """`bench --speed` and `bench --scaling`, as they were: checked as they were, then
+    run as `bench speed` and `bench scaling`, with one line on stderr saying so."""
+    from pathfollow.cli.bench import command
+    from pathfollow.cli.bench_parser import DEPRECATED
 
     if args.resume is not None:
-        return _bench_resume(args)
-    out = args.out or Path("out/bench")
+        return _bench_resume(args)  # which refuses them
     if args.quick and not (args.scaling or args.speed):
         raise InputError.message("bench: --quick applies to --speed and --scaling only")
     if args.movingai is not None and not args.speed:
@@ -63,25 +77,22 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise InputError.message(
             "bench: --force applies to an experiment, not --speed or --scaling"
         )
+    flag = "--scaling" if args.scaling else "--speed"
+    name = DEPRECATED[flag]
+    print(f"pathfollow: bench {flag} is deprecated: use pathfollow bench {name}", file=sys.stderr)
+    return command(name)(args)
+
+
+def _experiment(args: argparse.Namespace) -> int:
+    """`bench run`: every input checked, then the experiment, or its resume."""
+    from pathfollow.agents.controllers import make_controller
+    from pathfollow.experiments import bench
+    from pathfollow.experiments.worlds import resolve_world
+
+    if args.resume is not None:
+        return _bench_resume(args)
+    out = args.out or Path("out/bench")
     check_writable_dir(out, "--out")
-    if args.scaling:  # in-process, like --speed
-        report = bench.run_scaling(out, args.quick, bench.Progress(bench.point_count(args.quick)))
-        print(
-            json.dumps(report) if args.json else bench.scaling_markdown(report),
-            end="\n" if args.json else "",
-        )
-        return EXIT_OK
-    if args.speed:  # in-process; the executor flags are ignored
-        if args.movingai is not None and not args.movingai.is_dir():
-            raise InputError.single(str(args.movingai), "--movingai", "not a directory")
-        speed = bench.speed(
-            args.boids or bench.SPEED_BOIDS, out, startup=not args.quick, movingai=args.movingai
-        )
-        print(
-            json.dumps(speed) if args.json else bench.speed_markdown(speed),
-            end="\n" if args.json else "",
-        )
-        return EXIT_OK
     _check_executor(args)
     controllers = args.controllers or list(bench.DEFAULT_CONTROLLERS)
     scenarios = args.scenarios or list(bench.DEFAULT_SCENARIOS)
@@ -144,7 +155,9 @@ def _bench_resume(args: argparse.Namespace) -> int:
     from pathfollow.experiments import bench
 
     given = [k for k in RESUME_CONFLICTS if getattr(args, k) is not None] + [
-        flag for flag in ("speed", "scaling", "quick", "movingai", "force") if getattr(args, flag)
+        flag
+        for flag in ("speed", "scaling", "quick", "movingai", "force")
+        if getattr(args, flag, None)
     ]
     if given:
         raise InputError.message(

@@ -13,11 +13,11 @@ seeds; means carry a 95% confidence interval from Student's t. One job per modul
 - `plotting`: plot.png (matplotlib, imported only when a plot is drawn);
 - `progress`: the progress bar on stderr;
 - `driver`: `run_bench` and `resume`, from the plan to every output file;
-- `throughput`: `bench --speed`;
-- `startup`, `astar_speed`: the start-up and grid A* parts of `bench --speed`, imported
+- `throughput`: `bench speed`;
+- `startup`, `astar_speed`: the start-up and grid A* parts of `bench speed`, imported
   from their modules (`from pathfollow.experiments.bench.astar_speed import astar_speed`:
   re-exported here, the function would be shadowed by the submodule of the same name);
-- `scaling`: `bench --scaling` (its plot in `scaling_plot`).
+- `scaling`: `bench scaling` (its plot in `scaling_plot`).
 
 Every name below is importable from here (`bench.plan`, `from
 pathfollow.experiments.bench import Progress`) and loads its module on first use.

@@ -1,4 +1,4 @@
-"""Power laws fitted on log-log axes: how a cost grows with a size (`bench --scaling`).
+"""Power laws fitted on log-log axes: how a cost grows with a size (`bench scaling`).
 
 A cost that grows as size^k is a straight line of slope k in log-log space, so k is
 the slope of the ordinary least-squares line through (log size, log cost).

@@ -1,4 +1,4 @@
-"""`bench --scaling`: steps per second against flock, world, obstacle and squad size.
+"""`bench scaling`: steps per second against flock, world, obstacle and squad size.
 
 Five sweeps of `pf` (the default controller) but the last, one episode (seed 0) per
 point, run for a fixed number of steps (`stop_on_reach=False`, a time limit of that
@@ -35,7 +35,7 @@ over its points of size > 0 (`loglog.fit_line`; a size of 0 has no logarithm), i
 least), its `startup_exponent` the same for the start-up, and `linear_exponent` the exponent of a
 cost in proportion to the work the size adds: 1, or 2 for the world side, whose area
 the walls and grids grow with. scaling.json, scaling.md and scaling.png are as
-docs/cli.md (`pathfollow bench`, `--scaling`) describes.
+docs/cli.md (`pathfollow bench scaling`) describes.
 """
 
 from __future__ import annotations
@@ -310,7 +310,7 @@ def run_scaling(
     out: Path | None, quick: bool = False, progress: Callable[[object], None] | None = None
 ) -> dict[str, Any]:
     """Every sweep (module docstring): the figures, scaling.json, scaling.md and
-    scaling.png in `out` (docs/cli.md, `bench --scaling`)."""
+    scaling.png in `out` (docs/cli.md, `bench scaling`)."""
     plan = QUICK if quick else FULL
     started = time.perf_counter()
     names = controller_names()

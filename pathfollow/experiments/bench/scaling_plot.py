@@ -1,4 +1,4 @@
-"""scaling.png: one log-log panel per sweep of `bench --scaling`, points and fitted lines.
+"""scaling.png: one log-log panel per sweep of `bench scaling`, points and fitted lines.
 
 Each size sweep's panel has the wall-clock cost of a step (ms, filled points) and of
 the start-up (ms, hollow points) against the size, each with its least-squares line in
@@ -6,7 +6,7 @@ log-log space (`loglog.fit_line`) and its exponent k in the legend; a point of s
 has no place on a log axis and is quoted in the corner instead. The controller sweep's
 panel has one bar per controller (step cost, log axis) and its start-up as a marker.
 matplotlib (Agg backend) is imported only when the plot is drawn (docs/cli.md,
-`--scaling`).
+`bench scaling`).
 """
 
 from __future__ import annotations

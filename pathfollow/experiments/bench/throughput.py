@@ -1,4 +1,4 @@
-"""`bench --speed`: step cost per flock size, start-up of the short commands, grid A*
+"""`bench speed`: step cost per flock size, start-up of the short commands, grid A*
 against pyastar2d, and the speed targets judged from them.
 
 Steps: for each flock size, one episode of the bundled moving scenario with `pf`, seed
@@ -6,7 +6,7 @@ Steps: for each flock size, one episode of the bundled moving scenario with `pf`
 and `BARE_STEPS` bare physics-engine steps of the same world for the overhead ratio.
 Start-up: `bench/startup.py` (each short command as a fresh process against a bare
 interpreter). Grid A*: `bench/astar_speed.py`, when a MovingAI directory is given.
-`speed.json` and `speed.md` are as docs/cli.md (`pathfollow bench`, `--speed`)
+`speed.json` and `speed.md` are as docs/cli.md (`pathfollow bench speed`)
 describes.
 """
 
@@ -35,7 +35,7 @@ ASTAR_TARGET = 2.0  # grid A* time over pyastar2d's, at most
 
 def step_rows(boids: Sequence[int]) -> list[dict[str, Any]]:
     """Steps per second, realtime factor and overhead over bare `space.step` of `pf` on
-    moving.toml per flock size (docs/cli.md, `--speed`)."""
+    moving.toml per flock size (docs/cli.md, `bench speed`)."""
     from pathfollow.agents import flock
     from pathfollow.sim.world import World
 
@@ -82,7 +82,7 @@ def speed(
     startup: bool = True,
     movingai: Path | None = None,
 ) -> dict[str, Any]:
-    """The `bench --speed` report: `steps` (`step_rows`), `startup` (rows of
+    """The `bench speed` report: `steps` (`step_rows`), `startup` (rows of
     bench/startup.py, empty when `startup` is False), `grid_astar` (bench/astar_speed.py
     on `movingai`, None without it) and `targets` (`speed_targets`); written to `out`
     as speed.json and speed.md when given."""

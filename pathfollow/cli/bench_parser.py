@@ -1,0 +1,224 @@
+"""The parser of `pathfollow bench` and its subcommands (docs/cli.md, `pathfollow bench`).
+
+`pathfollow bench SUBCOMMAND ...` runs one of `SUBCOMMANDS`; `pathfollow bench FLAGS`
+without one is `pathfollow bench run FLAGS`, so the bench keeps its flags, and the
+deprecated `--speed`/`--scaling` forms of `bench speed` and `bench scaling` are still
+parsed there. A flag of `bench` given before a subcommand is refused: the subcommand's
+own value (its default) would silently win over it.
+
+Light, like the rest of the parser: nothing here imports the simulation.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeAlias
+
+from pathfollow.cli.flags import Once, Parser, count_positive, seed
+
+if TYPE_CHECKING:
+    _SubParsers: TypeAlias = argparse._SubParsersAction[Parser]
+else:
+    _SubParsers = argparse._SubParsersAction
+
+# The bench's subcommands, in the order `bench --help` and docs/cli.md give them, with
+# each one's line of help.
+SUBCOMMANDS = {
+    "run": "run an experiment: scenarios x controllers x boid counts x paired seeds "
+    "(what `pathfollow bench FLAGS` runs)",
+    "speed": "time a step and the short commands against the speed targets",
+    "scaling": "time a step and the start-up against flock, world, obstacle and squad size",
+}
+# Deprecated flags of `bench` -> the subcommand that replaces them.
+DEPRECATED = {"--speed": "speed", "--scaling": "scaling"}
+
+
+class _Subcommands(_SubParsers):
+    """The bench's subcommands; refuses a flag of `bench` itself given before one."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        name = values[0] if values else ""
+        for action in parser._actions:
+            given = getattr(namespace, action.dest, action.default) != action.default
+            if action.option_strings and given:
+                flag = action.option_strings[-1]
+                parser.error(
+                    f"argument {flag}: give it after the subcommand "
+                    f"(pathfollow bench {name} {flag} ...)"
+                )
+        super().__call__(parser, namespace, values, option_string)
+
+
+def add_bench(sub: _SubParsers) -> None:
+    """`pathfollow bench`: the experiment's flags, the deprecated measurement flags, and
+    the subcommands."""
+    bench = sub.add_parser(
+        "bench",
+        help="benchmark controllers and measure speed (docs/cli.md, bench)",
+        description="Without a subcommand, `pathfollow bench FLAGS` is `pathfollow bench "
+        "run FLAGS` (docs/cli.md, bench).",
+    )
+    experiment_flags(bench)
+    bench.add_argument(
+        "--speed", action="store_true", help="deprecated: use pathfollow bench speed"
+    )
+    bench.add_argument(
+        "--scaling", action="store_true", help="deprecated: use pathfollow bench scaling"
+    )
+    bench.add_argument(
+        "--quick",
+        action="store_true",
+        help="deprecated, with --speed or --scaling: use their --quick",
+    )
+    bench.add_argument(
+        "--movingai",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="deprecated, with --speed: use pathfollow bench speed --movingai",
+    )
+    commands = bench.add_subparsers(
+        dest="bench_command",
+        metavar="SUBCOMMAND",
+        parser_class=Parser,
+        action=_Subcommands,
+    )
+    for name, text in SUBCOMMANDS.items():
+        command = commands.add_parser(name, help=text, description=text[0].upper() + text[1:])
+        FLAGS[name](command)
+
+
+def experiment_flags(bench: argparse.ArgumentParser) -> None:
+    """The flags of an experiment, `bench run` (and `bench` without a subcommand)."""
+    bench.add_argument(
+        "--scenarios",
+        nargs="+",
+        default=None,
+        metavar="FILE",
+        help="scenario files, bundled names, MovingAI .scen files or gen:FAMILY:D "
+        "(default: moving complex)",
+    )
+    bench.add_argument(
+        "--suite",
+        default=None,
+        metavar="NAME",
+        help="a named set of generated families x difficulties x instances (standard)",
+    )
+    bench.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers to compare (default: pf dpc astar)",
+    )
+    bench.add_argument(
+        "--boids",
+        nargs="+",
+        type=seed,
+        default=None,
+        metavar="N",
+        help="flock sizes, each overriding flock.count (default: 70 90)",
+    )
+    bench.add_argument(
+        "--runs", type=count_positive, default=None, help="seeds per cell (default 100)"
+    )
+    bench.add_argument("--seed", type=seed, default=None, help="first seed (default 0)")
+    bench.add_argument(
+        "--latency",
+        choices=("ideal", "charged"),
+        default=None,
+        help="charged: each decision's measured wall time passes as simulated time, the "
+        "previous command held meanwhile (default: ideal)",
+    )
+    bench.add_argument(
+        "--jobs",
+        type=count_positive,
+        default=None,
+        help="worker processes (default: the CPU count)",
+    )
+    bench.add_argument(
+        "--mode",
+        choices=("reach", "follow"),
+        help="every scenario in this mode (default: each scenario's [scenario] mode)",
+    )
+    bench.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="run episodes in local worker processes or on a Dask cluster (default: local)",
+    )
+    bench.add_argument("--scheduler", help="Dask scheduler address for --executor dask")
+    _out(bench, "out/bench")
+    bench.add_argument(
+        "--resume",
+        type=Path,
+        action=Once,
+        metavar="DIR",
+        help="finish an interrupted bench: run only the episodes DIR/results.csv lacks",
+    )
+    bench.add_argument(
+        "--force",
+        action="store_true",
+        help="replace the outputs of an earlier bench in --out (default: refuse)",
+    )
+    bench.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    bench.add_argument(
+        "--html",
+        action="store_true",
+        help="also write report.html with replays of each group's worst and median episode",
+    )
+
+
+def _out(parser: argparse.ArgumentParser, default: str) -> None:
+    parser.add_argument(
+        "--out", type=Path, default=None, action=Once, help=f"output directory (default: {default})"
+    )
+
+
+def _json(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument("--json", action="store_true", help=f"print {what} as one JSON object")
+
+
+def _speed_flags(speed: argparse.ArgumentParser) -> None:
+    speed.add_argument(
+        "--boids",
+        nargs="+",
+        type=seed,
+        default=None,
+        metavar="N",
+        help="flock sizes of the step rows (default: 70 90 1000 5000)",
+    )
+    speed.add_argument("--quick", action="store_true", help="leave out the start-up runs")
+    speed.add_argument(
+        "--movingai",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="also time grid A* against pyastar2d on DIR's .scen problems",
+    )
+    _out(speed, "out/bench")
+    _json(speed, "speed.json")
+
+
+def _scaling_flags(scaling: argparse.ArgumentParser) -> None:
+    scaling.add_argument(
+        "--quick", action="store_true", help="small sizes only, each point once (seconds)"
+    )
+    _out(scaling, "out/bench")
+    _json(scaling, "the report")
+
+
+# Each subcommand's flags.
+FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
+    "run": experiment_flags,
+    "speed": _speed_flags,
+    "scaling": _scaling_flags,
+}

@@ -1,0 +1,114 @@
+"""`pathfollow bench SUBCOMMAND`: every subcommand parses and has help, one cheap real
+run of each family writes what docs/cli.md says, and the deprecated flag forms still
+run and say so once. Sizes are tiny: these check the wiring, never the figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import pytest
+
+from pathfollow.cli.bench import COMMANDS
+from pathfollow.cli.bench_parser import DEPRECATED, SUBCOMMANDS
+from pathfollow.cli.main import main
+from pathfollow.cli.parser import build_parser
+
+
+def bench_parsers() -> dict[str, argparse.ArgumentParser]:
+    parser = build_parser()
+    top = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    bench = top.choices["bench"]
+    sub = next(a for a in bench._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(sub.choices)
+
+
+def test_every_subcommand_has_a_command_and_help(capsys: pytest.CaptureFixture[str]) -> None:
+    assert list(bench_parsers()) == list(SUBCOMMANDS)
+    assert set(COMMANDS) == set(SUBCOMMANDS) - {"run"}  # run is the experiment's own
+    with pytest.raises(SystemExit) as done:
+        main(["bench", "--help"])
+    assert done.value.code == 0
+    text = capsys.readouterr().out
+    assert all(f"    {name} " in text for name in SUBCOMMANDS), text
+    for name in SUBCOMMANDS:
+        with pytest.raises(SystemExit) as done:
+            main(["bench", name, "--help"])
+        assert done.value.code == 0
+        assert capsys.readouterr().out.startswith(f"usage: pathfollow bench {name} ")
+
+
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (
+            ["bench", "--out", "x", "speed"],
+            "pathfollow bench: error: argument --out: give it after the subcommand "
+            "(pathfollow bench speed --out ...)",
+        ),
+        (
+            ["bench", "--json", "run"],
+            "pathfollow bench: error: argument --json: give it after the subcommand "
+            "(pathfollow bench run --json ...)",
+        ),
+        (
+            ["bench", "speed", "--boids", "-1"],
+            "pathfollow bench speed: error: argument --boids: expected an integer >= 0, got '-1'",
+        ),
+        (
+            ["bench", "scaling", "--movingai", "x"],
+            "pathfollow: error: unrecognized arguments: --movingai x",
+        ),
+        (
+            ["bench", "run", "--speed"],
+            "pathfollow: error: unrecognized arguments: --speed",
+        ),
+        (
+            ["bench", "nope"],
+            "pathfollow bench: error: argument SUBCOMMAND: invalid choice: 'nope' (choose from "
+            + ", ".join(repr(n) for n in SUBCOMMANDS)
+            + ")",
+        ),
+    ],
+)
+def test_bad_arguments_are_one_line(
+    argv: list[str], line: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as done:
+        main(argv)
+    assert done.value.code == 2
+    assert capsys.readouterr().err.splitlines() == [line]
+
+
+def test_speed_and_its_deprecated_flag_form(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`bench speed` writes speed.json; `bench --speed` does the same and warns once."""
+    new, old = tmp_path / "new", tmp_path / "old"
+    assert main(["bench", "speed", "--quick", "--boids", "0", "--out", str(new), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["steps"][0]["boids"] == 0 and "deprecated" not in err
+    assert main(["bench", "--speed", "--quick", "--boids", "0", "--out", str(old)]) == 0
+    out, err = capsys.readouterr()
+    assert "### Step cost" in out
+    assert err.count("deprecated") == 1
+    assert "pathfollow: bench --speed is deprecated: use pathfollow bench speed\n" in err
+    for out_dir in (new, old):
+        assert json.loads((out_dir / "speed.json").read_text())["steps"][0]["boids"] == 0
+
+
+def test_deprecated_scaling_runs_bench_scaling(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """The flags of the old form reach the subcommand as its own (the real run is
+    tests/test_scaling.py's)."""
+    seen: list[argparse.Namespace] = []
+    monkeypatch.setitem(COMMANDS, "scaling", lambda args: seen.append(args) or 0)
+    assert main(["bench", "--scaling", "--quick", "--json", "--out", str(tmp_path)]) == 0
+    (args,) = seen
+    assert args.quick and args.json and args.out == tmp_path
+    assert capsys.readouterr().err == (
+        "pathfollow: bench --scaling is deprecated: use pathfollow bench scaling\n"
+    )
+    assert DEPRECATED == {"--speed": "speed", "--scaling": "scaling"}
