@@ -53,10 +53,10 @@ lint: install
 	$(VENV)/bin/lint-imports
 
 bench: install
-	$(PY) tools/results.py
+	$(VENV)/bin/pathfollow bench results
 
 bench-suite: install
-	$(PY) tools/suite.py
+	$(VENV)/bin/pathfollow bench suite
 
 bench-core: install
 	$(PY) tools/bench_core.py

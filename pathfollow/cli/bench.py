@@ -51,7 +51,47 @@ def cmd_scaling(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _checkout(root: Path, pages: tuple[Path, ...], runs: Path) -> None:
+    """--root must hold the pages a command rewrites, and let it write its runs."""
+    for page in pages:
+        if not (root / page).is_file():
+            raise InputError.single(
+                str(root),
+                "--root",
+                f"has no {page.as_posix()}: give the checkout whose docs are written",
+            )
+    check_writable_dir(root / runs, "--root")
+
+
+def cmd_suite(args: argparse.Namespace) -> int:
+    """`bench suite`: the standard suite, then its sections of docs/results.md and the README."""
+    from pathfollow.experiments.bench import suite_page
+
+    _checkout(args.root, (suite_page.RESULTS_PAGE, suite_page.README), suite_page.OUT)
+    if args.rewrite is not None and not (args.root / suite_page.OUT / "results.csv").is_file():
+        raise InputError.single(
+            str(args.root / suite_page.OUT),
+            "--rewrite",
+            "has no results.csv to write the sections from",
+        )
+    minutes = suite_page.write_suite(args.root, args.runs, args.rewrite)
+    print(f"wrote the suite section of docs/results.md and README.md ({minutes:.1f} min)")
+    return EXIT_OK
+
+
+def cmd_results(args: argparse.Namespace) -> int:
+    """`bench results`: the paper's experiment and the rest, then docs/results.md."""
+    from pathfollow.experiments.bench import results_page
+
+    _checkout(args.root, (results_page.DOCS / "results.md", results_page.READING), results_page.OUT)
+    page = results_page.write_results(args.root, args.runs)
+    print(f"wrote {page} and {page.with_suffix('.png')}")
+    return EXIT_OK
+
+
 COMMANDS: dict[str, Command] = {
+    "suite": cmd_suite,
+    "results": cmd_results,
     "speed": cmd_speed,
     "scaling": cmd_scaling,
 }

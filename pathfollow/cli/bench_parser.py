@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeAlias
 
-from pathfollow.cli.flags import Once, Parser, count_positive, seed
+from pathfollow.cli.flags import Once, Parser, count_positive, positive_float, seed
 
 if TYPE_CHECKING:
     _SubParsers: TypeAlias = argparse._SubParsersAction[Parser]
@@ -28,6 +28,10 @@ else:
 SUBCOMMANDS = {
     "run": "run an experiment: scenarios x controllers x boid counts x paired seeds "
     "(what `pathfollow bench FLAGS` runs)",
+    "suite": "run the standard suite of generated levels and write its section of "
+    "docs/results.md and the README",
+    "results": "run the paper's experiment in both latency modes, the contacts and the "
+    "speed rows, and write docs/results.md",
     "speed": "time a step and the short commands against the speed targets",
     "scaling": "time a step and the start-up against flock, world, obstacle and squad size",
 }
@@ -216,9 +220,46 @@ def _scaling_flags(scaling: argparse.ArgumentParser) -> None:
     _json(scaling, "the report")
 
 
+def _root(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument(
+        "--root",
+        type=Path,
+        default=Path("."),
+        metavar="DIR",
+        help=f"the checkout whose {what} are written, its runs in DIR/out (default: .)",
+    )
+
+
+def _suite_flags(suite: argparse.ArgumentParser) -> None:
+    suite.add_argument(
+        "--runs",
+        type=count_positive,
+        default=None,
+        help="worlds per family and difficulty (default: the suite's, 25)",
+    )
+    suite.add_argument(
+        "--rewrite",
+        type=positive_float,
+        default=None,
+        metavar="MINUTES",
+        help="run nothing: write the sections again from DIR/out/suite/results.csv, a run "
+        "that took MINUTES",
+    )
+    _root(suite, "docs/results.md and README.md")
+
+
+def _results_flags(results: argparse.ArgumentParser) -> None:
+    results.add_argument(
+        "--runs", type=count_positive, default=None, help="paired seeds per cell (default 100)"
+    )
+    _root(results, "docs/results.md and docs/results.png")
+
+
 # Each subcommand's flags.
 FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "run": experiment_flags,
+    "suite": _suite_flags,
+    "results": _results_flags,
     "speed": _speed_flags,
     "scaling": _scaling_flags,
 }

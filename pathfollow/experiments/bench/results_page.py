@@ -1,10 +1,12 @@
-"""Regenerate docs/results.md and docs/results.png from a full default run (`make bench`).
+"""`bench results`: docs/results.md and docs/results.png from a full default run
+(docs/cli.md, `bench results`).
 
-Runs the paper's experiment (the bench defaults of docs/cli.md: moving and complex,
-pf dpc astar, 70 and 90 boids, 100 paired seeds) with `astar-orca` beside them, in both
-latency modes, then obstacle contacts in the worlds with moving obstacles, then the speed
-measurement, and writes the tables, the figure, the machine and the date into
-docs/results.md, followed by the hand-written reading kept in tools/results_reading.md.
+Runs the paper's experiment (the bench defaults: moving and complex, pf dpc astar, 70
+and 90 boids, 100 paired seeds) with `astar-orca` beside them, in both latency modes,
+into out/bench-full of the checkout, then obstacle contacts in the worlds with moving
+obstacles, then the speed measurement, and writes the tables, the figure, the machine
+and the date into docs/results.md, followed by the hand-written reading kept in
+tools/results_reading.md; the suite's section (`bench suite`) is kept.
 """
 
 from __future__ import annotations
@@ -13,28 +15,38 @@ import json
 import os
 import platform
 import statistics
-import sys
 import time
 from pathlib import Path
 
 from pathfollow.agents.controllers import ORCA_AVAILABLE
-from pathfollow.experiments import bench
+from pathfollow.experiments.bench.driver import run_bench
+from pathfollow.experiments.bench.executors import default_jobs, run_jobs
+from pathfollow.experiments.bench.planning import (
+    DEFAULT_BOIDS,
+    DEFAULT_CONTROLLERS,
+    DEFAULT_RUNS,
+    DEFAULT_SCENARIOS,
+    plan,
+)
+from pathfollow.experiments.bench.plotting import plot
+from pathfollow.experiments.bench.report import summary_markdown
+from pathfollow.experiments.bench.throughput import SPEED_BOIDS, speed, speed_markdown
 from pathfollow.io.atomic import atomic_write_text
 
-ROOT = Path(__file__).resolve().parent.parent
-DOCS = ROOT / "docs"
-
+OUT = Path("out") / "bench-full"  # the runs' bench directories, in the checkout
+DOCS = Path("docs")
+READING = Path("tools") / "results_reading.md"  # hand-written, kept below the tables
 
 # The paper's three, plus the engine-style baseline when its optional extra is installed.
-CONTROLLERS = [*bench.DEFAULT_CONTROLLERS] + (["astar-orca"] if ORCA_AVAILABLE else [])
+CONTROLLERS = [*DEFAULT_CONTROLLERS] + (["astar-orca"] if ORCA_AVAILABLE else [])
 CONTACT_SCENARIOS = ["moving", "corridor"]  # the bundled worlds with moving obstacles
 CONTACT_RUNS = 20  # paired seeds per controller for the contacts table
 
 
 def contacts_table(out: Path) -> str:
     """Obstacle contacts per episode and the deepest penetration, per controller."""
-    jobs = bench.plan(CONTACT_SCENARIOS, CONTROLLERS, [90], CONTACT_RUNS, 0, "ideal")
-    rows = bench.run_jobs(jobs, None, lambda row: None)
+    jobs = plan(CONTACT_SCENARIOS, CONTROLLERS, [90], CONTACT_RUNS, 0, "ideal")
+    rows = run_jobs(jobs, None, lambda row: None)
     atomic_write_text(out / "contacts.json", json.dumps(rows) + "\n")
     lines = [
         "| scenario | controller | obstacle contacts per episode | episodes with a contact "
@@ -56,35 +68,38 @@ def contacts_table(out: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
-    runs = int(sys.argv[1]) if len(sys.argv) > 1 else bench.DEFAULT_RUNS
-    out = ROOT / "out" / "bench-full"
+def write_results(root: Path, runs: int | None = None) -> Path:
+    """Run everything with `runs` paired seeds (default 100, the bench's) and write
+    root/docs/results.md and results.png; the page's path."""
+    runs = runs or DEFAULT_RUNS
+    out = root / OUT
+    docs = root / DOCS
     summary: list[dict[str, object]] = []
     minutes: dict[str, float] = {}
     for latency in ("ideal", "charged"):
-        jobs = bench.plan(
-            list(bench.DEFAULT_SCENARIOS),
+        jobs = plan(
+            list(DEFAULT_SCENARIOS),
             CONTROLLERS,
-            list(bench.DEFAULT_BOIDS),
+            list(DEFAULT_BOIDS),
             runs,
             0,
             latency,
         )
         started = time.perf_counter()
-        summary += bench.run_bench(jobs, out / latency, bench.default_jobs(), force=True)
+        summary += run_bench(jobs, out / latency, default_jobs(), force=True)
         minutes[latency] = (time.perf_counter() - started) / 60.0
     contacts = contacts_table(out)
-    speed = bench.speed(bench.SPEED_BOIDS, out / "speed", startup=False)
-    bench.plot(summary, DOCS / "results.png")
-    reading = (ROOT / "tools" / "results_reading.md").read_text(encoding="utf-8")
-    episodes = len(bench.DEFAULT_SCENARIOS) * len(CONTROLLERS) * len(bench.DEFAULT_BOIDS) * runs
+    measured = speed(SPEED_BOIDS, out / "speed", startup=False)
+    plot(summary, docs / "results.png")
+    reading = (root / READING).read_text(encoding="utf-8")
+    episodes = len(DEFAULT_SCENARIOS) * len(CONTROLLERS) * len(DEFAULT_BOIDS) * runs
     text = f"""# Results: the paper's Tables 2 and 3, reproduced
 
-Generated by `make bench` (tools/results.py) on {time.strftime("%Y-%m-%d")}, on
+Generated by `make bench` (`pathfollow bench results`) on {time.strftime("%Y-%m-%d")}, on
 {platform.machine()} with {os.cpu_count()} cores, Python {platform.python_version()},
-{bench.default_jobs()} worker processes. {episodes} episodes per latency mode
-({runs} paired seeds x {len(bench.DEFAULT_SCENARIOS)} environments x
-{len(bench.DEFAULT_BOIDS)} boid counts x {len(CONTROLLERS)} controllers: {", ".join(CONTROLLERS)});
+{default_jobs()} worker processes. {episodes} episodes per latency mode
+({runs} paired seeds x {len(DEFAULT_SCENARIOS)} environments x
+{len(DEFAULT_BOIDS)} boid counts x {len(CONTROLLERS)} controllers: {", ".join(CONTROLLERS)});
 wall time {minutes["ideal"]:.1f} min (ideal) and {minutes["charged"]:.1f} min (charged).
 Times are simulated seconds; +- is the 95% confidence interval of the mean (Student's
 t over the reached runs). "ideal" charges no time for thinking; "charged" spends each
@@ -92,7 +107,7 @@ decision's measured wall time as simulated time (docs/cli.md, `bench --latency`)
 
 ![Mean time to target, ours (bars, 95% whiskers) and the paper's (diamonds)](results.png)
 
-{bench.summary_markdown(summary)}
+{summary_markdown(summary)}
 ## Obstacle contacts in the worlds with moving obstacles
 
 90 boids, seeds 0-{CONTACT_RUNS - 1}, latency ideal. A contact is a begin event between the
@@ -102,15 +117,12 @@ what it was.
 {contacts}
 ## Speed (`pathfollow bench speed`): pf on moving.toml, one 60 s episode per size
 
-{bench.speed_markdown(speed)}
+{speed_markdown(measured)}
 {reading}"""
-    old = (DOCS / "results.md").read_text(encoding="utf-8")
+    page = docs / "results.md"
+    old = page.read_text(encoding="utf-8")
     begin, end = "<!-- suite:begin -->", "<!-- suite:end -->"
-    if begin in old and end in old:  # keep the suite's section (tools/suite.py writes it)
+    if begin in old and end in old:  # keep the suite's section (`bench suite` writes it)
         text = text.rstrip() + "\n\n" + old[old.index(begin) : old.index(end) + len(end)] + "\n"
-    (DOCS / "results.md").write_text(text, encoding="utf-8")
-    print(f"wrote {DOCS / 'results.md'} and {DOCS / 'results.png'}")
-
-
-if __name__ == "__main__":
-    main()
+    page.write_text(text, encoding="utf-8")
+    return page

@@ -1,10 +1,13 @@
-"""Run the standard suite of generated levels and write its section of docs/results.md.
+"""`bench suite`: the standard suite of generated levels, and its section of
+docs/results.md and the README's headline table (docs/cli.md, `bench suite`).
 
-`make bench-suite`: every family at difficulties 1-3, 25 worlds each (the seeds are
-the worlds), for pf, pf-paper, dpc, astar, astar-orca (when installed) and direct, with
-the local process pool (`pathfollow bench --suite standard`). The section between the
-suite markers of docs/results.md, and the headline table in the README, are replaced;
-the reading below the tables is kept from tools/suite_reading.md.
+Every family at difficulties 1-3, 25 worlds each (the seeds are the worlds), for pf,
+pf-paper, dpc, astar, astar-orca (when installed) and direct, with the local process
+pool (`pathfollow bench run --suite standard`), into out/suite of the checkout. The
+section between the suite markers of docs/results.md, and the headline table in the
+README, are replaced; the reading below the tables is kept from
+tools/suite_reading.md. A rewrite writes them again from out/suite/results.csv (a run
+that took a given number of minutes), e.g. after the reading changed.
 """
 
 from __future__ import annotations
@@ -12,13 +15,14 @@ from __future__ import annotations
 import os
 import platform
 import re
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from pathfollow.experiments import bench
 from pathfollow.experiments.bench.bins import bins_markdown, difficulty_bins
+from pathfollow.experiments.bench.driver import run_bench
+from pathfollow.experiments.bench.executors import default_jobs
+from pathfollow.experiments.bench.planning import SUITES, plan, suite_specs
 from pathfollow.experiments.bench.report import (
     correlation_markdown,
     correlations,
@@ -29,11 +33,16 @@ from pathfollow.experiments.bench.report import (
 from pathfollow.experiments.bench.results import read_results
 from pathfollow.model.controller_names import available
 
-ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- suite:begin -->", "<!-- suite:end -->"
+OUT = Path("out") / "suite"  # the suite's bench directory, in the checkout
+RESULTS_PAGE = Path("docs") / "results.md"
+README = Path("README.md")
+READING = Path("tools") / "suite_reading.md"  # hand-written, kept below the tables
 
 
 def table(summary: list[dict[str, Any]], controllers: list[str], field: str, fmt: str) -> str:
+    """One Markdown table of a summary field: a row per family and difficulty, a
+    column per controller (`-` where a group is missing or has no value)."""
     cells = list(dict.fromkeys(g["scenario"] for g in summary))
     by_key = {(g["scenario"], g["controller"]): g for g in summary}
     lines = [
@@ -58,6 +67,8 @@ def bins_section(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def replace_block(path: Path, text: str) -> None:
+    """Put `text` between the suite markers of the page at `path` (appended, with the
+    markers, when it has none)."""
     old = path.read_text(encoding="utf-8")
     block = f"{BEGIN}\n{text.rstrip()}\n{END}"
     if BEGIN in old:
@@ -67,35 +78,32 @@ def replace_block(path: Path, text: str) -> None:
     path.write_text(new, encoding="utf-8")
 
 
-def main() -> None:
-    """`tools/suite.py [INSTANCES]` runs the suite and writes the sections;
-    `tools/suite.py --rewrite MINUTES` writes them again from out/suite/results.csv (a
-    run that took MINUTES), e.g. after the reading changed."""
-    rewrite = len(sys.argv) > 2 and sys.argv[1] == "--rewrite"
-    instances = int(sys.argv[1]) if len(sys.argv) > 1 and not rewrite else None
-    families, difficulties, default_instances, wanted = bench.SUITES["standard"]
+def write_suite(root: Path, instances: int | None = None, minutes: float | None = None) -> float:
+    """Run the standard suite (`instances` worlds per family and difficulty, default
+    the suite's) into root/out/suite, or with `minutes` read the results.csv of a run
+    that took that long, and write the sections into root's pages; the minutes."""
+    families, difficulties, default_instances, wanted = SUITES["standard"]
     runs = instances or default_instances
     controllers = [c for c in wanted if available(c)]
-    out = ROOT / "out" / "suite"
-    jobs = bench.plan(bench.suite_specs("standard"), controllers, [70], runs, 0, "ideal")
-    if rewrite:
-        minutes = float(sys.argv[2])
+    out = root / OUT
+    jobs = plan(suite_specs("standard"), controllers, [70], runs, 0, "ideal")
+    if minutes is not None:
         rows = read_results(out / "results.csv")
         summary = summarize(rows)
     else:
         started = time.perf_counter()
-        summary = bench.run_bench(jobs, out, bench.default_jobs(), force=True)
+        summary = run_bench(jobs, out, default_jobs(), force=True)
         minutes = (time.perf_counter() - started) / 60.0
         rows = read_results(out / "results.csv")
     pairs = [p for p in paired(rows) if p["against"] in ("astar-orca", "astar")]
-    reading_file = ROOT / "tools" / "suite_reading.md"
+    reading_file = root / READING
     reading = reading_file.read_text(encoding="utf-8") if reading_file.exists() else ""
     episodes = len(jobs)
     head = f"""## Generated level families: the standard suite
 
-Generated by `make bench-suite` (tools/suite.py) on {time.strftime("%Y-%m-%d")}, on
+Generated by `make bench-suite` (`pathfollow bench suite`) on {time.strftime("%Y-%m-%d")}, on
 {platform.machine()} with {os.cpu_count()} cores, Python {platform.python_version()},
-{bench.default_jobs()} worker processes: {len(families)} families x {len(difficulties)}
+{default_jobs()} worker processes: {len(families)} families x {len(difficulties)}
 difficulties x {runs} worlds x {len(controllers)} controllers = {episodes} episodes in
 {minutes:.1f} min. Each world is `pathfollow generate FAMILY --seed S --difficulty D`
 (S = 0..{runs - 1}), so every controller meets the same {runs} worlds per row (paired),
@@ -126,7 +134,7 @@ below, so a controller that fails hard worlds does not look fast.
             reading,
         ]
     )
-    replace_block(ROOT / "docs" / "results.md", text)
+    replace_block(root / RESULTS_PAGE, text)
     headline = "\n\n".join(
         [
             f"Standard suite of generated levels (`make bench-suite`, {episodes} episodes, "
@@ -135,9 +143,5 @@ below, so a controller that fails hard worlds does not look fast.
             table(summary, controllers, "reached_rate", "{:.2f}"),
         ]
     )
-    replace_block(ROOT / "README.md", headline)
-    print(f"wrote the suite section of docs/results.md and README.md ({minutes:.1f} min)")
-
-
-if __name__ == "__main__":
-    main()
+    replace_block(root / README, headline)
+    return minutes
