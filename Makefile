@@ -59,13 +59,13 @@ bench-suite: install
 	$(VENV)/bin/pathfollow bench suite
 
 bench-core: install
-	$(PY) tools/bench_core.py
+	$(VENV)/bin/pathfollow bench core
 
 bench-pf: install
-	$(PY) tools/bench_pf.py
+	$(VENV)/bin/pathfollow bench pf
 
 bench-controllers: install
-	$(PY) tools/bench_controllers.py
+	$(VENV)/bin/pathfollow bench controllers
 
 ablation: install
 	$(PY) tools/ablation.py

@@ -195,3 +195,111 @@ def test_pages_need_a_checkout(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert capsys.readouterr().err == (
         f"{tmp_path}/repo/out/suite: --rewrite: has no results.csv to write the sections from\n"
     )
+
+
+def short_episodes(monkeypatch: pytest.MonkeyPatch, module: object, seconds: float = 1.0) -> None:
+    """Every scenario `module` loads ends after `seconds` of simulated time."""
+    from pathfollow.model.scenario import load_scenario
+
+    def load(spec: object, overrides: list[str] | None = None) -> object:
+        return load_scenario(spec, [*(overrides or []), f"scenario.time_limit={seconds}"])
+
+    monkeypatch.setattr(module, "load_scenario", load)
+
+
+def test_profile_core_and_pf_print_their_tables(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pathfollow.experiments.bench import core_speed, pf_speed, step_profile
+
+    for module in (step_profile, core_speed, pf_speed):
+        short_episodes(monkeypatch, module)
+    monkeypatch.setattr(step_profile, "REPEATS", 1)
+    assert main(["bench", "profile", "--boids", "0", "5"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "| boids | observe | decide | world | flock | record | follow | sum |"
+    assert [line.split(" | ")[0] for line in lines[2:]] == ["| 0", "| 5"]
+
+    monkeypatch.setattr(core_speed, "REPEATS", 1)
+    monkeypatch.setattr(core_speed, "FRAMES", 3)
+    assert main(["bench", "core"]) == 0
+    out = capsys.readouterr().out
+    assert "| draw one 800x800 frame |" in out and "| encode a 3-frame GIF |" in out
+
+    monkeypatch.setattr(pf_speed, "FLOCK_STEPS", 2)
+    monkeypatch.setattr(pf_speed, "EPISODE_SIZES", (0,))
+    monkeypatch.setattr(pf_speed, "EPISODE_REPEATS", 1)
+    monkeypatch.setattr(pf_speed, "QUALITY_SEEDS", range(1))
+    monkeypatch.setattr(pf_speed, "bundled_scenarios", lambda: ["doorway"])
+    assert main(["bench", "pf", "--boids", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "| 3 | " in out and "\n| 0 | " in out and "\n| doorway | " in out
+
+
+def test_controllers_prints_every_controller_and_the_replan(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pathfollow.experiments.bench import controller_cost
+
+    short_episodes(monkeypatch, controller_cost)
+    monkeypatch.setattr(controller_cost, "SEEDS", range(1))
+    monkeypatch.setattr(controller_cost, "SCENARIOS", ("moving",))
+    monkeypatch.setattr(controller_cost, "REPLANS", 2)
+    monkeypatch.setattr(controller_cost, "controller_names", lambda: ["direct", "astar"])
+    assert main(["bench", "controllers"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(" | ")[0] for line in lines if line.startswith("| d")] == ["| direct"]
+    assert lines[-1].startswith("A* replan on moving (") and lines[-1].endswith(" over 2")
+
+
+def test_env_speed_prints_its_table(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("gymnasium")
+    from pathfollow.experiments.bench import env_speed
+
+    monkeypatch.setattr(env_speed, "REPEATS", 1)
+    monkeypatch.setattr(env_speed, "BOIDS", (0,))
+    assert main(["bench", "env-speed", "--steps", "5"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].endswith("; 5 steps")
+    assert [line.rsplit(" | ", 1)[0] for line in lines[-2:]] == [
+        "| 1 env, in-process | 0",
+        "| 2 envs, async | 0",
+    ]
+
+
+TOOLS = Path(__file__).resolve().parent.parent / "tools"
+
+
+@pytest.mark.parametrize(
+    ("script", "argv", "name", "field", "value"),
+    [
+        ("step_profile.py", ["90", "1000"], "profile", "boids", [90, 1000]),
+        ("step_profile.py", [], "profile", "boids", None),
+        ("env_speed.py", ["200"], "env-speed", "steps", 200),
+    ],
+)
+def test_a_deprecated_tool_runs_its_subcommand(
+    script: str,
+    argv: list[str],
+    name: str,
+    field: str,
+    value: object,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """`python tools/X.py ARGS` is the subcommand with ARGS as its flags, after one line."""
+    import runpy
+    import sys
+
+    seen: list[argparse.Namespace] = []
+    monkeypatch.setitem(COMMANDS, name, lambda args: seen.append(args) or 0)
+    monkeypatch.setattr(sys, "argv", [script, *argv])
+    with pytest.raises(SystemExit) as done:
+        runpy.run_path(str(TOOLS / script), run_name="__main__")
+    assert done.value.code == 0
+    assert [getattr(args, field) for args in seen] == [value]
+    assert capsys.readouterr().err == (
+        f"pathfollow: tools/{script} is deprecated: use pathfollow bench {name}\n"
+    )

@@ -9,8 +9,10 @@ pathfollow.experiments.bench (the simulation with it) and runs it; the parser an
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from pathfollow.base.errors import InputError
@@ -89,11 +91,67 @@ def cmd_results(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _print_lines(lines: Iterable[str]) -> int:
+    """Print each line as soon as it is measured."""
+    for line in lines:
+        print(line, flush=True)
+    return EXIT_OK
+
+
+def cmd_profile(args: argparse.Namespace) -> int:
+    """`bench profile`: microseconds per step of each part of `Episode.step`."""
+    from pathfollow.experiments.bench.step_profile import profile_lines
+
+    return _print_lines(profile_lines(args.boids))
+
+
+def cmd_core(args: argparse.Namespace) -> int:
+    """`bench core`: an episode, a frame and a GIF, timed with the drawing layer's own
+    renderer and GIF writer (headless)."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    from pathfollow.experiments.bench.core_speed import core_lines
+    from pathfollow.viz.frames import GifWriter
+    from pathfollow.viz.raster import Renderer
+
+    return _print_lines(core_lines(Renderer, GifWriter))
+
+
+def cmd_pf(args: argparse.Namespace) -> int:
+    """`bench pf`: the flock update, pf's decisions and pf against the lower bound."""
+    from pathfollow.experiments.bench.pf_speed import pf_lines
+
+    return _print_lines(pf_lines(args.boids))
+
+
+def cmd_controllers(args: argparse.Namespace) -> int:
+    """`bench controllers`: every controller's decision cost, and the A* replan."""
+    from pathfollow.experiments.bench.controller_cost import controller_lines
+
+    return _print_lines(controller_lines())
+
+
+def cmd_env_speed(args: argparse.Namespace) -> int:
+    """`bench env-speed`: steps per second of Follow-v0 (the optional extra `gym`)."""
+    if importlib.util.find_spec("gymnasium") is None:
+        raise InputError.message(
+            "bench env-speed needs the optional extra: pip install 'pathfollow[gym]'"
+        )
+    from pathfollow.envs import ENV_ID, FollowEnv
+    from pathfollow.experiments.bench.env_speed import env_speed_lines
+
+    return _print_lines(env_speed_lines(FollowEnv, ENV_ID, args.steps))
+
+
 COMMANDS: dict[str, Command] = {
     "suite": cmd_suite,
     "results": cmd_results,
     "speed": cmd_speed,
     "scaling": cmd_scaling,
+    "profile": cmd_profile,
+    "core": cmd_core,
+    "pf": cmd_pf,
+    "controllers": cmd_controllers,
+    "env-speed": cmd_env_speed,
 }
 
 

@@ -34,6 +34,11 @@ SUBCOMMANDS = {
     "speed rows, and write docs/results.md",
     "speed": "time a step and the short commands against the speed targets",
     "scaling": "time a step and the start-up against flock, world, obstacle and squad size",
+    "profile": "time each part of a step of moving.toml with pf",
+    "core": "time a 60 s episode, drawing a frame and encoding a GIF",
+    "pf": "time the flock's update and pf's decisions, and pf's time over the lower bound",
+    "controllers": "every controller's decision cost and time side by side, and the A* replan",
+    "env-speed": "steps per second of the Gymnasium env Follow-v0, in-process and async",
 }
 # Deprecated flags of `bench` -> the subcommand that replaces them.
 DEPRECATED = {"--speed": "speed", "--scaling": "scaling"}
@@ -255,6 +260,39 @@ def _results_flags(results: argparse.ArgumentParser) -> None:
     _root(results, "docs/results.md and docs/results.png")
 
 
+def _boids(parser: argparse.ArgumentParser, rows: str, default: str) -> None:
+    parser.add_argument(
+        "--boids",
+        nargs="+",
+        type=seed,
+        default=None,
+        metavar="N",
+        help=f"flock sizes of the {rows} (default: {default})",
+    )
+
+
+def _profile_flags(profile: argparse.ArgumentParser) -> None:
+    _boids(profile, "rows", "90 1000")
+
+
+def _no_flags(parser: argparse.ArgumentParser) -> None:
+    """A subcommand measured as it is, with no flags."""
+
+
+def _pf_flags(pf: argparse.ArgumentParser) -> None:
+    _boids(pf, "flock-update rows", "70 90 1000 5000")
+
+
+def _env_speed_flags(env_speed: argparse.ArgumentParser) -> None:
+    env_speed.add_argument(
+        "--steps",
+        type=count_positive,
+        default=None,
+        metavar="N",
+        help="env steps per run (default 3000)",
+    )
+
+
 # Each subcommand's flags.
 FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "run": experiment_flags,
@@ -262,4 +300,9 @@ FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "results": _results_flags,
     "speed": _speed_flags,
     "scaling": _scaling_flags,
+    "profile": _profile_flags,
+    "core": _no_flags,
+    "pf": _pf_flags,
+    "controllers": _no_flags,
+    "env-speed": _env_speed_flags,
 }
