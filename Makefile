@@ -68,10 +68,10 @@ bench-controllers: install
 	$(VENV)/bin/pathfollow bench controllers
 
 ablation: install
-	$(PY) tools/ablation.py
+	$(VENV)/bin/pathfollow bench ablation
 
 soak: install
-	$(PY) tools/soak.py
+	$(VENV)/bin/pathfollow bench soak
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -1,105 +1,12 @@
-"""The follow-mode table of docs/follow.md: every controller on the bundled follow
-scenarios and on moving and complex held for 60 s, measured from the trace alone.
+"""Deprecated: `python tools/follow_table.py [CONTROLLER ...]` is `pathfollow bench follow`."""
 
-`python tools/follow_table.py [CONTROLLER ...]` prints one Markdown table, the one in
-docs/follow.md, "Every controller in follow mode". The metrics are computed here from
-the trace's positions and velocities, not taken from the episode result, so the table
-is an independent reading of what the followers did.
-"""
-
-from __future__ import annotations
-
-import math
 import sys
-import tomllib
-from pathlib import Path
-from typing import Any
 
-import numpy as np
-
-from pathfollow.episode.runner import run_episode
-from pathfollow.model.scenario import parse_scenario
-
-CONTROLLERS = ("pf", "astar", "astar-orca", "dpc", "direct")
-HELD = {"moving": 60.0, "complex": 60.0}  # reach scenarios held for this long (s)
-
-
-ROOT = Path(__file__).resolve().parent.parent
-SCENARIOS = ROOT / "pathfollow" / "scenarios"  # this checkout's files, whatever code runs
-
-
-def worlds() -> list[tuple[str, dict[str, Any]]]:
-    out = []
-    for path in sorted(SCENARIOS.glob("*.toml")):
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-        name = raw["scenario"]["name"]
-        if name in HELD:
-            raw["scenario"]["time_limit"] = HELD[name]
-        elif raw["scenario"].get("mode") != "follow":
-            continue
-        out.append((name, raw))
-    return out
-
-
-def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
-    a = np.array(rows)
-    t, player, follower, velocity = a[:, 0], a[:, 1:3], a[:, 3:5], a[:, 5:7]
-    f = scenario.followers[0]
-    keep = f.keep_distance
-    d = np.hypot(*(follower - player).T)
-    hits = np.flatnonzero(d <= f.reach_distance)
-    if not hits.size:
-        return {}
-    k0 = int(hits[0])
-    speed = np.hypot(*velocity.T)
-    moving = (speed[1:] > 0.2) & (speed[:-1] > 0.2)
-    cos = np.sum(velocity[1:] * velocity[:-1], axis=1) / np.maximum(speed[1:] * speed[:-1], 1e-12)
-    minutes = max((t[-1] - t[k0]) / 60.0, 1e-9)
-    standing = np.r_[True, np.hypot(*np.diff(player, axis=0).T) < 1e-12]
-    still = np.zeros(len(t))
-    for k in range(1, len(t)):
-        still[k] = still[k - 1] + t[k] - t[k - 1] if standing[k] else 0.0
-    rest = (still >= 1.0) & (np.arange(len(t)) > k0)
-    return {
-        "reach": float(t[k0]),
-        "in_range": float(np.mean(d[k0:] <= keep + 1.0)),
-        "distance": float(np.mean(d[k0:])),
-        "gap": float(np.min(d)) - f.radius - scenario.player.radius,
-        "reversals": float(np.sum((moving & (cos < 0.0))[k0:])) / minutes,
-        "sharp": float(np.sum((moving & (cos < 0.5))[k0:])) / minutes,
-        "rest": float(np.mean(speed[rest])) if rest.any() else math.nan,
-    }
-
-
-def episode(scenario: Any, controller: str) -> list[tuple[float, ...]]:
-    _, rec = run_episode(scenario, controller, 0, mode="follow", record_trace=True)
-    rows: list[tuple[float, ...]] = rec.rows
-    return rows
-
-
-def main() -> None:
-    wanted = sys.argv[1:] or list(CONTROLLERS)
-    print(
-        "| scenario | controller | first reach (s) | in range | mean distance | least gap "
-        "| reversals/min | sharp turns/min | speed at rest |"
-    )
-    print("|---" * 9 + "|")
-    for name, raw in worlds():
-        scenario = parse_scenario(raw, f"{name}.toml")
-        label = name
-        for controller in wanted:
-            m = measures(scenario, episode(scenario, controller))
-            if not m:
-                print(f"| {label} | {controller} | not reached | | | | | | |")
-                continue
-            rest = "-" if math.isnan(m["rest"]) else f"{m['rest']:.2f}"  # never stood
-            print(
-                f"| {label} | {controller} | {m['reach']:.2f} | {m['in_range']:.3f} "
-                f"| {m['distance']:.3f} | {m['gap']:+.3f} | {m['reversals']:.0f} "
-                f"| {m['sharp']:.0f} | {rest} |",
-                flush=True,
-            )
-
+from pathfollow.cli.main import main
 
 if __name__ == "__main__":
-    main()
+    print(
+        "pathfollow: tools/follow_table.py is deprecated: use pathfollow bench follow",
+        file=sys.stderr,
+    )
+    sys.exit(main(["bench", "follow", *(["--controllers", *sys.argv[1:]] if sys.argv[1:] else [])]))

@@ -142,6 +142,52 @@ def cmd_env_speed(args: argparse.Namespace) -> int:
     return _print_lines(env_speed_lines(FollowEnv, ENV_ID, args.steps))
 
 
+def cmd_ablation(args: argparse.Namespace) -> int:
+    """`bench ablation`: pf's variants on every bundled scenario."""
+    from pathfollow.experiments.bench.ablation import ablation_lines
+
+    return _print_lines(ablation_lines(args.runs))
+
+
+def cmd_follow(args: argparse.Namespace) -> int:
+    """`bench follow`: docs/follow.md's table, for the controllers asked for."""
+    from pathfollow.agents.controllers import make_controller
+    from pathfollow.experiments.bench.follow_table import follow_lines
+
+    for name in args.controllers or ():
+        make_controller(name)  # unknown names are bad input, before anything runs
+    return _print_lines(follow_lines(args.controllers))
+
+
+def cmd_engines(args: argparse.Namespace) -> int:
+    """`bench engines`: the table printed, or written into --doc's engines region."""
+    from pathfollow.experiments.bench import engine_table
+
+    if not (args.bench / "paired.json").is_file():
+        raise InputError.single(str(args.bench), None, "has no paired.json: not a bench directory")
+    if args.doc is not None:
+        if not args.doc.is_file():
+            raise InputError.single(str(args.doc), "--doc", "not a file")
+        if not engine_table.has_region(args.doc.read_text()):
+            begin, end = engine_table.BEGIN, engine_table.END
+            raise InputError.single(str(args.doc), None, f"no {begin} ... {end} region")
+    lines = engine_table.table(args.bench, args.boids)
+    if args.doc is None:
+        print("\n".join(lines))
+    else:
+        engine_table.write_region(args.doc, lines)
+    return EXIT_OK
+
+
+def cmd_soak(args: argparse.Namespace) -> int:
+    """`bench soak`: the stress run and the long episode; soak.json in --out."""
+    out = args.out or Path("out/soak")
+    check_writable_dir(out, "--out")
+    from pathfollow.experiments.bench.soak import soak_lines
+
+    return _print_lines(soak_lines(out, args.episodes, args.steps))
+
+
 COMMANDS: dict[str, Command] = {
     "suite": cmd_suite,
     "results": cmd_results,
@@ -152,6 +198,10 @@ COMMANDS: dict[str, Command] = {
     "pf": cmd_pf,
     "controllers": cmd_controllers,
     "env-speed": cmd_env_speed,
+    "ablation": cmd_ablation,
+    "follow": cmd_follow,
+    "engines": cmd_engines,
+    "soak": cmd_soak,
 }
 
 

@@ -39,6 +39,11 @@ SUBCOMMANDS = {
     "pf": "time the flock's update and pf's decisions, and pf's time over the lower bound",
     "controllers": "every controller's decision cost and time side by side, and the A* replan",
     "env-speed": "steps per second of the Gymnasium env Follow-v0, in-process and async",
+    "ablation": "pf with each of its departures from the paper switched off, on every "
+    "bundled scenario",
+    "follow": "every controller in follow mode, measured from the trace alone",
+    "engines": "pf against astar and astar-orca world by world, from a bench directory",
+    "soak": "a long stress run and one 10^6-step episode, resident memory sampled",
 }
 # Deprecated flags of `bench` -> the subcommand that replaces them.
 DEPRECATED = {"--speed": "speed", "--scaling": "scaling"}
@@ -293,6 +298,58 @@ def _env_speed_flags(env_speed: argparse.ArgumentParser) -> None:
     )
 
 
+def _ablation_flags(ablation: argparse.ArgumentParser) -> None:
+    ablation.add_argument(
+        "--runs",
+        type=count_positive,
+        default=None,
+        help="seeds per cell and boid count (default 10)",
+    )
+
+
+def _follow_flags(follow: argparse.ArgumentParser) -> None:
+    follow.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers, a row each per scenario (default: pf astar astar-orca dpc direct)",
+    )
+
+
+def _engines_flags(engines: argparse.ArgumentParser) -> None:
+    engines.add_argument(
+        "bench", type=Path, metavar="DIR", help="a bench directory (results.csv, paired.json)"
+    )
+    engines.add_argument(
+        "--doc",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the table between the engines markers of this page instead of printing it",
+    )
+    engines.add_argument(
+        "--boids", type=seed, default=None, help="flock size (default: the smallest the bench ran)"
+    )
+
+
+def _soak_flags(soak: argparse.ArgumentParser) -> None:
+    soak.add_argument(
+        "--episodes",
+        type=count_positive,
+        default=None,
+        help="stress episodes (default 5000)",
+    )
+    soak.add_argument(
+        "--steps",
+        type=count_positive,
+        default=None,
+        metavar="N",
+        help="steps of the long episode (default 1000000)",
+    )
+    _out(soak, "out/soak")
+
+
 # Each subcommand's flags.
 FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "run": experiment_flags,
@@ -305,4 +362,8 @@ FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "pf": _pf_flags,
     "controllers": _no_flags,
     "env-speed": _env_speed_flags,
+    "ablation": _ablation_flags,
+    "follow": _follow_flags,
+    "engines": _engines_flags,
+    "soak": _soak_flags,
 }

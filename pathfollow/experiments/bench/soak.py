@@ -1,4 +1,4 @@
-"""Soak test: a long stress run and one 10^6-step episode. `make soak`.
+"""`bench soak`: a long stress run and one 10^6-step episode (docs/cli.md, `bench soak`).
 
 1. `pathfollow stress` on STRESS_EPISODES random worlds x every controller (more than
    10^6 physics steps in all), in this process so its memory is the one measured.
@@ -7,7 +7,7 @@
    the player. Resident memory and the finiteness of every state are sampled every
    SAMPLE_EVERY steps (through the runner's frame sink, so the loop is the real one).
 
-Prints a Markdown report and writes out/soak/soak.json. docs/reliability.md quotes it.
+A Markdown report, and soak.json in the output directory. docs/reliability.md quotes it.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from __future__ import annotations
 import json
 import os
 import platform
-import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +34,7 @@ LOOP = "player.path=[[32.0, 8.0], [8.0, 32.0], [32.0, 32.0]]"  # clear of every 
 
 
 def long_run(steps: int) -> dict[str, Any]:
+    """One `steps`-step episode of the looping moving world, memory sampled."""
     scenario = load_scenario(
         "moving",
         [
@@ -75,9 +76,11 @@ def long_run(steps: int) -> dict[str, Any]:
     }
 
 
-def main() -> None:
-    episodes = int(sys.argv[1]) if len(sys.argv) > 1 else STRESS_EPISODES
-    steps = int(sys.argv[2]) if len(sys.argv) > 2 else LONG_STEPS
+def soak_lines(out: Path, episodes: int | None = None, steps: int | None = None) -> Iterator[str]:
+    """Run both (`episodes` stress episodes, default STRESS_EPISODES; a `steps`-step
+    episode, default LONG_STEPS), write out/soak.json, then the report line by line."""
+    episodes = episodes or STRESS_EPISODES
+    steps = steps or LONG_STEPS
     stress = run_stress(episodes, STRESS_SEED).to_json()
     long = long_run(steps)
     report = {
@@ -87,11 +90,10 @@ def main() -> None:
         "stress": stress,
         "long_run": long,
     }
-    out = Path("out/soak")
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "soak.json", json.dumps(report, indent=2) + "\n")
-    print(f"machine: {report['machine']}, {report['date']}\n")
-    print("| stress | value |\n|---|---|")
+    yield f"machine: {report['machine']}, {report['date']}\n"
+    yield "| stress | value |\n|---|---|"
     for key in (
         "episodes",
         "worlds",
@@ -106,15 +108,11 @@ def main() -> None:
         "rss_growth_late_mb",
         "wall_s",
     ):
-        print(f"| {key} | {stress[key]} |")
-    print("\n| long run | value |\n|---|---|")
+        yield f"| {key} | {stress[key]} |"
+    yield "\n| long run | value |\n|---|---|"
     for key, value in long.items():
         if key != "samples":
-            print(f"| {key} | {value} |")
-    print("\n| step | RSS MB | finite |\n|---|---|---|")
+            yield f"| {key} | {value} |"
+    yield "\n| step | RSS MB | finite |\n|---|---|---|"
     for s in long["samples"]:
-        print(f"| {round(s['t'] * 60):d} | {s['rss_mb']:.1f} | {s['finite']} |")
-
-
-if __name__ == "__main__":
-    main()
+        yield f"| {round(s['t'] * 60):d} | {s['rss_mb']:.1f} | {s['finite']} |"

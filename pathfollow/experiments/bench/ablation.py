@@ -1,18 +1,18 @@
-"""Ablation of `pf`'s departures from the paper, on every bundled scenario.
+"""`bench ablation`: `pf`'s departures from the paper, each switched off, on every
+bundled scenario (docs/cli.md, `bench ablation`).
 
 For each variant (pf, pf with one departure switched off, pf-paper) and each bundled
 scenario: success rate over seeds 0..RUNS-1 at 70 and 90 boids, mean time to target of
 the successful runs, and the mean ratio of each run's time to the lower bound of the
-world its seed drew, where the player stands still.
-Prints Markdown; docs/pf.md quotes one run. Run with `make ablation`.
+world its seed drew, where the player stands still. Markdown; docs/pf.md quotes one run.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import statistics
-import sys
 import time
+from collections.abc import Iterator
 
 from pathfollow.agents.controllers.potential import PAPER, PfOptions, PotentialFieldController
 from pathfollow.episode.runner import run_episode
@@ -41,8 +41,9 @@ VARIANTS: dict[str, PfOptions] = {
 }
 
 
-def main() -> None:
-    runs = int(sys.argv[1]) if len(sys.argv) > 1 else RUNS
+def ablation_lines(runs: int | None = None) -> Iterator[str]:
+    """The table, a row per variant, line by line, `runs` seeds (default RUNS) a cell."""
+    runs = runs or RUNS
     scenarios = [load_scenario(p) for p in bundled_scenarios()]
     # The bound of the world each seed runs (its own draw when the file has [vary]).
     bounds = {
@@ -52,12 +53,12 @@ def main() -> None:
     }
     started = time.time()
     header = "| variant | " + " | ".join(s.name for s in scenarios) + " | all |"
-    print(
+    yield (
         f"{runs} seeds x {len(BOIDS)} boid counts per cell; each cell: reached %, "
         "mean time to target (s), and / lower bound where the player stands.\n"
     )
-    print(header)
-    print("|---" * (len(scenarios) + 2) + "|")
+    yield header
+    yield "|---" * (len(scenarios) + 2) + "|"
     for label, options in VARIANTS.items():
         cells = []
         reached_all = total_all = 0
@@ -85,15 +86,8 @@ def main() -> None:
                 if ratios:
                     cell += f" ({statistics.fmean(ratios):.2f}x)"
             cells.append(cell)
-        print(
-            f"| {label} | " + " | ".join(cells) + f" | {100 * reached_all / total_all:.0f}% |",
-            flush=True,
-        )
-    print(
+        yield f"| {label} | " + " | ".join(cells) + f" | {100 * reached_all / total_all:.0f}% |"
+    yield (
         f"\nEach ratio is the mean over reached runs of time / the lower bound of the "
         f"world that seed ran ([vary] draws one per seed). Wall time {time.time() - started:.0f} s."
     )
-
-
-if __name__ == "__main__":
-    main()
