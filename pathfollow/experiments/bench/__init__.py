@@ -17,7 +17,13 @@ seeds; means carry a 95% confidence interval from Student's t. One job per modul
 - `startup`, `astar_speed`: the start-up and grid A* parts of `bench speed`, imported
   from their modules (`from pathfollow.experiments.bench.astar_speed import astar_speed`:
   re-exported here, the function would be shadowed by the submodule of the same name);
-- `scaling`: `bench scaling` (its plot in `scaling_plot`).
+- `scaling`: `bench scaling` (its plot in `scaling_plot`);
+- the other `pathfollow bench` subcommands, each in its module, imported from there
+  by its command: `suite_page` (`bench suite`), `results_page` (`bench results`),
+  `step_profile` (`bench profile`), `core_speed` (`bench core`), `pf_speed` (`bench
+  pf`), `controller_cost` (`bench controllers`), `env_speed` (`bench env-speed`),
+  `ablation`, `follow_table` (`bench follow`), `engine_table` (`bench engines`) and
+  `soak`.
 
 Every name below is importable from here (`bench.plan`, `from
 pathfollow.experiments.bench import Progress`) and loads its module on first use.
