@@ -53,25 +53,25 @@ lint: install
 	$(VENV)/bin/lint-imports
 
 bench: install
-	$(PY) tools/results.py
+	$(VENV)/bin/pathfollow bench results
 
 bench-suite: install
-	$(PY) tools/suite.py
+	$(VENV)/bin/pathfollow bench suite
 
 bench-core: install
-	$(PY) tools/bench_core.py
+	$(VENV)/bin/pathfollow bench core
 
 bench-pf: install
-	$(PY) tools/bench_pf.py
+	$(VENV)/bin/pathfollow bench pf
 
 bench-controllers: install
-	$(PY) tools/bench_controllers.py
+	$(VENV)/bin/pathfollow bench controllers
 
 ablation: install
-	$(PY) tools/ablation.py
+	$(VENV)/bin/pathfollow bench ablation
 
 soak: install
-	$(PY) tools/soak.py
+	$(VENV)/bin/pathfollow bench soak
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
