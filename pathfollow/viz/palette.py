@@ -6,7 +6,7 @@ GIF frames (gif.py) store those indices as they are, and the GIF needs no colour
 quantisation at all. Quantising is what made GIFs slow: during development a 300-frame
 GIF took 15.8 s with Pillow's default adaptive quantisation and 2.2 s with a fixed
 8-colour palette and no dithering; that is why the palette is fixed (the current figure
-is in README.md, "Performance", measured by tools/bench_core.py).
+is in README.md, "Performance", measured by `pathfollow bench core`).
 
 Standard library only, so the palette can be read without pygame or Pillow.
 """
