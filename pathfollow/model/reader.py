@@ -85,12 +85,31 @@ class Reader:
         low_open: bool = False,
         high: float | None = None,
     ) -> float | None:
-        """A finite number in [low, high] (or (low, high] with `low_open`)."""
+        """`table[name]` as by `number_value`; `default` when absent."""
         if name not in table:
             return default
         return self.number_value(
             table[name], f"{key}.{name}", low=low, low_open=low_open, high=high
         )
+
+    def integer(
+        self, table: Mapping[str, Any], name: str, key: str, default: int, *, low: int, high: int
+    ) -> int | None:
+        if name not in table:
+            return default
+        return self.integer_value(table[name], f"{key}.{name}", low=low, high=high)
+
+    def boolean(self, table: Mapping[str, Any], name: str, key: str, default: bool) -> bool | None:
+        if name not in table:
+            return default
+        return self.boolean_value(table[name], f"{key}.{name}")
+
+    def string(
+        self, table: Mapping[str, Any], name: str, key: str, default: str | None
+    ) -> str | None:
+        if name not in table:
+            return default
+        return self.string_value(table[name], f"{key}.{name}")
 
     def number_value(
         self,
@@ -101,6 +120,7 @@ class Reader:
         low_open: bool = False,
         high: float | None = None,
     ) -> float | None:
+        """A finite number in [low, high] (or (low, high] with `low_open`)."""
         if not is_number(value):
             self.fail(key, f"expected a number, got {show(value)}")
             return None
@@ -117,38 +137,25 @@ class Reader:
             return None
         return x
 
-    def integer(
-        self, table: Mapping[str, Any], name: str, key: str, default: int, *, low: int, high: int
-    ) -> int | None:
-        if name not in table:
-            return default
-        value = table[name]
-        where = f"{key}.{name}"
+    def integer_value(self, value: Any, key: str, *, low: int, high: int) -> int | None:
+        """A TOML integer (not a bool) in [low, high]."""
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(where, f"expected an integer, got {show(value)}")
+            self.fail(key, f"expected an integer, got {show(value)}")
             return None
         if not low <= value <= high:
-            self.fail(where, f"expected an integer in [{low}, {high}], got {show(value)}")
+            self.fail(key, f"expected an integer in [{low}, {high}], got {show(value)}")
             return None
         return value
 
-    def boolean(self, table: Mapping[str, Any], name: str, key: str, default: bool) -> bool | None:
-        if name not in table:
-            return default
-        value = table[name]
+    def boolean_value(self, value: Any, key: str) -> bool | None:
         if not isinstance(value, bool):
-            self.fail(f"{key}.{name}", f"expected true or false, got {show(value)}")
+            self.fail(key, f"expected true or false, got {show(value)}")
             return None
         return value
 
-    def string(
-        self, table: Mapping[str, Any], name: str, key: str, default: str | None
-    ) -> str | None:
-        if name not in table:
-            return default
-        value = table[name]
+    def string_value(self, value: Any, key: str) -> str | None:
         if not isinstance(value, str):
-            self.fail(f"{key}.{name}", f"expected a string, got {show(value)}")
+            self.fail(key, f"expected a string, got {show(value)}")
             return None
         return value
 

@@ -4,7 +4,8 @@
 package uses; the jobs live in their own modules: `types` (the dataclasses), `reader`
 (typed reading of raw values), `loader` (`parse_scenario`), `legality` (world rules),
 `overrides` (`--set`), `files` (bundled names, TOML reading, `load_scenario`),
-`toml_text` (a scenario back to TOML). The format is specified in docs/format.md.
+`toml_text` (a scenario back to TOML), `keys` (how a file key is declared on its field)
+and `schema` (the file's tables of keys). The format is specified in docs/format.md.
 """
 
 from __future__ import annotations
@@ -16,10 +17,11 @@ from pathfollow.model.files import (
     read_toml,
     resolve_scenario_path,
 )
-from pathfollow.model.loader import ANCHORS, parse_scenario
+from pathfollow.model.loader import parse_scenario
 from pathfollow.model.overrides import apply_overrides
 from pathfollow.model.paths import BUNDLED_DIR
 from pathfollow.model.types import (
+    ANCHORS,
     DEFAULT_DT,
     MAX_BOIDS,
     MAX_DT,

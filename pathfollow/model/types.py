@@ -3,6 +3,10 @@
 Units are world units and seconds; angles are radians here (degrees in files). A
 `Scenario` always holds a non-empty tuple of followers: `[follower]` in a file is the
 one-member spelling of `[[followers]]` (format v1.1).
+
+A field that a file key fills declares the key (`model/keys.py`): its default is the
+key's default, its metadata the key's kind and limits, unit and meaning. The tables of
+the file are assembled from them in `model/schema.py`.
 """
 
 from __future__ import annotations
@@ -10,7 +14,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from pathfollow.base.errors import InputError as InputError
 from pathfollow.base.errors import Problem as Problem
@@ -24,6 +28,26 @@ from pathfollow.base.geometry import (
     counter_clockwise,
 )
 from pathfollow.base.motion import Mode, ScriptedPath
+from pathfollow.model.keys import (
+    BOOL,
+    MAX_SEED,
+    NON_NEGATIVE,
+    NUMBER,
+    PAIR,
+    POINT,
+    POSITIVE,
+    POSITIVE_PAIR,
+    TEXT,
+    Choice,
+    Integer,
+    Names,
+    Number,
+    Pair,
+    Points,
+    Seeds,
+    Span,
+    spec,
+)
 
 DEFAULT_DT = 1.0 / 60.0  # s: physics step (docs/format.md, conventions)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
@@ -31,17 +55,34 @@ MAX_WORLD_SIZE = 1.0e5  # units: far past any game level; keeps float precision 
 FOLLOW_RANGE_SLACK = 1.0  # units beyond the follow distance that still count as in range
 MAX_BOIDS = 100_000  # count: memory guard for the flock arrays
 MAX_STEPS = 10**9  # physics steps: guard on time_limit / dt
+MODES = ("reach", "follow")  # [scenario] mode (v1.4)
+ANCHORS = ("follower", "player", "spawn")  # [flock] anchor: what swarm_radius is measured from
 T = TypeVar("T")
 
 # ----------------------------------------------------------------------------- values
+
+DEGREES = "degrees"  # the unit of an angle in a file (the model holds radians)
 
 
 @dataclass(frozen=True)
 class PolylineWall:
     """A chain of capsules of radius thickness/2 (pymunk Segments), round joints."""
 
-    points: tuple[Vec, ...]
-    thickness: float  # units
+    points: tuple[Vec, ...] = field(
+        metadata=spec(
+            Points(2),
+            "units",
+            "a chain of capsules of radius `thickness` / 2 (round ends and joints); every "
+            "point inside the world",
+            name="polyline",
+        )
+    )
+    thickness: float = field(
+        default=1.0,
+        metadata=spec(
+            POSITIVE, "units", "only with `polyline` (an error on a `box` or `polygon` wall)"
+        ),
+    )
 
     def pieces(self) -> tuple[Piece, ...]:
         r = self.thickness / 2.0
@@ -50,9 +91,14 @@ class PolylineWall:
 
 @dataclass(frozen=True)
 class BoxWall:
-    center: Vec
-    size: Vec  # units: width, height
-    angle: float  # radians, counter-clockwise
+    """A rotated rectangle: a wall's `box` table."""
+
+    center: Vec = field(metadata=spec(POINT, "units", "the box's centre"))
+    size: Vec = field(metadata=spec(POSITIVE_PAIR, "units", "width, height before rotation"))
+    angle: float = field(  # radians, counter-clockwise
+        default=0.0,
+        metadata=spec(NUMBER, DEGREES, "counter-clockwise about `center`", convert=math.radians),
+    )
 
     def vertices(self) -> tuple[Vec, ...]:
         return box_vertices(self.center, self.size, self.angle)
@@ -63,7 +109,17 @@ class BoxWall:
 
 @dataclass(frozen=True)
 class PolygonWall:
-    points: tuple[Vec, ...]  # as in the file, either winding
+    """A convex polygon, its points as in the file (either winding)."""
+
+    points: tuple[Vec, ...] = field(
+        metadata=spec(
+            Points(3),
+            "units",
+            "convex, simple, of non-zero area, no repeated consecutive vertex (collinear "
+            "vertices allowed), either winding; every vertex inside the world",
+            name="polygon",
+        )
+    )
 
     def pieces(self) -> tuple[Piece, ...]:
         return (ConvexPolygon(counter_clockwise(self.points)),)
@@ -74,8 +130,15 @@ Wall = PolylineWall | BoxWall | PolygonWall
 
 @dataclass(frozen=True)
 class BoxShape:
-    size: Vec  # units
-    angle: float  # radians
+    """An obstacle's rotated rectangle: its `box` table."""
+
+    size: Vec = field(metadata=spec(POSITIVE_PAIR, "units", "width, height"))
+    angle: float = field(  # radians
+        default=0.0,
+        metadata=spec(
+            NUMBER, DEGREES, "fixed (the obstacle does not rotate)", convert=math.radians
+        ),
+    )
 
     def footprint(self, at: Vec) -> Piece:
         return ConvexPolygon(box_vertices(at, self.size, self.angle))
@@ -93,7 +156,9 @@ class BoxShape:
 
 @dataclass(frozen=True)
 class CircleShape:
-    radius: float  # units
+    """An obstacle's disc: its `circle` table."""
+
+    radius: float = field(metadata=spec(POSITIVE, "units", "the disc's radius"))
 
     def footprint(self, at: Vec) -> Piece:
         return Capsule(at, at, self.radius)
@@ -112,11 +177,36 @@ class Obstacle:
     """A kinematic obstacle that follows `path` at `speed`, starting `start_offset`
     units along it (path[0] by default)."""
 
-    shape: BoxShape | CircleShape
-    path: tuple[Vec, ...]
-    speed: float  # units/s
-    loop: bool  # False: back and forth; True: closed loop
-    start_offset: float = 0.0  # units along the motion at t = 0 (v1.3)
+    shape: BoxShape | CircleShape  # the file's `box` or `circle` table
+    path: tuple[Vec, ...] = field(
+        metadata=spec(
+            Points(2),
+            "units",
+            "the obstacle's centre starts at `path[0]` at t = 0; the path's length (with "
+            "the closing leg when `loop`) is > 0; the shape placed at every point of `path` "
+            "lies inside the world (its bounding box)",
+        )
+    )
+    speed: float = field(metadata=spec(POSITIVE, "units/s", "its speed along `path`"))
+    loop: bool = field(
+        default=False,
+        metadata=spec(
+            BOOL,
+            "",
+            "false: back and forth along `path`; true: closed loop, `path[-1]` back to `path[0]`",
+        ),
+    )
+    start_offset: float = field(
+        default=0.0,
+        metadata=spec(
+            NON_NEGATIVE,
+            "units",
+            "how far along its motion the obstacle is at t = 0 (along the path and, back "
+            "and forth, back again; taken modulo one cycle); the start checks use the "
+            "shape there",
+            since="v1.3",
+        ),
+    )
 
     def script(self) -> ScriptedPath:
         """Its motion: where it is at every time (the world snaps it onto this)."""
@@ -131,13 +221,61 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class Player:
-    position: Vec
-    radius: float  # units
-    speed: float  # units/s
-    path: tuple[Vec, ...]  # waypoints walked in order from `position`; () stands still
-    loop: bool
-    delay: float = 0.0  # s standing at `position` before walking the path (v1.3)
-    pause: float = 0.0  # s standing at each waypoint it reaches (v1.4)
+    """The player: a kinematic disc (v1.4) walking its scripted path."""
+
+    position: Vec = field(
+        metadata=spec(
+            POINT,
+            "units",
+            "the start; the disc of `radius` lies inside the world and does not overlap any "
+            "wall, nor any obstacle at the obstacle's start",
+        )
+    )
+    radius: float = field(
+        default=0.5,
+        metadata=spec(POSITIVE, "units", "its disc, a body the followers collide with"),
+    )
+    speed: float = field(
+        default=3.0, metadata=spec(NON_NEGATIVE, "units/s", "its walking speed along `path`")
+    )
+    path: tuple[Vec, ...] = field(
+        default=(),
+        metadata=spec(
+            Points(2),
+            "units",
+            "waypoints walked in order from `position`; each inside the world by `radius`; "
+            "the route, swept by `radius`, keeps clear of every wall",
+            absent="none: the player stands",
+        ),
+    )
+    loop: bool = field(
+        default=False,
+        metadata=spec(
+            BOOL,
+            "",
+            "true: after the last waypoint walk back to `position` and repeat forever; "
+            "needs `path`",
+        ),
+    )
+    delay: float = field(
+        default=0.0,
+        metadata=spec(
+            NON_NEGATIVE,
+            "s",
+            "the player stands at `position` this long before it walks its path",
+            since="v1.3",
+        ),
+    )
+    pause: float = field(
+        default=0.0,
+        metadata=spec(
+            NON_NEGATIVE,
+            "s",
+            "the player stands this long at each waypoint it reaches (a player who stops "
+            "and starts); with `loop`, at `position` too before each round",
+            since="v1.4",
+        ),
+    )
 
     def script(self) -> ScriptedPath:
         """Its scripted walk (when the keyboard does not drive it)."""
@@ -149,13 +287,66 @@ class Player:
 
 @dataclass(frozen=True)
 class Follower:
-    position: Vec
-    radius: float  # units
-    max_speed: float  # units/s
-    reach_distance: float  # units, centre to centre
-    controller: str | None
-    offset: Vec | None = None  # units: formation slot relative to the player (v1.1)
-    follow_distance: float | None = None  # units, centre to its target; None: reach (v1.4)
+    """One follower: a dynamic disc driven by its controller's velocity command."""
+
+    position: Vec = field(
+        metadata=spec(
+            POINT,
+            "units",
+            "the start; the disc of `radius` lies inside the world and does not overlap any "
+            "wall, any obstacle at the obstacle's start, the player or another follower "
+            "(centre distance < the radii added)",
+        )
+    )
+    radius: float = field(default=0.5, metadata=spec(POSITIVE, "units", "its disc"))
+    max_speed: float = field(
+        default=5.0,
+        metadata=spec(
+            POSITIVE, "units/s", "the command is clipped to it; enters the substep limit"
+        ),
+    )
+    reach_distance: float = field(
+        default=1.5,
+        metadata=spec(
+            POSITIVE,
+            "units",
+            "reached when the centre distance to its target is <= this; since v1.4 "
+            "`reach_distance` + |`offset`| is more than the follower's and the player's "
+            "radii added (the player's body keeps the centres that far apart)",
+        ),
+    )
+    controller: str | None = field(
+        default=None,
+        metadata=spec(
+            TEXT,
+            "",
+            "a registered controller name: {controller_names} (`pathfollow list` shows "
+            "them); a command-line `--controller` overrides it",
+            absent="none: follower 0's, else `{default_controller}`",
+        ),
+    )
+    offset: Vec | None = field(
+        default=None,
+        metadata=spec(
+            PAIR,
+            "units",
+            "only in `[[followers]]`: any finite `[dx, dy]`; the target is the player's "
+            "centre + `offset` (a formation slot)",
+            since="v1.1",
+            absent="none: the player's centre",
+        ),
+    )
+    follow_distance: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE,
+            "units",
+            "in follow mode, the centre distance to its target at which the follower "
+            "holds; `follow_distance` + |`offset`| at least the two radii added",
+            since="v1.4",
+            absent="`reach_distance`",
+        ),
+    )
 
     @property
     def keep_distance(self) -> float:
@@ -175,38 +366,101 @@ class Follower:
         return max(self.reach_distance, self.follow_distance + FOLLOW_RANGE_SLACK)
 
 
+WEIGHT = "weight"  # the unit of a flock rule's weight: a multiplier of its steering force
+
+
+def _weight(default: float, meaning: str) -> Any:
+    """A flock rule weight: a number >= 0."""
+    return field(default=default, metadata=spec(NON_NEGATIVE, WEIGHT, meaning))
+
+
 @dataclass(frozen=True)
 class FlockParams:
     """Paper Table 1 and section 3 (Harsadi et al. 2021)."""
 
-    count: int = 70
-    speed: float = 3.0  # units/s
-    max_speed: float = 5.0  # units/s
-    separation: float = 6.0
-    alignment: float = 2.0
-    cohesion: float = 5.0
-    avoidance: float = 2.0
-    goal: float = 1.0
-    swarm_radius: float = 15.0  # units
-    bounds: Vec = (35.0, 35.0)  # units
+    count: int = field(
+        default=70,
+        metadata=spec(Integer(0, MAX_BOIDS, "MAX_BOIDS"), "boids", "how many boids fly"),
+    )
+    speed: float = field(
+        default=3.0,
+        metadata=spec(NON_NEGATIVE, "units/s", "cruise (minimum) speed; at most `max_speed`"),
+    )
+    max_speed: float = field(default=5.0, metadata=spec(POSITIVE, "units/s", "speed cap"))
+    separation: float = _weight(6.0, "separation from neighbours")
+    alignment: float = _weight(2.0, "alignment with neighbours")
+    cohesion: float = _weight(5.0, "cohesion toward neighbours")
+    avoidance: float = _weight(2.0, "obstacle (wall and moving obstacle) repulsion")
+    goal: float = _weight(1.0, "attraction toward the player")
+    swarm_radius: float = field(
+        default=15.0,
+        metadata=spec(
+            POSITIVE, "units", "boids farther than this from the anchor are steered back"
+        ),
+    )
+    bounds: Vec = field(
+        default=(35.0, 35.0),
+        metadata=spec(
+            POSITIVE_PAIR,
+            "units",
+            "a rectangle of this size centred on the world's centre, clipped to the world; "
+            "boids outside are steered back",
+        ),
+    )
     # Where the paper is silent (documented in flock.py):
-    neighbour_radius: float = 3.0  # units: cohesion and alignment act within this
-    separation_radius: float = 1.0  # units: separation acts within this
-    spawn_radius: float = 2.0  # units: boids start in a disc this wide around the follower
-    anchor: str = "follower"  # what the swarm radius is measured from: follower|player|spawn
-    avoid_range: float = 2.0  # units: obstacle repulsion starts this close
-    max_force: float = 10.0  # units/s^2: cap on each rule's steering force
-    containment: float = 10.0  # weight that steers boids back inside radius and bounds
-    max_neighbours: int = 12  # count: neighbours a boid heeds at most (topological)
+    neighbour_radius: float = field(
+        default=3.0, metadata=spec(POSITIVE, "units", "cohesion and alignment act within it")
+    )
+    separation_radius: float = field(
+        default=1.0, metadata=spec(POSITIVE, "units", "separation acts within it")
+    )
+    spawn_radius: float = field(
+        default=2.0,
+        metadata=spec(
+            POSITIVE,
+            "units",
+            "boids start in a disc this wide around follower 0, outside walls and obstacles",
+        ),
+    )
+    anchor: str = field(
+        default="follower",
+        metadata=spec(
+            Choice(ANCHORS),
+            "",
+            'what `swarm_radius` is measured from: `"follower"` (follower 0\'s current '
+            'position), `"player"` (the player\'s current position), `"spawn"` (follower '
+            "0's start)",
+        ),
+    )
+    avoid_range: float = field(
+        default=2.0, metadata=spec(POSITIVE, "units", "obstacle repulsion starts this close")
+    )
+    max_force: float = field(
+        default=10.0, metadata=spec(POSITIVE, "units/s^2", "cap on each rule's steering force")
+    )
+    containment: float = _weight(10.0, "the steering back inside `swarm_radius` and `bounds`")
+    max_neighbours: int = field(
+        default=12,
+        metadata=spec(
+            Integer(1, MAX_BOIDS, "MAX_BOIDS"),
+            "boids",
+            "neighbours a boid heeds at most (the nearest: topological)",
+        ),
+    )
 
 
 @dataclass(frozen=True)
 class PotentialParams:
     """Paper section 3.1: field of radius 30 around the player, rings 5 wide."""
 
-    k_attract: float = 1.0  # 1/s: F_att = k1 * rho
-    radius: float = 30.0  # units
-    range: float = 5.0  # units
+    k_attract: float = field(default=1.0, metadata=spec(POSITIVE, "1/s", "k1 of F_att = k1 * rho"))
+    radius: float = field(
+        default=30.0, metadata=spec(POSITIVE, "units", "the field's radius around the player")
+    )
+    range: float = field(
+        default=5.0,
+        metadata=spec(POSITIVE, "units", "the width of each area (ring); at most `radius`"),
+    )
 
 
 @dataclass(frozen=True)
@@ -214,14 +468,69 @@ class Expect:
     """Format v1.2 `[expect]`: what a regression test of this scenario checks
     (pathfollow.testing.checks, the pytest plugin). Empty tuples mean the scenario's own."""
 
-    controllers: tuple[str, ...] = ()  # () -> the scenario's controller, else the default
-    seeds: tuple[int, ...] = ()  # () -> (scenario.seed,)
-    reached: bool = True
-    max_time: float | None = None  # s of simulated time to reach the player
-    max_penetration: float = 0.1  # units
-    no_tunnelling: bool = True
-    min_follow_in_range: float | None = None  # share of the follow phase in range (v1.4)
-    max_heading_reversals_per_min: float | None = None  # while moving (v1.4)
+    controllers: tuple[str, ...] = field(
+        default=(),
+        metadata=spec(
+            Names(),
+            "",
+            "each a registered controller name; each runs the whole squad",
+            absent="the scenario's controller (follower 0's `controller`, else "
+            "`{default_controller}`)",
+        ),
+    )
+    seeds: tuple[int, ...] = field(
+        default=(),
+        metadata=spec(Seeds(), "", "the episode seeds to run", absent="`[scenario.seed]`"),
+    )
+    reached: bool = field(
+        default=True,
+        metadata=spec(BOOL, "", "true: must reach within `time_limit`; false: must not reach"),
+    )
+    max_time: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE,
+            "s",
+            "`time_to_target` <= `max_time` (simulated time to reach the player); needs "
+            "`reached = true`; may exceed `time_limit`",
+        ),
+    )
+    max_penetration: float = field(
+        default=0.1,
+        metadata=spec(
+            NON_NEGATIVE,
+            "units",
+            "deepest overlap with any wall, obstacle or the boundary <= this",
+        ),
+    )
+    no_tunnelling: bool = field(
+        default=True,
+        metadata=spec(
+            BOOL,
+            "",
+            "true: no step in which a follower centre crossed a wall or ended inside a "
+            "wall or obstacle",
+        ),
+    )
+    min_follow_in_range: float | None = field(
+        default=None,
+        metadata=spec(
+            Number(low=0.0, high=1.0),
+            "share",
+            "`follow_in_range` >= this: the share of the follow phase in range (a "
+            "follow-mode episode; unreached fails)",
+            since="v1.4",
+        ),
+    )
+    max_heading_reversals_per_min: float | None = field(
+        default=None,
+        metadata=spec(
+            NON_NEGATIVE,
+            "1/min",
+            "`heading_reversals_per_min` <= this (while moving)",
+            since="v1.4",
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -229,11 +538,43 @@ class Vary:
     """Format v1.3 `[vary]`: what each episode draws from its seed (model/vary.py).
     Zero radii, unit factors and a zero delay range draw nothing."""
 
-    follower_start: float = 0.0  # units: each follower starts uniformly in this disc
-    player_start: float = 0.0  # units: the player starts uniformly in this disc
-    obstacle_phase: bool = False  # each obstacle starts at a uniform offset along its path
-    obstacle_speed: Vec = (1.0, 1.0)  # factor range applied to each obstacle's speed
-    player_delay: Vec = (0.0, 0.0)  # s: range of the wait before the player walks
+    follower_start: float = field(
+        default=0.0,
+        metadata=spec(
+            NON_NEGATIVE,
+            "units",
+            "each follower starts uniformly in a disc of this radius around its `position`",
+        ),
+    )
+    player_start: float = field(
+        default=0.0,
+        metadata=spec(
+            NON_NEGATIVE,
+            "units",
+            "the player starts uniformly in a disc of this radius around its `position` "
+            "(its path's waypoints stay)",
+        ),
+    )
+    obstacle_phase: bool = field(
+        default=False,
+        metadata=spec(
+            BOOL,
+            "",
+            "true: each obstacle starts at a uniform `start_offset` over one cycle of its motion",
+        ),
+    )
+    obstacle_speed: Vec = field(
+        default=(1.0, 1.0),
+        metadata=spec(
+            Span(low_open=True),
+            "factor",
+            "each obstacle's `speed` is multiplied by a uniform factor in the range",
+        ),
+    )
+    player_delay: Vec = field(
+        default=(0.0, 0.0),
+        metadata=spec(Span(), "s", "added to `player.delay`, uniform in the range"),
+    )
 
     @property
     def draws_anything(self) -> bool:
@@ -242,22 +583,59 @@ class Vary:
 
 @dataclass(frozen=True)
 class Scenario:
-    name: str
-    size: Vec  # units: W, H
-    player: Player
+    """A whole validated scenario: the world, its agents and what runs them."""
+
+    name: str = field(metadata=spec(TEXT, "", "any string; the `scenario` field of results"))
+    size: Vec = field(
+        metadata=spec(
+            Pair(
+                "positive pair", positive=True, max_side=MAX_WORLD_SIZE, max_name="MAX_WORLD_SIZE"
+            ),
+            "units",
+            "`[W, H]`: the world is the rectangle [0, W] x [0, H]",
+        )
+    )
+    player: Player  # the [player] table
     followers: tuple[Follower, ...]  # at least one; `[follower]` is the squad of one
-    description: str = ""
-    dt: float = DEFAULT_DT  # s
-    time_limit: float = 60.0  # s
-    seed: int = 0
-    flock: FlockParams = field(default_factory=FlockParams)
-    potential: PotentialParams = field(default_factory=PotentialParams)
-    walls: tuple[Wall, ...] = ()
-    obstacles: tuple[Obstacle, ...] = ()
+    description: str = field(default="", metadata=spec(TEXT, "", "any string"))
+    dt: float = field(
+        default=DEFAULT_DT,
+        metadata=spec(
+            Number(low=0.0, low_open=True, high=MAX_DT, high_name="MAX_DT"),
+            "s",
+            "the physics step (`DEFAULT_DT` when absent); each step is split into the "
+            "substeps the world needs",
+        ),
+    )
+    time_limit: float = field(
+        default=60.0,
+        metadata=spec(
+            POSITIVE,
+            "s",
+            "an episode runs at most ceil(`time_limit` / `dt`) steps; `time_limit` / `dt` "
+            f"<= `MAX_STEPS` ({MAX_STEPS:g})",
+        ),
+    )
+    seed: int = field(
+        default=0, metadata=spec(Integer(0, MAX_SEED), "", "the default episode seed")
+    )
+    flock: FlockParams = field(default_factory=FlockParams)  # the [flock] table
+    potential: PotentialParams = field(default_factory=PotentialParams)  # [potential]
+    walls: tuple[Wall, ...] = ()  # [[walls]]
+    obstacles: tuple[Obstacle, ...] = ()  # [[obstacles]]
     source: str = "<memory>"  # the file it came from, for messages
-    expect: Expect | None = None  # v1.2 regression expectations
-    vary: Vary | None = None  # v1.3 per-episode draws
-    mode: str = "reach"  # v1.4: "reach" ends at the first reach, "follow" runs on
+    expect: Expect | None = None  # v1.2 regression expectations: [expect]
+    vary: Vary | None = None  # v1.3 per-episode draws: [vary]
+    mode: str = field(
+        default="reach",
+        metadata=spec(
+            Choice(MODES),
+            "",
+            '`"reach"`: the episode ends when every follower is within reach of its '
+            'target; `"follow"`: it runs to `time_limit` (see "Follow mode" below)',
+            since="v1.4",
+        ),
+    )
 
     def __post_init__(self) -> None:
         if not self.followers:
