@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import reprlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from typing import Any
 
 from pathfollow.base.errors import InputError as InputError
@@ -73,43 +73,6 @@ class Reader:
             if name not in raw:
                 self.fail(f"{key}.{name}" if key else name, "required key is missing")
         return raw
-
-    def number(
-        self,
-        table: Mapping[str, Any],
-        name: str,
-        key: str,
-        default: float | None = None,
-        *,
-        low: float | None = None,
-        low_open: bool = False,
-        high: float | None = None,
-    ) -> float | None:
-        """`table[name]` as by `number_value`; `default` when absent."""
-        if name not in table:
-            return default
-        return self.number_value(
-            table[name], f"{key}.{name}", low=low, low_open=low_open, high=high
-        )
-
-    def integer(
-        self, table: Mapping[str, Any], name: str, key: str, default: int, *, low: int, high: int
-    ) -> int | None:
-        if name not in table:
-            return default
-        return self.integer_value(table[name], f"{key}.{name}", low=low, high=high)
-
-    def boolean(self, table: Mapping[str, Any], name: str, key: str, default: bool) -> bool | None:
-        if name not in table:
-            return default
-        return self.boolean_value(table[name], f"{key}.{name}")
-
-    def string(
-        self, table: Mapping[str, Any], name: str, key: str, default: str | None
-    ) -> str | None:
-        if name not in table:
-            return default
-        return self.string_value(table[name], f"{key}.{name}")
 
     def number_value(
         self,
