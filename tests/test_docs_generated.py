@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from pathfollow.model.schema import TABLES
+
 ROOT = Path(__file__).resolve().parent.parent
 TOOL = ROOT / "tools" / "docs_generate.py"
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -46,7 +48,31 @@ def test_every_generated_region_is_current() -> None:
 def test_the_docs_use_every_generator() -> None:
     text = "".join(p.read_text(encoding="utf-8") for p in PAGES)
     kinds = set(re.findall(r"<!-- generated: (\S+)", text))
-    assert kinds == {"synopsis", "output", "line", "json-fields", "plugin-items"}, kinds
+    assert kinds == {"synopsis", "output", "line", "json-fields", "plugin-items", "format-keys"}
+
+
+def test_format_md_shows_every_table_of_the_format_once() -> None:
+    text = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")
+    shown = re.findall(r"<!-- generated: format-keys (\S+) -->", text)
+    assert sorted(shown) == sorted(TABLES), shown
+
+
+def test_a_key_table_that_drifts_from_its_declaration_is_stale(tmp_path: Path) -> None:
+    page = tmp_path / "page.md"
+    fresh = (
+        "<!-- generated: format-keys obstacles[i].circle -->\n"
+        "| key | type | default | unit | limits | meaning |\n"
+        "| --- | --- | --- | --- | --- | --- |\n"
+        "| `radius` | number | required | units | > 0 | the disc's radius |\n"
+        "<!-- end generated -->\n"
+    )
+    page.write_text(fresh, encoding="utf-8")
+    assert tool("--check", page).returncode == 0, tool("--check", page).stderr
+    page.write_text(fresh.replace("> 0 |", ">= 0 |"), encoding="utf-8")
+    stale = tool("--check", page)
+    assert (
+        stale.returncode == 1 and "stale region `format-keys obstacles[i].circle`" in stale.stderr
+    )
 
 
 PAGE = """# a page

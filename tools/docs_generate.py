@@ -25,6 +25,9 @@ KIND says what produces the text in between:
 - `json-fields`: inline, the fields of `pathfollow run --json`, in order, in backticks.
 - `plugin-items`: inline, how many test items the pytest plugin collects from the
   bundled scenarios (what `make test` runs through it).
+- `format-keys TABLE`: the table of one TOML table's keys (`scenario`, `followers[i]`,
+  `walls[i].box`, ...: the paths of `pathfollow.model.schema.TABLES`), each with its
+  type, default, unit, limits and meaning, from the dataclass field that declares it.
 
 A page's commands run in order in one fresh working directory, with `pathfollow` the
 one installed beside this interpreter and SDL's dummy drivers. A page may put files
@@ -44,6 +47,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import difflib
+import fractions
 import os
 import re
 import shlex
@@ -53,6 +57,10 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pathfollow.model.schema import Key
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -316,6 +324,73 @@ def plugin_items() -> str:
     return match.group(1)
 
 
+# ----------------------------------------------------------------------------- format keys
+
+
+def _number_text(x: float) -> str:
+    """A default number as a file writes it (`0.5`, `60.0`), a float that is a small
+    fraction as `1/60 (0.016666666666666666)`."""
+    if isinstance(x, int):
+        return str(x)
+    fraction = fractions.Fraction(x).limit_denominator(1000)
+    if len(repr(x)) > 8 and float(fraction) == x and fraction.denominator > 1:
+        return f"{fraction} ({x!r})"
+    return repr(x)
+
+
+def _value_text(value: Any) -> str:
+    """A default as a file would write it: numbers and booleans bare, the rest as code."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return _number_text(value)
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    if isinstance(value, tuple):
+        return "`[" + ", ".join(repr(v) for v in value) + "]`"
+    raise DocError(f"format-keys: cannot show the default {value!r}")
+
+
+def _key_row(key: Key) -> list[str]:
+    """The cells of one key: key, type, default, unit, limits, meaning."""
+    from pathfollow.model.schema import shown
+
+    spec = key.spec
+    if key.shape:
+        default = ""
+    elif key.required:
+        default = "required"
+    elif spec.absent:
+        default = shown(spec.absent)
+    elif key.default is None:
+        default = "none"
+    else:
+        default = _value_text(key.default)
+    meaning = shown(spec.meaning)
+    if spec.since:
+        meaning = f"({spec.since}) {meaning}"
+    return [
+        f"`{key.name}`",
+        spec.kind.shown_type(),
+        default,
+        spec.unit,
+        spec.kind.limits(),
+        meaning,
+    ]
+
+
+def format_keys(args: list[str]) -> str:
+    """The key table of one TOML table of the scenario format (pathfollow.model.schema)."""
+    from pathfollow.model.schema import TABLES
+
+    if len(args) != 1 or args[0] not in TABLES:
+        raise DocError(f"format-keys: name one table of {', '.join(TABLES)}, got {args}")
+    rows = [["key", "type", "default", "unit", "limits", "meaning"], ["---"] * 6]
+    rows += [_key_row(key) for key in TABLES[args[0]].keys]
+    cells = (" | ".join(cell.replace("|", "\\|") for cell in row) for row in rows)
+    return "\n" + "\n".join(f"| {line} |" for line in cells) + "\n"
+
+
 # ----------------------------------------------------------------------------- pages
 
 
@@ -370,6 +445,7 @@ def generate(page: Page, kind: str, args: list[str], body: str) -> str:
         "line": lambda: line(page, args),
         "json-fields": json_fields,
         "plugin-items": plugin_items,
+        "format-keys": lambda: format_keys(args),
     }
     if kind not in makers:
         raise DocError(f"unknown generator {kind!r} (known: {', '.join(makers)})")

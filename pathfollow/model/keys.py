@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Any
 
 from pathfollow.base.geometry import Vec
@@ -26,19 +25,15 @@ SPEC = "pathfollow.key"  # the metadata entry that makes a dataclass field a fil
 MAX_SEED = 2**63 - 1  # the largest seed a file may give (a 64-bit signed integer)
 
 
-def number_text(x: float) -> str:
-    """A limit or default as the docs show it: `1e+05` as 100000, 2^63 - 1 spelt so,
-    a float that is a small fraction as `1/60 (0.016666666666666666)`."""
+def limit_text(x: float) -> str:
+    """A limit as the docs show it: `0`, `0.1`, `100000`, 2^63 - 1 spelt so."""
     if isinstance(x, int):
         return "2^63 - 1" if x == MAX_SEED else str(x)
-    fraction = Fraction(x).limit_denominator(1000)
-    if len(repr(x)) > 8 and float(fraction) == x and fraction.denominator > 1:
-        return f"{fraction} ({x!r})"
-    return f"{x:g}" if x == int(x) and abs(x) >= 1e3 else repr(x)
+    return f"{x:g}" if abs(x) < 1e15 else repr(x)
 
 
 def _bound(x: float, name: str) -> str:
-    return f"`{name}` ({number_text(x)})" if name else number_text(x)
+    return f"`{name}` ({limit_text(x)})" if name else limit_text(x)
 
 
 class Kind:
@@ -75,7 +70,7 @@ class Number(Kind):
     def limits(self) -> str:
         parts = []
         if self.low is not None:
-            parts.append(f"{'>' if self.low_open else '>='} {number_text(self.low)}")
+            parts.append(f"{'>' if self.low_open else '>='} {limit_text(self.low)}")
         if self.high is not None:
             parts.append(f"<= {_bound(self.high, self.high_name)}")
         return " and ".join(parts) or "any finite number"
@@ -153,10 +148,10 @@ class Pair(Kind):
         return pair
 
     def limits(self) -> str:
-        parts = ["each > 0"] if self.positive else []
+        parts = ["> 0"] if self.positive else []
         if self.max_side is not None:
-            parts.append(f"each <= {_bound(self.max_side, self.max_name)}")
-        return " and ".join(parts)
+            parts.append(f"<= {_bound(self.max_side, self.max_name)}")
+        return f"each {' and '.join(parts)}" if parts else ""
 
 
 @dataclass(frozen=True)
@@ -234,7 +229,7 @@ class Seeds(Kind):
         return tuple(value)
 
     def limits(self) -> str:
-        return f"non-empty, distinct, each >= 0 and <= {number_text(MAX_SEED)}"
+        return f"non-empty, distinct, each >= 0 and <= {limit_text(MAX_SEED)}"
 
 
 @dataclass(frozen=True)

@@ -228,7 +228,7 @@ class Player:
             POINT,
             "units",
             "the start; the disc of `radius` lies inside the world and does not overlap any "
-            "wall, nor any obstacle at the obstacle's start",
+            "wall, nor any obstacle where it starts (its place at t = 0)",
         )
     )
     radius: float = field(
@@ -294,8 +294,8 @@ class Follower:
             POINT,
             "units",
             "the start; the disc of `radius` lies inside the world and does not overlap any "
-            "wall, any obstacle at the obstacle's start, the player or another follower "
-            "(centre distance < the radii added)",
+            "wall, any obstacle where it starts (its place at t = 0), the player or another "
+            "follower",
         )
     )
     radius: float = field(default=0.5, metadata=spec(POSITIVE, "units", "its disc"))
@@ -322,7 +322,7 @@ class Follower:
             "",
             "a registered controller name: {controller_names} (`pathfollow list` shows "
             "them); a command-line `--controller` overrides it",
-            absent="none: follower 0's, else `{default_controller}`",
+            absent="none: follower 0's in a squad, else `{default_controller}`",
         ),
     )
     offset: Vec | None = field(
@@ -613,7 +613,7 @@ class Scenario:
             POSITIVE,
             "s",
             "an episode runs at most ceil(`time_limit` / `dt`) steps; `time_limit` / `dt` "
-            f"<= `MAX_STEPS` ({MAX_STEPS:g})",
+            f"<= `MAX_STEPS` ({MAX_STEPS:,} steps)",
         ),
     )
     seed: int = field(
