@@ -53,6 +53,7 @@ class Key:
 
     @property
     def required(self) -> bool:
+        """The file must give this key: it has no default and is not a shape key."""
         return self.default is MISSING and not self.shape
 
 
@@ -210,6 +211,7 @@ class Values:
 
     @property
     def ok(self) -> bool:
+        """Every key read to a value (its own or its default)."""
         return not self.refused
 
 
