@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import reprlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from typing import Any
 
 from pathfollow.base.errors import InputError as InputError
@@ -74,24 +74,6 @@ class Reader:
                 self.fail(f"{key}.{name}" if key else name, "required key is missing")
         return raw
 
-    def number(
-        self,
-        table: Mapping[str, Any],
-        name: str,
-        key: str,
-        default: float | None = None,
-        *,
-        low: float | None = None,
-        low_open: bool = False,
-        high: float | None = None,
-    ) -> float | None:
-        """A finite number in [low, high] (or (low, high] with `low_open`)."""
-        if name not in table:
-            return default
-        return self.number_value(
-            table[name], f"{key}.{name}", low=low, low_open=low_open, high=high
-        )
-
     def number_value(
         self,
         value: Any,
@@ -101,6 +83,7 @@ class Reader:
         low_open: bool = False,
         high: float | None = None,
     ) -> float | None:
+        """A finite number in [low, high] (or (low, high] with `low_open`)."""
         if not is_number(value):
             self.fail(key, f"expected a number, got {show(value)}")
             return None
@@ -117,38 +100,25 @@ class Reader:
             return None
         return x
 
-    def integer(
-        self, table: Mapping[str, Any], name: str, key: str, default: int, *, low: int, high: int
-    ) -> int | None:
-        if name not in table:
-            return default
-        value = table[name]
-        where = f"{key}.{name}"
+    def integer_value(self, value: Any, key: str, *, low: int, high: int) -> int | None:
+        """A TOML integer (not a bool) in [low, high]."""
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(where, f"expected an integer, got {show(value)}")
+            self.fail(key, f"expected an integer, got {show(value)}")
             return None
         if not low <= value <= high:
-            self.fail(where, f"expected an integer in [{low}, {high}], got {show(value)}")
+            self.fail(key, f"expected an integer in [{low}, {high}], got {show(value)}")
             return None
         return value
 
-    def boolean(self, table: Mapping[str, Any], name: str, key: str, default: bool) -> bool | None:
-        if name not in table:
-            return default
-        value = table[name]
+    def boolean_value(self, value: Any, key: str) -> bool | None:
         if not isinstance(value, bool):
-            self.fail(f"{key}.{name}", f"expected true or false, got {show(value)}")
+            self.fail(key, f"expected true or false, got {show(value)}")
             return None
         return value
 
-    def string(
-        self, table: Mapping[str, Any], name: str, key: str, default: str | None
-    ) -> str | None:
-        if name not in table:
-            return default
-        value = table[name]
+    def string_value(self, value: Any, key: str) -> str | None:
         if not isinstance(value, str):
-            self.fail(f"{key}.{name}", f"expected a string, got {show(value)}")
+            self.fail(key, f"expected a string, got {show(value)}")
             return None
         return value
 
