@@ -1,4 +1,4 @@
-"""The compiled grid A* (issue 17): the same paths as the earlier search, the benchmark's
+"""The compiled grid A*: the same paths as the earlier search, the benchmark's
 lengths from the batch solver, and the `astar_speed` row. No wall-clock assertions.
 
 The earlier search is kept here, in plain Python, as the reference: a `heapq` of

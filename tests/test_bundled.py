@@ -11,8 +11,8 @@ from pathfollow.sim.pinch import pinch_points
 
 def test_no_pinch_points(bundled_path: Path) -> None:
     """Every gap a moving obstacle leaves to a wall, the boundary or another obstacle's
-    sweep is wider than the follower, so it can never be crushed (issue 3 asks that the
-    follower never be pinched; the scenarios make it possible)."""
+    sweep is wider than the follower, so it can never be crushed (a follower is never to be
+    pinched; the scenarios make it possible)."""
     assert pinch_points(load_scenario(bundled_path)) == []
 
 

@@ -1,4 +1,4 @@
-"""`pathfollow/Follow-v0` (issue 16): Gymnasium's own checks, determinism by rollout, and
+"""`pathfollow/Follow-v0`: Gymnasium's own checks, determinism by rollout, and
 `ExpertPolicy` reproducing `pathfollow run` step for step."""
 
 from __future__ import annotations

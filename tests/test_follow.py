@@ -1,4 +1,4 @@
-"""Follow mode (issue 15): the player is a body, followers arrive and keep station, and
+"""Follow mode: the player is a body, followers arrive and keep station, and
 the follow metrics say so. The bounds are checked from the trace positions alone
 (`trace_measures`), not from the project's own numbers."""
 

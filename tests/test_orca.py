@@ -1,4 +1,4 @@
-"""`astar-orca` (issue 9): A* with RVO2's ORCA through pyrvo."""
+"""`astar-orca`: A* with RVO2's ORCA through pyrvo."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""`pf` where the way is not what the static walls say (issue 14, item 6): a door a
+"""`pf` where the way is not what the static walls say: a door a
 slow gate keeps shut is not the way (the live field), a follower pressed against a
 wall end is not held there (the home step), and boxes are avoided by the discs that
 cover them, not by their bounding circle."""

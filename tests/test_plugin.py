@@ -1,4 +1,4 @@
-"""The pytest plugin and pathfollow.testing.checks (issue 8), tested with pytest's pytester."""
+"""The pytest plugin and pathfollow.testing.checks, tested with pytest's pytester."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Reliability (issue 7): stress on random worlds, bounded memory, interrupt and resume."""
+"""Reliability: stress on random worlds, bounded memory, interrupt and resume."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Short commands start fast (issue 17): what each imports, and the pure-Python search.
+"""Short commands start fast: what each imports, and the pure-Python search.
 
 No wall-clock assertions: start-up time is measured by
 pathfollow.experiments.bench.startup. What is tested is why it is short, which can

@@ -15,7 +15,7 @@ from pathfollow.testing.checks import centre_hits, overlap
 
 from helpers import scenario_from
 
-PENETRATION_BOUND = 0.1  # units (issue 2: contact depth in normal motion)
+PENETRATION_BOUND = 0.1  # units: contact depth in normal motion
 
 
 def test_bundled_scenario_collisions(bundled_path: Path) -> None:

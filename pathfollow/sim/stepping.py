@@ -137,5 +137,11 @@ class Stepper:
         self.steps += 1
         motion.end_step(samples, player_next)
 
+    def bare_substep(self) -> None:
+        """One substep of the physics alone: no commands, no scripts, no bookkeeping
+        (the bench's measure of pymunk's own cost; it moves the world, so a world
+        stepped this way is for timing only)."""
+        self._physics_step(self.h)
+
     def _physics_step(self, h: float) -> None:
         self._space.step(h)  # the only call of space.step in the project

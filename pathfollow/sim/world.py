@@ -156,6 +156,10 @@ class World:
         (units/s); other followers of a squad hold still. See `step_squad`."""
         self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
 
+    def bare_substep(self) -> None:
+        """One substep of pymunk alone (`Stepper.bare_substep`): for timing only."""
+        self._stepper.bare_substep()
+
     def step_squad(self, commands: Any) -> None:
         """Advance by one dt with follower i commanded to velocity commands[i] (units/s).
 

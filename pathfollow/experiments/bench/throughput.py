@@ -54,7 +54,7 @@ def step_rows(boids: Sequence[int]) -> list[dict[str, Any]]:
         world = World(scenario)
         t0 = time.perf_counter()
         for _ in range(BARE_STEPS):
-            world.space.step(world.h)  # the bare physics, for the ratio only
+            world.bare_substep()  # the bare physics, for the ratio only
         bare_per_dt = (time.perf_counter() - t0) / BARE_STEPS * world.substeps
         per_step = result.wall_s / result.steps
         rows.append(
