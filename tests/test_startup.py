@@ -183,3 +183,12 @@ def test_startup_markdown_marks_targets() -> None:
     text = startup_markdown(rows)
     assert "| `pathfollow list` | 0.080 | `python -c pass` | 0.040 | 2.00x | 3.0x | yes |" in text
     assert "| 1.80x | - | - |" in text
+
+
+def test_the_compiled_search_is_the_python_search_compiled() -> None:
+    """One definition: navgrid's kernels are octile_search's own code objects."""
+    from pathfollow.nav import navgrid
+
+    for name in ("octile", "moves_of", "before", "search", "trace", "path_length"):
+        kernel = navgrid._compiled[name]
+        assert kernel.py_func.__code__ is getattr(octile_search, name).__code__, name

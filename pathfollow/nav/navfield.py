@@ -10,7 +10,10 @@ walls (docs/pf.md). The static field holds the walls only; `restrict` lets a con
 search a copy with some cells blocked, such as the current footprints of the moving
 obstacles (`pf`'s live field: a door a gate has shut is no longer the way).
 
-The search is one numba-compiled function over flat arrays and a binary heap.
+The field is the grid search of `pathfollow.nav.octile_search` (compiled by
+`pathfollow.nav.navgrid`) run from the goal with no goal of its own: Dijkstra's
+algorithm, its g, in units, the cost-to-go of every cell. Moves are symmetric between
+free cells, so the cost from the goal is the cost to it.
 """
 
 from __future__ import annotations
@@ -24,7 +27,16 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.nav.navgrid import MOVES, SQRT2, Grid, move_from, static_grid
+from pathfollow.nav.navgrid import (
+    MOVES,
+    STEP,
+    Grid,
+    moves_of,
+    new_buffers,
+    new_moves,
+    search,
+    static_grid,
+)
 
 DEFAULT_CELL = 0.5  # units
 REPAIR_SHARE = 0.25  # of the cells: a change that disturbs more is searched afresh (a repair
@@ -33,85 +45,55 @@ WINDOW = 8  # cells: half-width of the first window `nearest_free` searches
 
 
 @numba.njit(cache=True)
-def _dijkstra(free: np.ndarray, nx: int, ny: int, goals: np.ndarray, cell: float) -> np.ndarray:
-    """Cost-to-go (units) of every cell to the nearest of `goals` over the free cells:
-    8-connected, no corner cutting (the moves of navgrid.move, written out here so that
-    a cell's coordinates are divided out once per expansion, not once per move), inf
-    where unreachable."""
-    n = nx * ny
-    dist = np.full(n, np.inf)
-    heap = [(0.0, goals[0])]
-    for g in goals:
-        dist[g] = 0.0
-        heapq.heappush(heap, (0.0, g))
-    while heap:
-        d, u = heapq.heappop(heap)
-        if d > dist[u]:
-            continue
-        ux, uy = u % nx, u // nx
-        for k in range(8):  # navgrid.move_from, written out: this is the hot loop
-            dx, dy = MOVES[k, 0], MOVES[k, 1]
-            vx, vy = ux + dx, uy + dy
-            if vx < 0 or vx >= nx or vy < 0 or vy >= ny:
-                continue
-            v = vy * nx + vx
-            if not free[v]:
-                continue
-            step = 1.0
-            if dx != 0 and dy != 0:
-                if not free[uy * nx + vx] or not free[vy * nx + ux]:
-                    continue
-                step = SQRT2
-            nd = d + step * cell
-            if nd < dist[v]:
-                dist[v] = nd
-                heapq.heappush(heap, (nd, v))
+def _dijkstra(
+    free: np.ndarray, nx: int, ny: int, goal: int, cell: float, moves: np.ndarray
+) -> np.ndarray:
+    """Cost-to-go (units) of every cell to `goal` over the free cells: 8-connected, no
+    corner cutting, each move `STEP * cell`; inf where unreachable. `moves` is the
+    grid's move cache (`search`), filled in for every cell reached."""
+    buffers = new_buffers(nx * ny)
+    dist = buffers[0]  # g: the search writes only the cells it reaches
+    dist[:] = np.inf
+    search(free, nx, ny, moves, buffers, goal, -1, 2, cell, -1)
     return dist
 
 
 @numba.njit(cache=True)
-def _downhill(dist: np.ndarray, free: np.ndarray, nx: int, ny: int) -> np.ndarray:
-    """For each cell, its lowest-cost legal neighbour, the first in MOVES order among
-    equals (itself at the goal, at a dead end or where the goal is unreachable);
-    `_down_one` of every cell, written out over rows and columns."""
-    n = nx * ny
-    nxt = np.arange(n)
-    for uy in range(ny):
-        for ux in range(nx):
-            u = uy * nx + ux
-            best_d = dist[u]
-            if not np.isfinite(best_d):
-                continue
-            for k in range(8):  # navgrid.move_from, written out: this is the hot loop
-                dx, dy = MOVES[k, 0], MOVES[k, 1]
-                vx, vy = ux + dx, uy + dy
-                if vx < 0 or vx >= nx or vy < 0 or vy >= ny:
-                    continue
-                v = vy * nx + vx
-                if not free[v]:
-                    continue
-                if dx != 0 and dy != 0 and (not free[uy * nx + vx] or not free[vy * nx + ux]):
-                    continue
-                if dist[v] < best_d:
-                    best_d = dist[v]
-                    nxt[u] = v
-    return nxt
+def _forget_moves(moves: np.ndarray, changed: np.ndarray, nx: int, ny: int) -> None:
+    """Mark unknown the cached moves of every cell at or next to a `changed` cell: a
+    cell's moves depend on its 3 x 3 neighbourhood only."""
+    for c in changed:
+        cx, cy = c % nx, c // nx
+        for y in range(max(cy - 1, 0), min(cy + 2, ny)):
+            for x in range(max(cx - 1, 0), min(cx + 2, nx)):
+                moves[y * nx + x] = -1
 
 
 @numba.njit(cache=True)
-def _down_one(dist: np.ndarray, free: np.ndarray, nx: int, ny: int, u: int) -> int:
-    """Cell u's lowest-cost legal neighbour, the first in MOVES order among equals; u
-    itself at the goal, at a dead end or where the goal is unreachable."""
+def _downhill(dist: np.ndarray, moves: np.ndarray, nx: int) -> np.ndarray:
+    """`_down_one` of every cell, each with its moves from the search's cache (a cell
+    the search did not reach has an infinite cost and no downhill step)."""
+    nxt = np.empty(dist.shape[0], dtype=np.int64)
+    for u in range(dist.shape[0]):
+        nxt[u] = _down_one(dist, nx, u, moves[u])
+    return nxt
+
+
+@numba.njit(cache=True, inline="always")
+def _down_one(dist: np.ndarray, nx: int, u: int, bits: int) -> int:
+    """Cell u's lowest-cost neighbour by its legal moves `bits` (`moves_of`), the first
+    in MOVES order among equals; u itself at the goal, at a dead end or where the goal
+    is unreachable."""
     best_d = dist[u]
     best = u
     if not np.isfinite(best_d):
         return u
-    ux, uy = u % nx, u // nx
     for k in range(8):
-        v, _ = move_from(free, nx, ny, ux, uy, k)
-        if v >= 0 and dist[v] < best_d:
-            best_d = dist[v]
-            best = v
+        if (bits >> k) & 1:
+            v = u + MOVES[k][1] * nx + MOVES[k][0]
+            if dist[v] < best_d:
+                best_d = dist[v]
+                best = v
     return best
 
 
@@ -165,7 +147,7 @@ def _repair(
             gone.append(c)
         cx, cy = c % nx, c // nx
         for k in range(8):
-            vx, vy = cx + MOVES[k, 0], cy + MOVES[k, 1]
+            vx, vy = cx + MOVES[k][0], cy + MOVES[k][1]
             if 0 <= vx < nx and 0 <= vy < ny:
                 v = vy * nx + vx
                 if not queued[v] and np.isfinite(dist[v]):
@@ -179,9 +161,12 @@ def _repair(
         vx, vy = v % nx, v // nx
         supported = False
         if free[v]:
+            bits = moves_of(free, nx, ny, vx, vy)
             for k in range(8):
-                u, step = move_from(free, nx, ny, vx, vy, k)
-                if u >= 0 and not lost[u] and dist[u] + step * cell == d:
+                if not (bits >> k) & 1:
+                    continue
+                u = v + MOVES[k][1] * nx + MOVES[k][0]
+                if not lost[u] and dist[u] + STEP[k] * cell == d:
                     supported = True
                     break
         if supported:
@@ -192,7 +177,7 @@ def _repair(
         if disturbed > limit:
             return False
         for k in range(8):
-            wx, wy = vx + MOVES[k, 0], vy + MOVES[k, 1]
+            wx, wy = vx + MOVES[k][0], vy + MOVES[k][1]
             if 0 <= wx < nx and 0 <= wy < ny:
                 w = wy * nx + wx
                 if not queued[w] and dist[w] > d and np.isfinite(dist[w]):
@@ -208,18 +193,17 @@ def _repair(
         seeds.append(c)
         cx, cy = c % nx, c // nx
         for k in range(8):
-            vx, vy = cx + MOVES[k, 0], cy + MOVES[k, 1]
+            vx, vy = cx + MOVES[k][0], cy + MOVES[k][1]
             if 0 <= vx < nx and 0 <= vy < ny:
                 seeds.append(vy * nx + vx)
     for s in seeds:
         if not free[s]:
             continue
-        sx, sy = s % nx, s // nx
         best = dist[s]
+        bits = moves_of(free, nx, ny, s % nx, s // nx)
         for k in range(8):
-            u, step = move_from(free, nx, ny, sx, sy, k)
-            if u >= 0:
-                nd = dist[u] + step * cell
+            if (bits >> k) & 1:
+                nd = dist[s + MOVES[k][1] * nx + MOVES[k][0]] + STEP[k] * cell
                 if nd < best:
                     best = nd
         if best < dist[s]:
@@ -233,11 +217,11 @@ def _repair(
         disturbed += 1
         if disturbed > limit:
             return False
-        ux, uy = u % nx, u // nx
+        bits = moves_of(free, nx, ny, u % nx, u // nx)
         for k in range(8):
-            v, step = move_from(free, nx, ny, ux, uy, k)
-            if v >= 0:
-                nd = d + step * cell
+            if (bits >> k) & 1:
+                v = u + MOVES[k][1] * nx + MOVES[k][0]
+                nd = d + STEP[k] * cell
                 if nd < dist[v]:
                     dist[v] = nd
                     touched.append(v)
@@ -254,7 +238,7 @@ def _repair(
                     u = uy * nx + ux
                     if not redo[u]:
                         redo[u] = True
-                        nxt[u] = _down_one(dist, free, nx, ny, u)
+                        nxt[u] = _down_one(dist, nx, u, moves_of(free, nx, ny, ux, uy))
     return True
 
 
@@ -273,6 +257,11 @@ class NavigationField:
         # arrays are replaced, never written), and whether this field alone holds them.
         self._computed: tuple[int, np.ndarray] | None = None
         self._owned = True
+        # The search's move cache for `free` (`octile_search.moves_of` of every cell a
+        # search expanded, -1 elsewhere): kept across the searches of these cells,
+        # shared with copies over the same cells (every writer writes the same bits),
+        # and carried over by `restrict` but for the cells next to a change.
+        self._moves = new_moves(self.nx * self.ny)
 
     def cell_of(self, p: Vec) -> int:
         return self.grid.cell_of(p)
@@ -333,6 +322,9 @@ class NavigationField:
         obstacles' current footprints, `WorldGrid.grid`) from now on; the next `to`
         recomputes the field when the cells differ from those it was computed on."""
         if not np.array_equal(free, self.free):
+            moves = self._moves.copy()  # a copy of this field may hold it
+            _forget_moves(moves, np.flatnonzero(free != self.free), self.nx, self.ny)
+            self._moves = moves
             self.free = free
             self.grid = Grid(free.reshape(self.ny, self.nx), self.cell)
             self._goal_cell = -1
@@ -350,7 +342,7 @@ class NavigationField:
             return False
         self._goal_cell = g
         if not self._repaired(g):
-            self._search(np.array([g], dtype=np.int64))
+            self._search(g)
         self._computed = (g, self.free)
         return True
 
@@ -369,9 +361,10 @@ class NavigationField:
         free, nx, ny = self.free, self.nx, self.ny
         return bool(_repair(free, changed, nx, ny, g, self.cell, self.dist, self.next, limit))
 
-    def _search(self, goals: np.ndarray) -> None:
-        self.dist = _dijkstra(self.free, self.nx, self.ny, goals, self.cell)
-        self.next = _downhill(self.dist, self.free, self.nx, self.ny)
+    def _search(self, goal: int) -> None:
+        """Compute the field of goal cell `goal` afresh."""
+        self.dist = _dijkstra(self.free, self.nx, self.ny, goal, self.cell, self._moves)
+        self.next = _downhill(self.dist, self._moves, self.nx)
         self._owned = True
 
     def cost(self, points: np.ndarray) -> np.ndarray:

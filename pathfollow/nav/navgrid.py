@@ -1,44 +1,14 @@
-"""Occupancy grids and grid A* (Hart, Nilsson and Raphael, IEEE TSSC 4(2), 1968).
+"""Occupancy grids, and the grid search compiled (A*, Hart, Nilsson and Raphael 1968).
 
-The search follows the MovingAI benchmark convention (Sturtevant, "Benchmarks for
-Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012): 8-connected moves, cost 1 straight
-and sqrt(2) diagonal, no corner cutting (a diagonal move needs both orthogonally
-adjacent cells free), and the octile distance as the heuristic, which is admissible and
-consistent under these costs, so the first expansion of the goal is optimal. The grid
-is a flat boolean array (row-major, index = y * width + x).
-
-The search is one numba-compiled function over preallocated flat arrays, one entry
-per cell: no Python object and no allocation per node.
-- The open list is an array-backed binary heap of cells (Williams, "Algorithm 232:
-  Heapsort", CACM 7(6), 1964; sift-up and sift-down move a hole rather than swapping)
-  with each cell's heap slot kept beside it, so a cell whose g improves moves up in
-  place (decrease-key, as in Dijkstra's algorithm on an indexed heap) instead of
-  being pushed again.
-- g, parent, the open-list keys and the open/closed state live in flat arrays that a
-  batch of searches on one grid shares: `state[v] == gen` means v was reached by the
-  current search (its g, parent and key are this search's), `gen + 1` that v is
-  closed, anything older that v is unseen, so nothing is cleared between searches (a
-  generation counter: the `search(s)` number of Sun, Koenig and Yeoh, "Generalized
-  Adaptive A*", AAMAS 2008). The legal moves of a cell (bounds, blocked cells, no
-  corner cutting) are worked out once per grid, when the cell is first expanded.
-- `Grid.astar_lengths` solves many (start, goal) pairs of one grid in one compiled call
-  (the MovingAI problem sets: `pathfollow.io.movingai.solve_problems`).
-
-Ties on f are broken toward larger g (deeper nodes first), the usual choice that keeps
-A* from expanding every node of a plateau; the remaining ties by insertion order, so
-results are deterministic. Cells are expanded in exactly the order of the earlier
-search, a `heapq` of (f, -g, tie, cell) tuples with lazy deletion (a cell pushed again
-whenever its g improved, stale entries skipped when popped): that heap expands each
-cell at its earliest-ordered entry, and here a cell's key is that entry, the new one
-replacing it only when it comes first (its f ties the old f when rounding makes
-g_new + h == g_old + h, and then the old entry, with the larger g, stays first). The
-keys are distinct, so every correct heap pops the same sequence; `tie` counts every
-improvement, kept or not, as the tuple heap's pushes did. So the controllers' paths,
-and episode traces, are bit-identical to the earlier search's.
-
-Path lengths count the path's straight and diagonal moves and return
-`straight + sqrt(2) * diagonal`, in cells: one rounding, the same in the compiled batch
-and in `Grid.path_length`.
+The search is `pathfollow.nav.octile_search`, the one definition of grid A* in the
+MovingAI convention (8-connected, diagonal cost sqrt(2), no corner cutting, octile
+heuristic; its docstring has the details and the tie-breaking); this module compiles
+those same functions with numba (`pathfollow.nav.twins`) and runs them on flat numpy
+arrays: `Grid.astar` for one path, `Grid.astar_lengths` for many (start, goal) pairs of
+one grid in one compiled call that reuses its buffers (the MovingAI problem sets:
+`pathfollow.io.movingai.solve_problems`), and the navigation field's search
+(`pathfollow.nav.navfield`). The grid is a flat boolean array (row-major, index =
+y * width + x).
 
 `WorldGrid` builds the occupancy grid of a running world: static walls (from the
 signed distance field) and the current footprints of the moving obstacles, inflated by
@@ -48,219 +18,84 @@ the follower radius.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numba
 import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import BoxShape, CircleShape, Scenario
+from pathfollow.nav import octile_search
 from pathfollow.nav.box_distance import box_distances
 from pathfollow.nav.distance_field import wall_distance_field
+from pathfollow.nav.octile_search import FOUND, MOVES, SQRT2, STEP
+from pathfollow.nav.twins import twins
 
-SQRT2 = math.sqrt(2.0)
+__all__ = [
+    "MOVES",
+    "SQRT2",
+    "STEP",
+    "Grid",
+    "WorldGrid",
+    "cell_centres",
+    "moves_of",
+    "new_buffers",
+    "new_moves",
+    "path_length",
+    "search",
+    "static_grid",
+    "trace",
+]
 
-
-# The 8 moves (dx, dy), rows of the grid first: this order fixes how ties break.
-MOVES = np.array([(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)])
-
-
-@numba.njit(cache=True)
-def move(free: np.ndarray, width: int, height: int, u: int, k: int) -> tuple[int, float]:
-    """Cell reached from u by MOVES[k] and its cost in cells (1 or sqrt(2)); (-1, inf)
-    when the move leaves the grid, enters a blocked cell or cuts a corner (a diagonal
-    needs both orthogonal neighbours free)."""
-    return move_from(free, width, height, u % width, u // width, k)
-
-
-@numba.njit(cache=True)
-def move_from(
-    free: np.ndarray, width: int, height: int, ux: int, uy: int, k: int
-) -> tuple[int, float]:
-    """`move` from the cell (ux, uy), for loops that already know its coordinates."""
-    dx, dy = MOVES[k, 0], MOVES[k, 1]
-    vx, vy = ux + dx, uy + dy
-    if vx < 0 or vx >= width or vy < 0 or vy >= height:
-        return -1, np.inf
-    v = vy * width + vx
-    if not free[v]:
-        return -1, np.inf
-    if dx != 0 and dy != 0:
-        if not free[uy * width + vx] or not free[vy * width + ux]:
-            return -1, np.inf
-        return v, SQRT2
-    return v, 1.0
+_compiled = twins(
+    octile_search,
+    ("octile", "moves_of", "before", "search", "trace", "path_length"),
+    inline=(),
+)
+# octile_search's functions, compiled: callable from Python and from other kernels.
+moves_of: Callable[..., int] = _compiled["moves_of"]
+search: Callable[..., int] = _compiled["search"]
+trace: Callable[..., int] = _compiled["trace"]
+path_length: Callable[..., float] = _compiled["path_length"]
 
 
 @numba.njit(cache=True)
-def _octile(ax: int, ay: int, bx: int, by: int) -> float:
-    dx, dy = abs(ax - bx), abs(ay - by)
-    return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+def new_moves(n: int) -> np.ndarray:
+    """`search`'s move cache for a grid of n cells: every cell's moves unknown."""
+    return np.full(n, -1, dtype=np.int16)
 
 
 @numba.njit(cache=True)
-def _moves_of(free: np.ndarray, width: int, height: int, u: int) -> int:
-    """Bit k set when `move(free, width, height, u, k)` is legal (a blocked start may
-    still move out, as `move` allows)."""
-    bits = 0
-    for k in range(8):
-        v, _ = move(free, width, height, u, k)
-        if v >= 0:
-            bits |= 1 << k
-    return bits
-
-
-@numba.njit(cache=True)
-def _before(fa: float, ga: float, ta: int, fb: float, gb: float, tb: int) -> bool:
-    """Open-list order: smaller f first, then larger g, then the earlier push."""
-    if fa != fb:
-        return fa < fb
-    if ga != gb:
-        return ga > gb
-    return ta < tb
-
-
-@numba.njit(cache=True)
-def _search(
-    free: np.ndarray,
-    width: int,
-    height: int,
-    moves: np.ndarray,
-    start: int,
-    goal: int,
-    g: np.ndarray,
-    parent: np.ndarray,
-    state: np.ndarray,
-    gen: int,
-    kf: np.ndarray,
-    kg: np.ndarray,
-    kt: np.ndarray,
-    heap: np.ndarray,
-    pos: np.ndarray,
-) -> bool:
-    """A* from start to goal; True when the goal was reached, the path then in `parent`
-    (parent[start] = -1).
-
-    Per cell: `moves[u]` caches `_moves_of(u)` (-1 until first needed; it depends on the
-    grid only, so the searches of a grid share it); `state[u]` (below `gen`, which is
-    even and >= 2: unseen); g, parent; the open-list key (kf, kg, kt) = (f, g, tie) of
-    its earliest-ordered push; `pos[u]` its slot in `heap`, the binary heap of open
-    cells (module docstring)."""
-    closed = gen + 1
-    gx, gy = goal % width, goal // width
-    g[start] = 0.0
-    parent[start] = -1
-    state[start] = gen
-    kf[start], kg[start], kt[start] = _octile(start % width, start // width, gx, gy), 0.0, 0
-    heap[0] = start
-    pos[start] = 0
-    size = 1
-    tie = 0
-    while size > 0:
-        u = heap[0]
-        size -= 1
-        if size > 0:  # the last cell fills the hole left at the root and sifts down
-            last = heap[size]
-            lf, lg, lt = kf[last], kg[last], kt[last]
-            i, c = 0, 1
-            while c < size:
-                a = heap[c]
-                if c + 1 < size:
-                    b = heap[c + 1]
-                    if _before(kf[b], kg[b], kt[b], kf[a], kg[a], kt[a]):
-                        c, a = c + 1, b
-                if not _before(kf[a], kg[a], kt[a], lf, lg, lt):
-                    break
-                heap[i] = a
-                pos[a] = i
-                i, c = c, 2 * c + 1
-            heap[i] = last
-            pos[last] = i
-        state[u] = closed
-        if u == goal:
-            return True
-        gu = g[u]
-        ux, uy = u % width, u // width
-        bits = moves[u]
-        if bits < 0:
-            bits = moves[u] = _moves_of(free, width, height, u)
-        for k in range(8):
-            if not (bits >> k) & 1:
-                continue
-            vx, vy = ux + MOVES[k, 0], uy + MOVES[k, 1]
-            v = vy * width + vx
-            sv = state[v]
-            if sv == closed:
-                continue
-            cost = gu + (SQRT2 if k == 0 or k == 2 or k == 5 or k == 7 else 1.0)
-            if sv == gen and not cost < g[v]:
-                continue
-            g[v] = cost
-            parent[v] = u
-            tie += 1  # a push in the tuple heap: its order, whether or not it is kept
-            f = cost + _octile(vx, vy, gx, gy)
-            if sv != gen:  # a new open cell, sifted up from the end
-                state[v] = gen
-                i = size
-                size += 1
-            elif _before(f, cost, tie, kf[v], kg[v], kt[v]):  # decrease-key
-                i = pos[v]
-            else:  # f ties the old key and g is smaller: the old key still comes first
-                continue
-            kf[v], kg[v], kt[v] = f, cost, tie
-            while i > 0:
-                p = (i - 1) >> 1
-                q = heap[p]
-                if not _before(f, cost, tie, kf[q], kg[q], kt[q]):
-                    break
-                heap[i] = q
-                pos[q] = i
-                i = p
-            heap[i] = v
-            pos[v] = i
-    return False
-
-
-@numba.njit(cache=True)
-def _buffers(
+def new_buffers(
     n: int,
 ) -> tuple[
     np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray
 ]:
-    """`_search`'s per-cell arrays for n cells: g, parent, state (all unseen), kf, kg,
-    kt, heap, pos."""
+    """`search`'s buffers for a grid of n cells, as arrays: g, parent, state (all
+    unseen), hf, hg, ht, heap, pos. Cell indices, ties and generations are 32-bit
+    (grids up to 2**31 / 8 cells): half the memory a large grid's search moves
+    through."""
     return (
         np.empty(n),
-        np.empty(n, dtype=np.int64),
-        np.zeros(n, dtype=np.int64),
+        np.empty(n, dtype=np.int32),
+        np.zeros(n, dtype=np.int32),
         np.empty(n),
         np.empty(n),
-        np.empty(n, dtype=np.int64),
-        np.empty(n, dtype=np.int64),
-        np.empty(n, dtype=np.int64),
+        np.empty(n, dtype=np.int32),
+        np.empty(n, dtype=np.int32),
+        np.empty(n, dtype=np.int32),
     )
 
 
 @numba.njit(cache=True)
 def _astar(free: np.ndarray, width: int, height: int, start: int, goal: int) -> np.ndarray:
     """Cells of a shortest path from start to goal (inclusive), or empty if none."""
-    moves = np.full(width * height, -1, dtype=np.int16)
-    g, parent, state, kf, kg, kt, heap, pos = _buffers(width * height)
-    if not _search(
-        free, width, height, moves, start, goal, g, parent, state, 2, kf, kg, kt, heap, pos
-    ):
+    n = width * height
+    buffers = new_buffers(n)
+    if search(free, width, height, new_moves(n), buffers, start, goal, 2, 1.0, -1) != FOUND:
         return np.empty(0, dtype=np.int64)
-    length = 1
-    u = goal
-    while u != start:
-        u = parent[u]
-        length += 1
-    path = np.empty(length, dtype=np.int64)
-    u = goal
-    for i in range(length - 1, -1, -1):
-        path[i] = u
-        u = parent[u]
-    return path
+    parent, heap = buffers[1], buffers[6]
+    return heap[: trace(parent, start, goal, heap)].astype(np.int64)  # the heap is free now
 
 
 @numba.njit(cache=True)
@@ -270,26 +105,16 @@ def _astar_lengths(
     """Octile length (cells) of a shortest path for every (starts[i], goals[i]); inf
     when unreachable. One move cache and one set of buffers for all, the searches told
     apart by their generation."""
-    moves = np.full(width * height, -1, dtype=np.int16)
-    g, parent, state, kf, kg, kt, heap, pos = _buffers(width * height)
+    n = width * height
+    moves, buffers = new_moves(n), new_buffers(n)
+    parent, heap = buffers[1], buffers[6]
     out = np.empty(starts.shape[0])
     for i in range(starts.shape[0]):
         start, goal, gen = starts[i], goals[i], 2 * (i + 1)
-        if not _search(
-            free, width, height, moves, start, goal, g, parent, state, gen, kf, kg, kt, heap, pos
-        ):
+        if search(free, width, height, moves, buffers, start, goal, gen, 1.0, -1) != FOUND:
             out[i] = np.inf
             continue
-        straight, diagonal = 0, 0
-        u = goal
-        while u != start:
-            p = parent[u]
-            if u % width != p % width and u // width != p // width:
-                diagonal += 1
-            else:
-                straight += 1
-            u = p
-        out[i] = straight + SQRT2 * diagonal
+        out[i] = path_length(heap, trace(parent, start, goal, heap), width)
     return out
 
 
@@ -320,13 +145,10 @@ class Grid:
         return _astar_lengths(self.free, self.width, self.height, starts, goals)
 
     def path_length(self, path: np.ndarray) -> float:
-        """Octile length of a cell path, in cells: straight + sqrt(2) * diagonal moves."""
-        if path.shape[0] < 2:
-            return 0.0
-        x, y = path % self.width, path // self.width
-        diagonal = int(((np.diff(x) != 0) & (np.diff(y) != 0)).sum())
-        straight = int(path.shape[0]) - 1 - diagonal
-        return straight + SQRT2 * diagonal
+        """Octile length of a cell path, in cells: straight + sqrt(2) * diagonal moves
+        (`octile_search.path_length`)."""
+        cells = np.ascontiguousarray(path, dtype=np.int64)
+        return float(path_length(cells, cells.shape[0], self.width))
 
     # world coordinates (cell (0, 0) at the world origin, rows going up) -------------
 
