@@ -20,7 +20,7 @@ from pathfollow.experiments.stress import draw_world
 from pathfollow.model.scenario import Scenario, load_scenario, parse_scenario
 from pathfollow.nav import distance_field
 from pathfollow.nav.navfield import NavigationField, _repair
-from pathfollow.nav.navgrid import MOVES, SQRT2, cell_centres
+from pathfollow.nav.navgrid import MOVES, SQRT2, Grid, cell_centres
 from pathfollow.sim.pinch import pinch_points
 
 SIZE_SWEEPS = ("flock", "world", "obstacles", "squad")
@@ -170,15 +170,45 @@ def test_a_repair_that_disturbs_too_much_gives_up() -> None:
     assert not _repair(free.ravel(), changed, nav.nx, nav.ny, goal, nav.cell, dist, nxt, 100)
 
 
+def test_the_field_is_sampled_as_numpy_samples_it() -> None:
+    """`cost` and `cost_at` are one sampler: the cell's value plus the offset to its
+    centre, as numpy computes it (np.hypot), inside the grid and clamped outside."""
+    nav = lattice_field()
+    nav.to((35.0, 35.0))
+    points = np.random.default_rng(5).uniform(-2.0, 42.0, size=(20_000, 2))
+    i = np.clip((points[:, 0] / nav.cell).astype(np.intp), 0, nav.nx - 1)
+    j = np.clip((points[:, 1] / nav.cell).astype(np.intp), 0, nav.ny - 1)
+    offset = np.hypot(points[:, 0] - (i + 0.5) * nav.cell, points[:, 1] - (j + 0.5) * nav.cell)
+    expected = nav.dist[j * nav.nx + i] + offset
+    assert nav.cost(points).tobytes() == expected.tobytes()
+    scalar = np.array([nav.cost_at((float(x), float(y))) for x, y in points.tolist()])
+    assert scalar.tobytes() == expected.tobytes()
+    assert [nav.cell_of(tuple(q)) for q in points[:200].tolist()] == (j * nav.nx + i)[:200].tolist()
+
+
+def nearest_free_scan(grid: Grid, p: tuple[float, float]) -> int:
+    """p's cell if free, else the nearest free centre by a scan of every cell."""
+    c = grid.cell_of(p)
+    idx = np.flatnonzero(grid.free)
+    if grid.free[c] or idx.size == 0:
+        return c
+    xs = (idx % grid.width + 0.5) * grid.cell
+    ys = (idx // grid.width + 0.5) * grid.cell
+    return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
+
+
 def test_nearest_free_is_the_grid_scan() -> None:
+    """The windowed search finds the cell a scan of the whole grid finds."""
     rng = np.random.default_rng(3)
     nav = lattice_field()
     sparse = nav.copy()
     sparse.restrict(rng.random(nav.free.size) > 0.98)  # free cells far apart
-    for field in (nav, sparse):
+    single = Grid(np.eye(1, 64, 40, dtype=bool).reshape(8, 8), 0.5)  # one free cell
+    for grid in (nav.grid, sparse.grid, single, Grid(np.zeros((3, 4), dtype=bool), 0.5)):
         for _ in range(500):
             p = (float(rng.uniform(-3.0, 43.0)), float(rng.uniform(-3.0, 43.0)))
-            assert field.nearest_free(p) == field.grid.nearest_free(p)
+            assert grid.nearest_free(p) == nearest_free_scan(grid, p)
+    assert sparse.nearest_free((20.0, 20.0)) == sparse.grid.nearest_free((20.0, 20.0))
 
 
 # ---------------------------------------------------------------- the distance field
@@ -240,6 +270,22 @@ def reference_sdf(scenario: Scenario) -> np.ndarray:
     return field
 
 
+def reference_sample(
+    field: distance_field.DistanceField, x: np.ndarray, y: np.ndarray
+) -> np.ndarray:
+    """Bilinear interpolation of the field in numpy: what `sample` must equal."""
+    ny, nx = field.values.shape
+    fx = np.clip((x - field.origin[0]) / field.cell, 0.0, nx - 1.000001)
+    fy = np.clip((y - field.origin[1]) / field.cell, 0.0, ny - 1.000001)
+    ix, iy = fx.astype(np.intp), fy.astype(np.intp)
+    tx, ty = fx - ix, fy - iy
+    v = field.values
+    top = v[iy, ix] * (1 - tx) + v[iy, ix + 1] * tx
+    bottom = v[iy + 1, ix] * (1 - tx) + v[iy + 1, ix + 1] * tx
+    result: np.ndarray = top * (1 - ty) + bottom * ty
+    return result
+
+
 def sdf_worlds() -> list[Scenario]:
     worlds = [load_scenario(name) for name in ("complex", "moving", "u_trap", "corridor")]
     worlds += [generate(family, 1, 3).scenario for family in ("clutter", "maze", "traps")]
@@ -257,7 +303,7 @@ def test_the_compiled_distance_field_is_numpys_bit_for_bit() -> None:
         x, y = rng.uniform(-2.0, w + 2.0, 5000), rng.uniform(-2.0, h + 2.0, 5000)
         x[:20], y[20:40] = -0.0, 0.0  # the clamp's edge, signed zeros included
         for xs, ys in ((x, y), cell_centres(scenario, 0.5)):
-            fast, slow = field.sample(xs, ys), field.sample_numpy(xs, ys)
+            fast, slow = field.sample(xs, ys), reference_sample(field, xs, ys)
             assert fast.shape == slow.shape and fast.tobytes() == slow.tobytes()
-    with pytest.raises(IndexError), np.errstate(invalid="ignore"):  # as it always has
+    with pytest.raises(IndexError, match="NaN"):
         field.sample(np.array([math.nan]), np.array([1.0]))  # a NaN coordinate

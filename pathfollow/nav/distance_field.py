@@ -10,10 +10,10 @@ the field keep a clearance larger than that (`Flock` keeps `WALL_MARGIN`).
 
 The field depends only on the world size and the walls, so it is built once per layout
 and cached. Building and sampling are compiled loops (numba) that do each operation as
-the numpy expressions they replaced did (`DistanceField.sample_numpy` is kept), so the
-values are the same bits; they cost a tenth as much on a 1,000-unit world (10,000
-walls: 0.95 s to 0.17 s to build, 4 million samples 0.25 s to 0.03 s) and allocate no
-temporary array the size of the grid.
+numpy expressions would (tests/test_scaling.py holds them to those), so the values are
+the same bits; on a 1,000-unit world (10,000 walls) they cost a tenth of the numpy
+expressions' time and allocate no temporary array the size of the grid. `bilinear_at`
+is the one sampler: one point, from any kernel.
 """
 
 from __future__ import annotations
@@ -37,15 +37,17 @@ FIELD_RANGE = 4.0  # units: distances beyond this are stored as this (no user lo
 
 @dataclass(frozen=True)
 class DistanceField:
+    """Signed distances to the walls at the nodes of a regular grid (`sample` between)."""
+
     values: np.ndarray  # (ny, nx) float64, signed distance at the nodes, units
     origin: Vec  # world position of node (0, 0)
     cell: float  # units between nodes
 
     def sample(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Bilinearly interpolated signed distance at points (any shapes that
-        broadcast): one compiled pass (`_bilinear`), with no temporary arrays the size
-        of the input, the same numbers as `sample_numpy`; NaN coordinates go to
-        `sample_numpy` (which raises, as it always has)."""
+        broadcast): `bilinear_at` point by point in one compiled pass, with no
+        temporary arrays the size of the input. A NaN coordinate raises IndexError:
+        it has no cell."""
         bx, by = np.broadcast_arrays(
             np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         )
@@ -53,21 +55,28 @@ class DistanceField:
         xs, ys = np.ascontiguousarray(bx).reshape(-1), np.ascontiguousarray(by).reshape(-1)
         ox, oy = self.origin
         if not _bilinear(self.values, float(ox), float(oy), self.cell, xs, ys, out.reshape(-1)):
-            return self.sample_numpy(x, y)
+            raise IndexError("DistanceField.sample: a NaN coordinate has no cell")
         return out
 
-    def sample_numpy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """`sample` in numpy (vectorised; a temporary array per operation)."""
-        ny, nx = self.values.shape
-        fx = np.clip((x - self.origin[0]) / self.cell, 0.0, nx - 1.000001)
-        fy = np.clip((y - self.origin[1]) / self.cell, 0.0, ny - 1.000001)
-        ix, iy = fx.astype(np.intp), fy.astype(np.intp)
-        tx, ty = fx - ix, fy - iy
-        v = self.values
-        top = v[iy, ix] * (1 - tx) + v[iy, ix + 1] * tx
-        bottom = v[iy + 1, ix] * (1 - tx) + v[iy + 1, ix + 1] * tx
-        result: np.ndarray = top * (1 - ty) + bottom * ty
-        return result
+
+@numba.njit(cache=True, inline="always")
+def bilinear_at(values: np.ndarray, ox: float, oy: float, cell: float, x: float, y: float) -> float:
+    """The node values `values` ((ny, nx), node (0, 0) at (ox, oy), nodes `cell`
+    apart) bilinearly interpolated at (x, y), which is first clamped to the nodes'
+    span; x and y must not be NaN. Each operation is numpy's: np.clip's comparisons, a
+    truncating cast, the same order of products and sums."""
+    ny, nx = values.shape
+    hx, hy = nx - 1.000001, ny - 1.000001
+    fx = (x - ox) / cell
+    fy = (y - oy) / cell
+    fx = 0.0 if fx < 0.0 else (hx if fx > hx else fx)  # np.clip's choices
+    fy = 0.0 if fy < 0.0 else (hy if fy > hy else fy)
+    ix, iy = int(fx), int(fy)
+    tx, ty = fx - ix, fy - iy
+    top = values[iy, ix] * (1 - tx) + values[iy, ix + 1] * tx
+    bottom = values[iy + 1, ix] * (1 - tx) + values[iy + 1, ix + 1] * tx
+    value: float = top * (1 - ty) + bottom * ty
+    return value
 
 
 @numba.njit(cache=True)
@@ -80,23 +89,12 @@ def _bilinear(
     y: np.ndarray,
     out: np.ndarray,
 ) -> bool:
-    """`DistanceField.sample_numpy` point by point into `out`, each operation as numpy
-    does it (np.clip's comparisons, a truncating cast, the same order of products and
-    sums), so the results are the same bits; False at the first NaN coordinate."""
-    ny, nx = values.shape
-    hx, hy = nx - 1.000001, ny - 1.000001
+    """`bilinear_at` of every (x[k], y[k]) into `out`; False at the first NaN
+    coordinate."""
     for k in range(x.shape[0]):
-        fx = (x[k] - ox) / cell
-        fy = (y[k] - oy) / cell
-        if fx != fx or fy != fy:
+        if x[k] != x[k] or y[k] != y[k]:
             return False
-        fx = 0.0 if fx < 0.0 else (hx if fx > hx else fx)  # np.clip's choices
-        fy = 0.0 if fy < 0.0 else (hy if fy > hy else fy)
-        ix, iy = int(fx), int(fy)
-        tx, ty = fx - ix, fy - iy
-        top = values[iy, ix] * (1 - tx) + values[iy, ix + 1] * tx
-        bottom = values[iy + 1, ix] * (1 - tx) + values[iy + 1, ix + 1] * tx
-        out[k] = top * (1 - ty) + bottom * ty
+        out[k] = bilinear_at(values, ox, oy, cell, x[k], y[k])
     return True
 
 
@@ -216,6 +214,7 @@ def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
 
 
 def wall_distance_field(scenario: Scenario) -> DistanceField:
+    """The scenario's distance field, built once per world size and set of walls."""
     return _build(scenario.size, scenario.walls)
 
 

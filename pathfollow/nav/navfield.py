@@ -31,6 +31,7 @@ from pathfollow.nav.navgrid import (
     MOVES,
     STEP,
     Grid,
+    cell_coords_compiled,
     moves_of,
     new_buffers,
     new_moves,
@@ -41,7 +42,6 @@ from pathfollow.nav.navgrid import (
 DEFAULT_CELL = 0.5  # units
 REPAIR_SHARE = 0.25  # of the cells: a change that disturbs more is searched afresh (a repair
 # costs about 3 times what a fresh search does per cell it disturbs)
-WINDOW = 8  # cells: half-width of the first window `nearest_free` searches
 
 
 @numba.njit(cache=True)
@@ -56,6 +56,24 @@ def _dijkstra(
     dist[:] = np.inf
     search(free, nx, ny, moves, buffers, goal, -1, 2, cell, -1)
     return dist
+
+
+@numba.njit(cache=True, inline="always")
+def _cost_at(dist: np.ndarray, nx: int, ny: int, cell: float, x: float, y: float) -> float:
+    """The field `dist` sampled at the world point (x, y): the value of its cell
+    (`cell_coords`, clamped to the grid) plus the distance to that cell's centre."""
+    i, j = cell_coords_compiled(x, y, cell, nx, ny)
+    value: float = dist[j * nx + i] + math.hypot(x - (i + 0.5) * cell, y - (j + 0.5) * cell)
+    return value
+
+
+@numba.njit(cache=True)
+def _costs(dist: np.ndarray, nx: int, ny: int, cell: float, points: np.ndarray) -> np.ndarray:
+    """`_cost_at` of every row (x, y) of `points`."""
+    out = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        out[k] = _cost_at(dist, nx, ny, cell, points[k, 0], points[k, 1])
+    return out
 
 
 @numba.njit(cache=True)
@@ -270,45 +288,8 @@ class NavigationField:
         return self.grid.centre(index)
 
     def nearest_free(self, p: Vec) -> int:
-        """`Grid.nearest_free`: p's cell if free, else the free cell whose centre is
-        nearest p (the lowest index among equals), found in a window around p's cell
-        that grows until no cell outside it can be as near, so a follower pressed into
-        a wall costs a few cells, not a scan of the whole world. The distances are
-        computed as `Grid.nearest_free` computes them, so the answer is the same cell."""
-        c = self.grid.cell_of(p)
-        if self.free[c]:
-            return c
-        nx, ny, cell = self.nx, self.ny, self.cell
-        px, py = float(p[0]), float(p[1])
-        cx, cy = c % nx, c // nx
-        half = WINDOW
-        while True:
-            i0, i1 = max(0, cx - half), min(nx, cx + half + 1)
-            j0, j1 = max(0, cy - half), min(ny, cy + half + 1)
-            if i0 == 0 and j0 == 0 and i1 == nx and j1 == ny:
-                return self.grid.nearest_free(p)  # the window is the whole grid
-            window = self.free.reshape(ny, nx)[j0:j1, i0:i1]
-            rows, cols = np.nonzero(window)
-            if rows.size:
-                idx = (rows + j0) * nx + (cols + i0)  # ascending, as np.flatnonzero's
-                xs = (idx % nx + 0.5) * cell
-                ys = (idx // nx + 0.5) * cell
-                d2 = (xs - px) ** 2 + (ys - py) ** 2
-                k = int(np.argmin(d2))
-                # The nearest centre outside the window, on each side that has cells.
-                gaps = [math.inf]
-                if i0 > 0:
-                    gaps.append(px - (i0 - 0.5) * cell)
-                if i1 < nx:
-                    gaps.append((i1 + 0.5) * cell - px)
-                if j0 > 0:
-                    gaps.append(py - (j0 - 0.5) * cell)
-                if j1 < ny:
-                    gaps.append((j1 + 0.5) * cell - py)
-                gap = min(gaps)
-                if gap > 0.0 and float(d2[k]) < gap * gap * (1.0 - 1e-9):
-                    return int(idx[k])
-            half *= 2
+        """`Grid.nearest_free` of the cells the field searches over."""
+        return self.grid.nearest_free(p)
 
     def copy(self) -> NavigationField:
         """A field over the same grid that can be pointed and restricted on its own
@@ -368,20 +349,16 @@ class NavigationField:
         self._owned = True
 
     def cost(self, points: np.ndarray) -> np.ndarray:
-        """Cost-to-go (units) of points (N, 2): their cell's value plus the offset to it."""
-        i = np.clip((points[:, 0] / self.cell).astype(np.intp), 0, self.nx - 1)
-        j = np.clip((points[:, 1] / self.cell).astype(np.intp), 0, self.ny - 1)
-        cx, cy = (i + 0.5) * self.cell, (j + 0.5) * self.cell
-        offset = np.hypot(points[:, 0] - cx, points[:, 1] - cy)
-        result: np.ndarray = self.dist[j * self.nx + i] + offset
+        """Cost-to-go (units) of points (N, 2): their cell's value plus the offset to it
+        (`_cost_at`, point by point)."""
+        pts = np.asarray(points, dtype=np.float64)
+        result: np.ndarray = _costs(self.dist, self.nx, self.ny, self.cell, pts)
         return result
 
     def cost_at(self, p: Vec) -> float:
         """`cost` of one point, without arrays (the learning env asks once a step)."""
-        i = min(max(int(p[0] / self.cell), 0), self.nx - 1)
-        j = min(max(int(p[1] / self.cell), 0), self.ny - 1)
-        offset = math.hypot(p[0] - (i + 0.5) * self.cell, p[1] - (j + 0.5) * self.cell)
-        return float(self.dist[j * self.nx + i]) + offset
+        x, y = float(p[0]), float(p[1])
+        return float(_cost_at(self.dist, self.nx, self.ny, self.cell, x, y))
 
     def descend(self, start: Vec, steps: int) -> list[int]:
         """Cells visited walking downhill from start's nearest free cell, up to `steps`."""

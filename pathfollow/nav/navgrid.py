@@ -35,9 +35,12 @@ __all__ = [
     "MOVES",
     "SQRT2",
     "STEP",
+    "WINDOW",
     "Grid",
     "WorldGrid",
     "cell_centres",
+    "cell_coords",
+    "cell_coords_compiled",
     "moves_of",
     "new_buffers",
     "new_moves",
@@ -46,6 +49,8 @@ __all__ = [
     "static_grid",
     "trace",
 ]
+
+WINDOW = 8  # cells: half-width of the first window `Grid.nearest_free` looks in
 
 _compiled = twins(
     octile_search,
@@ -57,6 +62,19 @@ moves_of: Callable[..., int] = _compiled["moves_of"]
 search: Callable[..., int] = _compiled["search"]
 trace: Callable[..., int] = _compiled["trace"]
 path_length: Callable[..., float] = _compiled["path_length"]
+
+
+def cell_coords(x: float, y: float, cell: float, width: int, height: int) -> tuple[int, int]:
+    """Column and row of the cell of size `cell` holding the world point (x, y) (cell
+    (0, 0) at the world origin, rows going up), clamped to a grid of width x height
+    cells: a point outside is given the nearest edge cell. Plain Python, and compiled
+    as `cell_coords_compiled` for kernels: one definition."""
+    i = min(max(int(x / cell), 0), width - 1)
+    j = min(max(int(y / cell), 0), height - 1)
+    return i, j
+
+
+cell_coords_compiled = numba.njit(cache=True, inline="always")(cell_coords)
 
 
 @numba.njit(cache=True)
@@ -153,23 +171,56 @@ class Grid:
     # world coordinates (cell (0, 0) at the world origin, rows going up) -------------
 
     def cell_of(self, p: Vec) -> int:
-        i = min(max(int(p[0] / self.cell), 0), self.width - 1)
-        j = min(max(int(p[1] / self.cell), 0), self.height - 1)
+        """Index of the cell holding p (`cell_coords`: clamped to the grid)."""
+        i, j = cell_coords(p[0], p[1], self.cell, self.width, self.height)
         return j * self.width + i
 
     def centre(self, index: int) -> Vec:
+        """World position of a cell's centre."""
         return ((index % self.width + 0.5) * self.cell, (index // self.width + 0.5) * self.cell)
 
     def nearest_free(self, p: Vec) -> int:
+        """p's cell if free, else the free cell whose centre is nearest p (the lowest
+        index among equals; p's cell when no cell is free). The free cells are looked
+        for in a window around p's cell, `WINDOW` cells each way and doubled until no
+        cell outside it can be as near, so a point pressed into a wall costs a few cells,
+        not a scan of the whole grid; the window that holds the whole grid is that scan."""
         c = self.cell_of(p)
         if self.free[c]:
             return c
-        idx = np.flatnonzero(self.free)
-        if idx.size == 0:
-            return c
-        xs = (idx % self.width + 0.5) * self.cell
-        ys = (idx // self.width + 0.5) * self.cell
-        return int(idx[np.argmin((xs - p[0]) ** 2 + (ys - p[1]) ** 2)])
+        nx, ny, cell = self.width, self.height, self.cell
+        px, py = float(p[0]), float(p[1])
+        cx, cy = c % nx, c // nx
+        half = WINDOW
+        while True:
+            i0, i1 = max(0, cx - half), min(nx, cx + half + 1)
+            j0, j1 = max(0, cy - half), min(ny, cy + half + 1)
+            whole = i0 == 0 and j0 == 0 and i1 == nx and j1 == ny
+            rows, cols = np.nonzero(self.free.reshape(ny, nx)[j0:j1, i0:i1])
+            if rows.size:
+                idx = (rows + j0) * nx + (cols + i0)  # ascending, as np.flatnonzero's
+                xs = (idx % nx + 0.5) * cell
+                ys = (idx // nx + 0.5) * cell
+                d2 = (xs - px) ** 2 + (ys - py) ** 2
+                k = int(np.argmin(d2))
+                if whole:
+                    return int(idx[k])
+                # The nearest centre outside the window, on each side that has cells.
+                gaps = [math.inf]
+                if i0 > 0:
+                    gaps.append(px - (i0 - 0.5) * cell)
+                if i1 < nx:
+                    gaps.append((i1 + 0.5) * cell - px)
+                if j0 > 0:
+                    gaps.append(py - (j0 - 0.5) * cell)
+                if j1 < ny:
+                    gaps.append((j1 + 0.5) * cell - py)
+                gap = min(gaps)
+                if gap > 0.0 and float(d2[k]) < gap * gap * (1.0 - 1e-9):
+                    return int(idx[k])
+            elif whole:
+                return c
+            half *= 2
 
 
 def cell_centres(scenario: Scenario, cell: float) -> tuple[np.ndarray, np.ndarray]:
