@@ -174,6 +174,22 @@ def test_pf_decides_from_an_observation_and_a_fake_sensing() -> None:
     assert vy > 0.0, f"pf did not turn toward the boid above the wall: {(vx, vy)}"
 
 
+def test_the_registry_is_the_table_of_controllers(monkeypatch: pytest.MonkeyPatch) -> None:
+    """One table (model/controller_names.py): every name this installation can run is
+    made as its entry's class, under its own name, and an unavailable one names the
+    extra that installs it."""
+    from pathfollow.agents import controllers
+    from pathfollow.model.controller_names import CONTROLLER_NAMES, CONTROLLERS, available
+
+    assert controller_names() == sorted(n for n in CONTROLLER_NAMES if available(n))
+    for name in controller_names():
+        made = make_controller(name)
+        assert type(made).__name__ == CONTROLLERS[name].cls and made.name == name
+    monkeypatch.delitem(controllers._REGISTRY, "astar-orca", raising=False)
+    with pytest.raises(InputError, match=r"astar-orca needs the optional extra: .*\[orca\]"):
+        make_controller("astar-orca")
+
+
 def test_registry_rejects_unknown_names() -> None:
     with pytest.raises(InputError, match=r"valid: astar, (astar-orca, )?direct, dpc, pf, pf-paper"):
         make_controller("nope")

@@ -1,24 +1,50 @@
-"""The controller names a scenario file may use (`follower.controller`,
-`expect.controllers`): part of the file format's vocabulary, so the loader checks
-names without importing the controllers (which sit layers above it).
+"""The controllers: one table of every controller name a scenario file may use
+(`follower.controller`, `expect.controllers`) and where its controller is made.
 
-`pathfollow.agents.controllers` registers one factory per name here, and a test
-checks that the two lists agree. A new controller is added in both places
-(docs/architecture.md, "Adding a controller").
+The names are part of the file format's vocabulary, so the loader checks them here
+without importing the controllers, which sit layers above. Each entry names the
+module (under `pathfollow.agents.controllers`) and the class as strings: the registry
+there is built from this table and imports a controller's module only when one is
+first made. A new controller is one entry here (docs/architecture.md, "Adding a
+controller").
 """
 
 from __future__ import annotations
 
 import importlib.util
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from pathfollow.model.types import Scenario
 
-CONTROLLER_NAMES: tuple[str, ...] = ("astar", "astar-orca", "direct", "dpc", "pf", "pf-paper")
-# name -> (the extra that installs it, the module it needs): pathfollow[orca] is RVO2.
-OPTIONAL_CONTROLLERS = {"astar-orca": ("orca", "pyrvo")}
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """Where a controller comes from: class `cls` of module
+    `pathfollow.agents.controllers.<module>`, made with no arguments, or, with a
+    `preset`, with that module attribute (its options) and the entry's name. `extra`
+    is the optional extra (`pip install 'pathfollow[EXTRA]'`) that installs `needs`,
+    the module it cannot run without."""
+
+    module: str
+    cls: str
+    preset: str | None = None
+    extra: str | None = None
+    needs: str | None = None
+
+
+CONTROLLERS: dict[str, ControllerEntry] = {
+    "astar": ControllerEntry("astar", "AStarController"),
+    # The engine-style baseline: RVO2 via pyrvo, from pathfollow[orca].
+    "astar-orca": ControllerEntry("orca", "OrcaController", extra="orca", needs="pyrvo"),
+    "direct": ControllerEntry("direct", "DirectController"),
+    "dpc": ControllerEntry("dpc", "DpcController"),
+    "pf": ControllerEntry("potential", "PotentialFieldController"),
+    "pf-paper": ControllerEntry("potential", "PotentialFieldController", preset="PAPER"),
+}
+CONTROLLER_NAMES: tuple[str, ...] = tuple(CONTROLLERS)
 
 # The best controller we have; `run` uses it when neither the file nor a flag names one.
 DEFAULT_CONTROLLER = "pf"
@@ -26,9 +52,9 @@ DEFAULT_CONTROLLER = "pf"
 
 def available(name: str) -> bool:
     """This installation can run `name`: its optional module, if any, is installed
-    (found without importing it)."""
-    needs = OPTIONAL_CONTROLLERS.get(name)
-    return needs is None or importlib.util.find_spec(needs[1]) is not None
+    (found without importing it). A name not in the table has nothing to miss."""
+    entry = CONTROLLERS.get(name)
+    return entry is None or entry.needs is None or importlib.util.find_spec(entry.needs) is not None
 
 
 def controller_names_for(

@@ -1,4 +1,6 @@
-"""Controller registry: name -> factory. `make_controller` names the valid choices on error.
+"""Controller registry: name -> factory, built from the one table of controllers
+(`pathfollow.model.controller_names.CONTROLLERS`). `make_controller` names the valid
+choices on error.
 
 Each factory imports its controller's module when it is first called, so a command
 that runs one controller does not import the others (`pathfollow run` with `pf` loads
@@ -14,40 +16,33 @@ from pathfollow.agents.controllers.base import Controller
 from pathfollow.base.errors import InputError
 from pathfollow.model.controller_names import (
     CONTROLLER_NAMES,
+    CONTROLLERS,
     DEFAULT_CONTROLLER,
-    OPTIONAL_CONTROLLERS,
     available,
 )
 
 
-def _factory(module: str, cls: str) -> Callable[[], Controller]:
-    """`cls()` from pathfollow.agents.controllers.`module`, imported on the first call."""
+def _factory(name: str) -> Callable[[], Controller]:
+    """The controller of table entry `name`, its module imported on the first call."""
+    entry = CONTROLLERS[name]
 
     def make() -> Controller:
-        made: Controller = getattr(importlib.import_module(f"{__name__}.{module}"), cls)()
+        module = importlib.import_module(f"{__name__}.{entry.module}")
+        cls = getattr(module, entry.cls)
+        if entry.preset is None:
+            made: Controller = cls()
+        else:
+            made = cls(getattr(module, entry.preset), name=name)
         return made
 
     return make
 
 
-def _pf_paper() -> Controller:
-    from pathfollow.agents.controllers.potential import PAPER, PotentialFieldController
-
-    return PotentialFieldController(PAPER, name="pf-paper")
-
-
+# The controllers this installation can run (astar-orca needs pathfollow[orca]).
 _REGISTRY: dict[str, Callable[[], Controller]] = {
-    "astar": _factory("astar", "AStarController"),
-    "direct": _factory("direct", "DirectController"),
-    "dpc": _factory("dpc", "DpcController"),
-    "pf": _factory("potential", "PotentialFieldController"),
-    "pf-paper": _pf_paper,
+    name: _factory(name) for name in CONTROLLER_NAMES if available(name)
 }
-# The engine-style baseline needs the optional extra pathfollow[orca] (RVO2 via pyrvo).
-ORCA_AVAILABLE = available("astar-orca")
-if ORCA_AVAILABLE:
-    _REGISTRY["astar-orca"] = _factory("orca", "OrcaController")
-assert set(_REGISTRY) <= set(CONTROLLER_NAMES), "register every name in controller_names.py"
+ORCA_AVAILABLE = "astar-orca" in _REGISTRY
 
 
 def controller_names() -> list[str]:
@@ -60,8 +55,8 @@ def make_controller(name: str) -> Controller:
     try:
         factory = _REGISTRY[name]
     except KeyError:
-        if name in OPTIONAL_CONTROLLERS:
-            extra = OPTIONAL_CONTROLLERS[name][0]
+        extra = CONTROLLERS[name].extra if name in CONTROLLERS else None
+        if extra is not None:
             raise InputError.message(
                 f"{name} needs the optional extra: pip install 'pathfollow[{extra}]'"
             ) from None
