@@ -68,9 +68,10 @@ STEP = (SQRT2, 1.0, SQRT2, 1.0, 1.0, SQRT2, 1.0, SQRT2)  # cells: the length of 
 FOUND = 1
 UNREACHABLE = 0
 GAVE_UP = -1
-# Expanded cells before `shortest_length` gives up: about 0.15 s of CPython (7-8 us per
-# expansion measured on a 150 x 150 grid), well under what importing numba and loading
-# a kernel costs (0.6 s or more), and more than every cell of a 128 x 128 map.
+# Expanded cells before `shortest_length` gives up: about 0.3 s of CPython (13-16 us per
+# expansion measured on the 49 x 49 map of pathfollow.experiments.bench.startup and on a
+# 150 x 150 grid), under what importing numba and loading a kernel costs (0.6 s or
+# more), and more than every cell of a 128 x 128 map.
 DEFAULT_MAX_EXPANSIONS = 20_000
 
 # A flat per-cell buffer: a list (CPython) or a 1-D numpy array (compiled). The search
