@@ -15,11 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import MISSING, dataclass
 from typing import Any
 
-from pathfollow.model.controller_names import (
-    CONTROLLER_NAMES,
-    DEFAULT_CONTROLLER,
-    OPTIONAL_CONTROLLERS,
-)
+from pathfollow.model.controller_names import CONTROLLERS, DEFAULT_CONTROLLER
 from pathfollow.model.keys import SPEC, TABLE, Spec
 from pathfollow.model.reader import Reader
 from pathfollow.model.types import (
@@ -249,10 +245,11 @@ def read_keys(
 
 
 def _controller_names() -> str:
-    plain = [f"`{n}`" for n in CONTROLLER_NAMES if n not in OPTIONAL_CONTROLLERS]
+    plain = [f"`{n}`" for n, entry in CONTROLLERS.items() if entry.extra is None]
     extra = [
-        f"`{n}` when the optional `{needs[0]}` extra is installed"
-        for n, needs in OPTIONAL_CONTROLLERS.items()
+        f"`{n}` when the optional `{entry.extra}` extra is installed"
+        for n, entry in CONTROLLERS.items()
+        if entry.extra is not None
     ]
     return ", ".join(plain) + (", and " + ", ".join(extra) if extra else "")
 
