@@ -35,9 +35,10 @@ def octile(ax: int, ay: int, bx: int, by: int) -> float:
 def reference_astar(
     free: list[bool], width: int, height: int, start: int, goal: int, ties: list[int]
 ) -> list[int]:
-    """The search before issue 17, line for line. `ties[0]` counts the improvements whose
-    f equals the f of the cell's earliest-ordered entry (rounding: g_new + h ==
-    g_old + h), the case where the old entry must stay first."""
+    """The earlier heap search, line for line: the reference the compiled search is
+    held to. `ties[0]` counts the improvements whose f equals the f of the cell's
+    earliest-ordered entry (rounding: g_new + h == g_old + h), the case where the old
+    entry must stay first."""
     n = width * height
     g, parent, closed = [math.inf] * n, [-1] * n, [False] * n
     first: dict[int, tuple[float, float, int, int]] = {}
