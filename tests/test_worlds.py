@@ -58,3 +58,16 @@ def test_run_takes_a_generated_world_and_refuses_scen_for_a_file(
     assert main(["run", "moving", "--scen", str(scen)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["moving: --scen and --index apply to a MovingAI .map, not a scenario file"]
+
+
+def test_an_env_takes_any_world_reference() -> None:
+    from pathfollow.envs.follow_env import FollowEnv
+
+    env = FollowEnv(scenario="gen:gates:2")
+    env.reset(seed=7)
+    assert env.episode is not None
+    assert env.episode.scenario.walls == resolve_world("gen:gates:2").walls  # its world 0
+    env = FollowEnv(family="gates", difficulty=2)
+    env.reset(seed=7)
+    assert env.episode is not None
+    assert env.episode.scenario.walls == resolve_world("gen:gates:2", (), 7).walls
