@@ -115,7 +115,7 @@ def reference_field(free: np.ndarray, nx: int, ny: int, goal: int, cell: float) 
         if d > dist[u]:
             continue
         ux, uy = u % nx, u // nx
-        for dx, dy in MOVES:
+        for dx, dy in MOVES.tolist():
             vx, vy = ux + dx, uy + dy
             if not (0 <= vx < nx and 0 <= vy < ny) or not free[vy * nx + vx]:
                 continue

@@ -108,7 +108,7 @@ def _down_one(dist: np.ndarray, nx: int, u: int, bits: int) -> int:
         return u
     for k in range(8):
         if (bits >> k) & 1:
-            v = u + MOVES[k][1] * nx + MOVES[k][0]
+            v = u + MOVES[k, 1] * nx + MOVES[k, 0]
             if dist[v] < best_d:
                 best_d = dist[v]
                 best = v
@@ -165,7 +165,7 @@ def _repair(
             gone.append(c)
         cx, cy = c % nx, c // nx
         for k in range(8):
-            vx, vy = cx + MOVES[k][0], cy + MOVES[k][1]
+            vx, vy = cx + MOVES[k, 0], cy + MOVES[k, 1]
             if 0 <= vx < nx and 0 <= vy < ny:
                 v = vy * nx + vx
                 if not queued[v] and np.isfinite(dist[v]):
@@ -183,7 +183,7 @@ def _repair(
             for k in range(8):
                 if not (bits >> k) & 1:
                     continue
-                u = v + MOVES[k][1] * nx + MOVES[k][0]
+                u = v + MOVES[k, 1] * nx + MOVES[k, 0]
                 if not lost[u] and dist[u] + STEP[k] * cell == d:
                     supported = True
                     break
@@ -195,7 +195,7 @@ def _repair(
         if disturbed > limit:
             return False
         for k in range(8):
-            wx, wy = vx + MOVES[k][0], vy + MOVES[k][1]
+            wx, wy = vx + MOVES[k, 0], vy + MOVES[k, 1]
             if 0 <= wx < nx and 0 <= wy < ny:
                 w = wy * nx + wx
                 if not queued[w] and dist[w] > d and np.isfinite(dist[w]):
@@ -211,7 +211,7 @@ def _repair(
         seeds.append(c)
         cx, cy = c % nx, c // nx
         for k in range(8):
-            vx, vy = cx + MOVES[k][0], cy + MOVES[k][1]
+            vx, vy = cx + MOVES[k, 0], cy + MOVES[k, 1]
             if 0 <= vx < nx and 0 <= vy < ny:
                 seeds.append(vy * nx + vx)
     for s in seeds:
@@ -221,7 +221,7 @@ def _repair(
         bits = moves_of(free, nx, ny, s % nx, s // nx)
         for k in range(8):
             if (bits >> k) & 1:
-                nd = dist[s + MOVES[k][1] * nx + MOVES[k][0]] + STEP[k] * cell
+                nd = dist[s + MOVES[k, 1] * nx + MOVES[k, 0]] + STEP[k] * cell
                 if nd < best:
                     best = nd
         if best < dist[s]:
@@ -238,7 +238,7 @@ def _repair(
         bits = moves_of(free, nx, ny, u % nx, u // nx)
         for k in range(8):
             if (bits >> k) & 1:
-                v = u + MOVES[k][1] * nx + MOVES[k][0]
+                v = u + MOVES[k, 1] * nx + MOVES[k, 0]
                 nd = d + STEP[k] * cell
                 if nd < dist[v]:
                     dist[v] = nd

@@ -28,7 +28,7 @@ from pathfollow.model.scenario import BoxShape, CircleShape, Scenario
 from pathfollow.nav import octile_search
 from pathfollow.nav.box_distance import box_distances
 from pathfollow.nav.distance_field import wall_distance_field
-from pathfollow.nav.octile_search import FOUND, MOVES, SQRT2, STEP
+from pathfollow.nav.octile_search import FOUND, SQRT2
 from pathfollow.nav.twins import twins
 
 __all__ = [
@@ -52,10 +52,14 @@ __all__ = [
 
 WINDOW = 8  # cells: half-width of the first window `Grid.nearest_free` looks in
 
+# octile_search's move tables as arrays, for the kernels here and in navfield.
+MOVES = np.array(octile_search.MOVES)  # (8, 2): (dx, dy) of each move
+STEP = np.array(octile_search.STEP)  # cells: the length of each move
+
 _compiled = twins(
     octile_search,
     ("octile", "moves_of", "before", "search", "trace", "path_length"),
-    inline=(),
+    tables={"MOVES": MOVES, "STEP": STEP},
 )
 # octile_search's functions, compiled: callable from Python and from other kernels.
 moves_of: Callable[..., int] = _compiled["moves_of"]

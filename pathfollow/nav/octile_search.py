@@ -43,8 +43,9 @@ One definition, run two ways. Nothing here imports numba or numpy, and the funct
 only index what they are given, so CPython runs them on lists (the `path` command's
 single problem, `shortest_length`: no numba to import, and a small map's search takes
 milliseconds) and `pathfollow.nav.navgrid` compiles these same code objects
-(`pathfollow.nav.twins`) to run on numpy arrays (the controllers' grids, the
-navigation field, `--scen` batches). Every operation is on integers, a comparison or
+(`pathfollow.nav.twins`, which hands them MOVES and STEP as numpy arrays of the same
+values) to run on numpy arrays (the controllers' grids, the navigation field, `--scen`
+batches). Every operation is on integers, a comparison or
 an IEEE addition or multiplication, so both ways give the same cells and the same
 floats, bit for bit. A large map's search can take long in CPython, so `shortest_length`
 gives up after `max_expansions` expanded cells and its caller falls back to the
