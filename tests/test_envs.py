@@ -170,7 +170,7 @@ def test_squad_agents_see_their_mates_and_end_together() -> None:
 def test_the_scalar_cost_to_go_equals_the_array_one() -> None:
     from pathfollow.nav.navfield import NavigationField
 
-    nav = NavigationField(load_scenario("complex"), clearance=0.5)
+    nav = NavigationField(load_scenario("complex").level, clearance=0.5)
     nav.to((31.0, 31.0))
     points = np.random.default_rng(1).uniform(-1.0, 41.0, size=(500, 2))
     array = nav.cost(points)
@@ -191,7 +191,7 @@ def test_the_compiled_range_finder_answers_as_pymunk() -> None:
     directions = np.column_stack((np.cos(angles), np.sin(angles)))
     rng = np.random.default_rng(0)
     for scenario in worlds:
-        world, caster = World(scenario), RayCaster(scenario)
+        world, caster = World(scenario), RayCaster(scenario.level)
         for _ in range(20):
             for _ in range(7):
                 world.step((0.0, 0.0))  # the obstacles move on

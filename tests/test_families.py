@@ -75,7 +75,7 @@ def _route_at_start(scenario):  # type: ignore[no-untyped-def]
     )
     static = dataclasses.replace(scenario, obstacles=(), walls=scenario.walls + frozen)
     f = scenario.followers[0]
-    nav = NavigationField(static, clearance=f.radius, cell=0.25)
+    nav = NavigationField(static.level, clearance=f.radius, cell=0.25)
     nav.to(scenario.player.position)
     return [nav.centre(c) for c in nav.descend(f.position, nav.nx * nav.ny)]
 

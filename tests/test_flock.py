@@ -209,7 +209,7 @@ def test_exact_footprints_agree_with_the_obstacle_shapes() -> None:
 
 
 EMPTY = scenario_from(flock={"count": 0})
-EMPTY_FIELD = wall_distance_field(EMPTY)
+EMPTY_FIELD = wall_distance_field(EMPTY.level)
 
 
 def isolated_params(scenario: Scenario = EMPTY, **values: float) -> np.ndarray:
@@ -350,7 +350,7 @@ def test_cell_list_finds_every_neighbour(size: float, n: int, spread: float) -> 
         follower={"position": [size / 2, size / 2]},
         flock={"count": 0, "swarm_radius": 10.0 * size},
     )
-    field = wall_distance_field(scenario)
+    field = wall_distance_field(scenario.level)
     rng = np.random.default_rng(12)
     centre = size / 2
     if size > 100.0:  # clusters spread over the world: cells wider than neighbour_radius
@@ -464,7 +464,7 @@ WALL_AHEAD = scenario_from(
 
 @pytest.mark.parametrize("incidence_deg", [20.0, 30.0, 45.0, -30.0])
 def test_obstacle_repulsion_turns_a_boid_before_the_wall(incidence_deg: float) -> None:
-    field = wall_distance_field(WALL_AHEAD)
+    field = wall_distance_field(WALL_AHEAD.level)
     th = math.radians(incidence_deg)
     boids = state([[20.0, 20.0]], [[3.0 * math.cos(th), 3.0 * math.sin(th)]])
     pos, vel = run_kernel(
@@ -490,7 +490,7 @@ def test_obstacle_repulsion_turns_a_boid_before_the_wall(incidence_deg: float) -
 def test_head_on_boid_never_enters_the_wall_and_leaves_it() -> None:
     """Straight at the wall the steering is opposite the velocity; the boid must still
     stay out of the wall and end up heading away from it."""
-    field = wall_distance_field(WALL_AHEAD)
+    field = wall_distance_field(WALL_AHEAD.level)
     pos, vel = run_kernel(
         state([[20.0, 20.0]], [[3.0, 0.0]]),
         isolated_params(WALL_AHEAD, avoidance=2.0),

@@ -131,7 +131,7 @@ def reference_field(free: np.ndarray, nx: int, ny: int, goal: int, cell: float) 
 
 
 def lattice_field() -> NavigationField:
-    return NavigationField(parse_scenario(scaling.lattice_world(40.0), "lattice"), clearance=0.5)
+    return NavigationField(parse_scenario(scaling.lattice_world(40.0), "lattice").level, clearance=0.5)
 
 
 def test_the_field_and_its_repair_equal_a_fresh_search_bit_for_bit() -> None:
@@ -298,7 +298,7 @@ def test_the_compiled_distance_field_is_numpys_bit_for_bit() -> None:
     rng = np.random.default_rng(11)
     for scenario in sdf_worlds():
         distance_field.clear_cache()
-        field = distance_field.wall_distance_field(scenario)
+        field = distance_field.wall_distance_field(scenario.level)
         assert field.values.tobytes() == reference_sdf(scenario).tobytes(), scenario.name
         w, h = scenario.size
         x, y = rng.uniform(-2.0, w + 2.0, 5000), rng.uniform(-2.0, h + 2.0, 5000)

@@ -61,6 +61,7 @@ from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import BoxShape, Scenario
 from pathfollow.nav.box_distance import box_distance
 from pathfollow.nav.distance_field import DistanceField, wall_distance_field
+from pathfollow.nav.level_change import LevelChange
 
 WALL_MARGIN = 0.1  # units: boids keep this far from walls (> SDF interpolation error 0.071)
 SPAWN_TRIES = 12  # rounds of rejection sampling, each with a wider disc
@@ -383,7 +384,7 @@ class Flock:
     def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
         self.scenario = scenario
         p = scenario.flock
-        self.field: DistanceField = wall_distance_field(scenario)
+        self.field: DistanceField = wall_distance_field(scenario.level.at(0.0))
         # Interpolation error of the field is at most cell * sqrt(2) / 2: keep clear of it.
         wall_margin = max(WALL_MARGIN, 0.75 * self.field.cell)
         self.margin = wall_margin
@@ -424,6 +425,11 @@ class Flock:
             and int(getattr(numba.config, "NUMBA_NUM_THREADS", 1)) > 1
             else _flock_step
         )
+
+    def level_changed(self, change: LevelChange) -> None:
+        """The static walls changed: the boids steer by the new level's distance field
+        (patched where the change reaches, `nav.level_change`) from the next step."""
+        self.field = change.field
 
     def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         ok = self.field.sample(x, y) >= 2.0 * self.margin

@@ -209,9 +209,9 @@ class FollowEnv(gym.Env[np.ndarray, np.ndarray]):
         choices: list[Any] = [PolicySlot(), *([None] * (len(scenario.followers) - 1))]
         ep = Episode.start(scenario, choices, episode_seed, self.mode)
         self.episode = ep
-        self.caster = RayCaster(ep.scenario)
+        self.caster = RayCaster(ep.scenario.level)
         me = ep.scenario.followers[0]
-        self.nav = NavigationField(ep.scenario, clearance=me.radius)
+        self.nav = NavigationField(ep.scenario.level, clearance=me.radius)
         self.to_go = cost_to_go(self.nav, ep.world, 0)
         self.contacts = contact_count(ep.world)
         self.count = SuccessCount(ep.scenario.mode)

@@ -142,10 +142,10 @@ class SquadEnv(ParallelEnv[str, np.ndarray, np.ndarray]):
         world = choice.world(episode_seed)
         ep = Episode.start(world, [PolicySlot() for _ in range(n)], episode_seed, self.mode)
         self.episode = ep
-        self.caster = RayCaster(ep.scenario)
+        self.caster = RayCaster(ep.scenario.level)
         self.agents = list(self.possible_agents)
         self.navs = [
-            NavigationField(ep.scenario, clearance=f.radius) for f in ep.scenario.followers
+            NavigationField(ep.scenario.level, clearance=f.radius) for f in ep.scenario.followers
         ]
         self.to_go = [cost_to_go(nav, ep.world, k) for k, nav in enumerate(self.navs)]
         self.contacts = contact_count(ep.world)

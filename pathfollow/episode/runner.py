@@ -39,8 +39,10 @@ from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder
 from pathfollow.episode.spacing import keep_apart
 from pathfollow.model.controller_names import controller_names_for, squad_label
+from pathfollow.model.level import Level
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.vary import draw
+from pathfollow.nav.level_change import level_change
 from pathfollow.sim.world import World
 
 FrameSink = Callable[[Frame], None]
@@ -126,6 +128,8 @@ class Episode:
         self.seed = seed
         self.redraws = redraws  # illegal [vary] draws thrown away before this world
         self.obstacle_rows = obstacle_rows(scenario, world.obstacle_positions())
+        self.level = scenario.level.at(0.0)  # the static walls the planners see now
+        self.level_changes = 0  # how many times they changed
         self.stop_on_reach = scenario.mode == "reach" if stop_on_reach is None else stop_on_reach
         self.step_limit = max_steps(scenario) if time_limit else None
         self._charged = latency == "charged"
@@ -344,6 +348,24 @@ class Episode:
         if every is not None and world.steps % every == 0:
             self.trail.append(world.follower_pose(0)[0])
         return commands
+
+    def change_level(self, level: Level) -> None:
+        """The level's static walls are now `level`'s (a door shut or opened, a game's
+        level changed): the flock and every controller are told once, with the change
+        computed once (`nav.level_change`: the distance field patched where the change
+        reaches). A controller without `level_changed` is reset for the new level
+        (controllers/base.py). The world's own bodies are its owner's to change."""
+        change = level_change(self.level, level)
+        self.level = level
+        self.level_changes += 1
+        self.flock.level_changed(change)
+        changed = dataclasses.replace(self.scenario, walls=level.walls, doors=())
+        for i, ctrl in enumerate(self.controllers):
+            hook = getattr(ctrl, "level_changed", None)
+            if hook is not None:
+                hook(change)
+            else:
+                ctrl.reset(changed, i, np.random.default_rng([self.seed, self.level_changes, i]))
 
     # ------------------------------------------------------------------ reading
 

@@ -67,7 +67,7 @@ def _resample(path: list[Vec], step: float) -> np.ndarray:
 
 def _rays(scenario: Scenario, points: np.ndarray) -> np.ndarray:
     """(n, RAYS) free length of each ray, capped at RAY_RANGE (sphere tracing)."""
-    field = wall_distance_field(scenario)
+    field = wall_distance_field(scenario.level)
     angles = np.arange(RAYS) * (2.0 * math.pi / RAYS)
     dx, dy = np.cos(angles)[None, :], np.sin(angles)[None, :]
     t = np.zeros((len(points), RAYS))
@@ -117,7 +117,7 @@ def difficulty(scenario: Scenario) -> dict[str, Any]:
         return dict.fromkeys(METRICS)
     points = _resample(path, SAMPLE_STEP)
     rays = _rays(scenario, points)
-    clearance = wall_distance_field(scenario).sample(points[:, 0], points[:, 1])
+    clearance = wall_distance_field(scenario.level).sample(points[:, 0], points[:, 1])
     open_ = rays >= RAY_RANGE - 1e-9
     alternations = (open_ != np.roll(open_, 1, axis=1)).sum(axis=1)
     half = RAYS // 2

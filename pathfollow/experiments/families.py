@@ -288,7 +288,7 @@ def reachable(scenario: Scenario, extra_walls: tuple[Any, ...] = ()) -> bool:
     static = replace(scenario, obstacles=(), walls=scenario.walls + extra_walls)
     goal = scenario.player.path[-1] if scenario.player.path else scenario.player.position
     for f in scenario.followers:
-        nav = NavigationField(static, clearance=f.radius + SOLVE_MARGIN, cell=SOLVE_CELL)
+        nav = NavigationField(static.level, clearance=f.radius + SOLVE_MARGIN, cell=SOLVE_CELL)
         start = nav.cell_of(f.position)
         if not nav.free[start] or not nav.free[nav.cell_of(goal)]:
             return False

@@ -57,7 +57,7 @@ def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
     # The grid path keeps GRID_MARGIN more room, so that no point of it sits exactly on
     # the inflated walls the chain's visibility test uses (the distance field is
     # interpolated; a path hugging a wall end could touch it by a rounding error).
-    nav = NavigationField(scenario, clearance=clearance + GRID_MARGIN, cell=FINE_CELL)
+    nav = NavigationField(scenario.level, clearance=clearance + GRID_MARGIN, cell=FINE_CELL)
     nav.to(goal)
     start = nav.nearest_free(f.position)
     if not np.isfinite(nav.dist[start]):

@@ -11,10 +11,11 @@ the file are assembled from them in `model/schema.py`.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from pathfollow.base.errors import InputError as InputError
 from pathfollow.base.errors import Problem as Problem
@@ -58,6 +59,9 @@ MAX_STEPS = 10**9  # physics steps: guard on time_limit / dt
 MODES = ("reach", "follow")  # [scenario] mode (v1.4)
 ANCHORS = ("follower", "player", "spawn")  # [flock] anchor: what swarm_radius is measured from
 T = TypeVar("T")
+
+if TYPE_CHECKING:
+    from pathfollow.model.level import Level
 
 # ----------------------------------------------------------------------------- values
 
@@ -126,6 +130,24 @@ class PolygonWall:
 
 
 Wall = PolylineWall | BoxWall | PolygonWall
+
+
+@dataclass(frozen=True)
+class Door:
+    """A wall that is shut during given time intervals and open otherwise: a
+    `[[doors]]` table. While shut it is a wall like any other (it blocks the
+    followers, the flock and the planners); while open it is not there."""
+
+    wall: Wall  # its geometry, written as a wall's (`polyline`, `box` or `polygon`)
+    shut: tuple[tuple[float, float], ...] = ()  # s: [start, end) intervals when it is shut
+
+    def shut_at(self, t: float) -> bool:
+        """True when the door is shut at time t (s): t in some [start, end)."""
+        return any(start <= t < end for start, end in self.shut)
+
+    def pieces(self) -> tuple[Piece, ...]:
+        """Its wall's convex pieces (present only while it is shut)."""
+        return self.wall.pieces()
 
 
 @dataclass(frozen=True)
@@ -623,6 +645,7 @@ class Scenario:
     potential: PotentialParams = field(default_factory=PotentialParams)  # [potential]
     walls: tuple[Wall, ...] = ()  # [[walls]]
     obstacles: tuple[Obstacle, ...] = ()  # [[obstacles]]
+    doors: tuple[Door, ...] = ()  # [[doors]]: walls shut during given intervals
     source: str = "<memory>"  # the file it came from, for messages
     expect: Expect | None = None  # v1.2 regression expectations: [expect]
     vary: Vary | None = None  # v1.3 per-episode draws: [vary]
@@ -640,6 +663,14 @@ class Scenario:
     def __post_init__(self) -> None:
         if not self.followers:
             raise ValueError("a scenario needs at least one follower")
+
+    @functools.cached_property
+    def level(self) -> Level:
+        """The scenario's geometry as a `Level`: what the world, the navigation fields,
+        the flock and the controllers read of it."""
+        from pathfollow.model.level import Level
+
+        return Level(self.size, self.walls, self.doors, self.obstacles)
 
     def wall_pieces(self) -> tuple[tuple[int, Piece], ...]:
         """Every convex piece of every wall, with the index of its wall."""

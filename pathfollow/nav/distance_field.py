@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import functools
 import math
+from collections import Counter
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
-from pathfollow.model.scenario import Scenario, Wall
+from pathfollow.model.level import Level
+from pathfollow.model.scenario import Wall
 
 TARGET_CELL = 0.1  # units: grid spacing for worlds up to MAX_NODES a side
 MAX_NODES = 1024  # nodes per side at most: bounds memory on huge worlds
@@ -183,21 +185,34 @@ def _span(lo: float, hi: float, cell: float, n: int) -> tuple[int, int]:
     return max(0, math.floor(lo / cell)), min(n, math.ceil(hi / cell) + 1)
 
 
-@functools.lru_cache(maxsize=8)  # a bench runs one world at a time; 8 fields <= 64 MB
-def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
+def _grid_of(size: Vec) -> tuple[float, int, int]:
+    """The node spacing (units) and node counts of a world of `size`'s field."""
     w, h = size
     cell = max(TARGET_CELL, max(w, h) / (MAX_NODES - 1))
-    nx, ny = math.ceil(w / cell) + 1, math.ceil(h / cell) + 1
-    xs = np.arange(nx) * cell
-    ys = np.arange(ny) * cell
+    return cell, math.ceil(w / cell) + 1, math.ceil(h / cell) + 1
+
+
+Window = tuple[int, int, int, int]  # node ranges [i0, i1) x [j0, j1)
+
+
+def _fill(field: np.ndarray, size: Vec, cell: float, walls: tuple[Wall, ...], box: Window) -> None:
+    """Set the nodes of `box` to their distance to the boundary and to `walls` (capped
+    at FIELD_RANGE): the same values a build of the whole field gives them."""
+    w, h = size
+    bi0, bi1, bj0, bj1 = box
+    xs = np.arange(bi0, bi1) * cell
+    ys = np.arange(bj0, bj1) * cell
     px, py = np.meshgrid(xs, ys)
-    field = np.minimum(np.minimum(px, w - px), np.minimum(py, h - py))  # the boundary
-    np.minimum(field, FIELD_RANGE, out=field)
+    part = np.minimum(np.minimum(px, w - px), np.minimum(py, h - py))  # the boundary
+    np.minimum(part, FIELD_RANGE, out=part)
+    field[bj0:bj1, bi0:bi1] = part
+    ny, nx = field.shape
     for wall in walls:
         for piece in wall.pieces():
             x0, y0, x1, y1 = piece.bounds()
             i0, i1 = _span(x0 - FIELD_RANGE, x1 + FIELD_RANGE, cell, nx)
             j0, j1 = _span(y0 - FIELD_RANGE, y1 + FIELD_RANGE, cell, ny)
+            i0, i1, j0, j1 = max(i0, bi0), min(i1, bi1), max(j0, bj0), min(j1, bj1)
             if i0 >= i1 or j0 >= j1:
                 continue
             if isinstance(piece, Capsule):
@@ -209,16 +224,74 @@ def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
                 edges = np.roll(verts, -1, axis=0) - verts
                 lengths = np.array([math.hypot(ex, ey) for ex, ey in edges.tolist()])
                 _polygon_into(field, cell, i0, i1, j0, j1, verts, lengths)
+
+
+@functools.lru_cache(maxsize=8)  # a bench runs one world at a time; 8 fields <= 64 MB
+def _build(size: Vec, walls: tuple[Wall, ...]) -> DistanceField:
+    cell, nx, ny = _grid_of(size)
+    field = np.empty((ny, nx))
+    _fill(field, size, cell, walls, (0, nx, 0, ny))
     field.flags.writeable = False
     return DistanceField(field, (0.0, 0.0), cell)
 
 
-def wall_distance_field(scenario: Scenario) -> DistanceField:
-    """The scenario's distance field, built once per world size and set of walls."""
-    return _build(scenario.size, scenario.walls)
+# Fields made by `patched` (a level changed at run time), newest last: (size, walls) -> field.
+_PATCHED: dict[tuple[Vec, tuple[Wall, ...]], DistanceField] = {}
+PATCHED_KEPT = 8  # fields
+
+
+def wall_distance_field(level: Level) -> DistanceField:
+    """The level's distance field, built once per world size and set of walls (or
+    patched from an earlier level's, `patched`)."""
+    made = _PATCHED.get((level.size, level.walls))
+    return made if made is not None else _build(level.size, level.walls)
+
+
+def changed_box(before: Level, after: Level) -> tuple[float, float, float, float] | None:
+    """The world box (x0, y0, x1, y1, units) holding every wall piece one level has and
+    the other has not, or None when their walls are the same pieces."""
+    old = Counter(p for w in before.walls for p in w.pieces())
+    new = Counter(p for w in after.walls for p in w.pieces())
+    boxes = [p.bounds() for p in (old - new) + (new - old)]
+    if not boxes:
+        return None
+    return (
+        min(b[0] for b in boxes),
+        min(b[1] for b in boxes),
+        max(b[2] for b in boxes),
+        max(b[3] for b in boxes),
+    )
+
+
+def patched(before: Level, after: Level) -> tuple[DistanceField, Window | None]:
+    """`after`'s distance field made from `before`'s by recomputing only the nodes
+    within FIELD_RANGE of a wall piece that was added or removed (no other node's
+    value can change: each piece reaches only that far), and those nodes' range;
+    None when nothing changed. The values are those a build of `after` from scratch
+    gives; the field is kept, so `wall_distance_field(after)` returns it."""
+    field = wall_distance_field(before)
+    box = changed_box(before, after)
+    if box is None or before.size != after.size:
+        if before.size != after.size:
+            return wall_distance_field(after), None
+        return field, None
+    cell = field.cell
+    ny, nx = field.values.shape
+    i0, i1 = _span(box[0] - FIELD_RANGE, box[2] + FIELD_RANGE, cell, nx)
+    j0, j1 = _span(box[1] - FIELD_RANGE, box[3] + FIELD_RANGE, cell, ny)
+    values = field.values.copy()
+    window = (i0, i1, j0, j1)
+    _fill(values, after.size, cell, after.walls, window)
+    values.flags.writeable = False
+    made = DistanceField(values, field.origin, cell)
+    _PATCHED[(after.size, after.walls)] = made
+    while len(_PATCHED) > PATCHED_KEPT:
+        del _PATCHED[next(iter(_PATCHED))]
+    return made, window
 
 
 def clear_cache() -> None:
     """Forget every cached field, so the next episode builds its own (a benchmark's
     cold start-up)."""
     _build.cache_clear()
+    _PATCHED.clear()

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from pathfollow.base.geometry import Vec
-from pathfollow.model.scenario import Scenario
+from pathfollow.model.level import Level
 from pathfollow.nav.navgrid import (
     MOVES,
     STEP,
@@ -263,8 +263,8 @@ def _repair(
 class NavigationField:
     """Free-cell grid of a scenario's static walls; `to(goal)` gives cost-to-go fields."""
 
-    def __init__(self, scenario: Scenario, clearance: float, cell: float = DEFAULT_CELL) -> None:
-        self.grid = static_grid(scenario, cell, clearance)
+    def __init__(self, level: Level, clearance: float, cell: float = DEFAULT_CELL) -> None:
+        self.grid = static_grid(level, cell, clearance)
         self.cell = cell
         self.nx, self.ny = self.grid.width, self.grid.height
         self.free = self.grid.free

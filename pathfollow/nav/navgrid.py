@@ -24,7 +24,8 @@ import numba
 import numpy as np
 
 from pathfollow.base.geometry import Vec
-from pathfollow.model.scenario import BoxShape, CircleShape, Scenario
+from pathfollow.model.level import Level
+from pathfollow.model.scenario import BoxShape, CircleShape
 from pathfollow.nav import octile_search
 from pathfollow.nav.box_distance import box_distances
 from pathfollow.nav.distance_field import wall_distance_field
@@ -227,18 +228,18 @@ class Grid:
             half *= 2
 
 
-def cell_centres(scenario: Scenario, cell: float) -> tuple[np.ndarray, np.ndarray]:
+def cell_centres(level: Level, cell: float) -> tuple[np.ndarray, np.ndarray]:
     """World x and y of every cell centre, as (rows, columns) arrays."""
-    w, h = scenario.size
+    w, h = level.size
     nx, ny = max(1, math.ceil(w / cell)), max(1, math.ceil(h / cell))
     cx, cy = np.meshgrid((np.arange(nx) + 0.5) * cell, (np.arange(ny) + 0.5) * cell)
     return cx, cy
 
 
-def static_grid(scenario: Scenario, cell: float, clearance: float) -> Grid:
+def static_grid(level: Level, cell: float, clearance: float) -> Grid:
     """Free cells: centres at least `clearance` from every wall and the boundary."""
-    cx, cy = cell_centres(scenario, cell)
-    return Grid(wall_distance_field(scenario).sample(cx, cy) >= clearance, cell)
+    cx, cy = cell_centres(level, cell)
+    return Grid(wall_distance_field(level).sample(cx, cy) >= clearance, cell)
 
 
 class WorldGrid:
@@ -246,19 +247,19 @@ class WorldGrid:
 
     def __init__(
         self,
-        scenario: Scenario,
+        level: Level,
         cell: float,
         clearance: float,
         static_free: np.ndarray | None = None,
     ) -> None:
         """`static_free`: the static grid's free cells when the caller has them already."""
-        self.scenario = scenario
+        self.level = level
         self.cell = cell
         self.clearance = clearance
-        self.cx, self.cy = cell_centres(scenario, cell)
+        self.cx, self.cy = cell_centres(level, cell)
         self.ny, self.nx = self.cx.shape
         if static_free is None:
-            static_free = static_grid(scenario, cell, clearance).free
+            static_free = static_grid(level, cell, clearance).free
         self.static_free = static_free.reshape(self.cx.shape)
 
     def grid(
@@ -272,12 +273,12 @@ class WorldGrid:
         (obstacle k, a, b): the cells obstacle k covers anywhere from a to b."""
         free = self.static_free.copy()
         for k, (ob, (ox, oy)) in enumerate(
-            zip(self.scenario.obstacles, obstacle_positions, strict=True)
+            zip(self.level.obstacles, obstacle_positions, strict=True)
         ):
             if include is None or include[k]:
                 self._block(free, ob.shape, ox, oy)
         for k, a, b in sweeps:  # its footprint placed every half cell along a-b
-            shape = self.scenario.obstacles[k].shape
+            shape = self.level.obstacles[k].shape
             n = max(1, math.ceil(math.dist(a, b) / (0.5 * self.cell)))
             for j in range(n + 1):
                 w = j / n

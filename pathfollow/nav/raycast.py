@@ -17,7 +17,8 @@ import numba
 import numpy as np
 
 from pathfollow.base.geometry import Capsule, ConvexPolygon, Vec
-from pathfollow.model.scenario import BoxShape, Scenario
+from pathfollow.model.level import Level
+from pathfollow.model.scenario import BoxShape
 from pathfollow.model.substeps import BOUNDARY_RADIUS
 
 INF = math.inf
@@ -129,14 +130,14 @@ class RayCaster:
     """The static solids of a scenario, packed once; `cast` adds the obstacles where
     they are now and returns the distance along each unit direction (reach: none)."""
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, level: Level) -> None:
         caps, polys = [], []
-        for _, piece in scenario.wall_pieces():
+        for _, piece in level.wall_pieces():
             if isinstance(piece, Capsule):
                 caps.append((*piece.a, *piece.b, piece.radius))
             elif isinstance(piece, ConvexPolygon):
                 polys.append(np.array(piece.vertices, dtype=np.float64))
-        w, h = scenario.size
+        w, h = level.size
         r = BOUNDARY_RADIUS
         corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
         for i in range(4):
@@ -146,7 +147,7 @@ class RayCaster:
         self.verts = np.concatenate(polys) if polys else np.zeros((0, 2))
         self.starts = np.cumsum([0] + [len(p) for p in polys]).astype(np.int64)
         shapes = []
-        for ob in scenario.obstacles:
+        for ob in level.obstacles:
             if isinstance(ob.shape, BoxShape):
                 sx, sy = ob.shape.size
                 shapes.append((1.0, sx / 2.0, sy / 2.0, ob.shape.angle))

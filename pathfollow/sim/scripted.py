@@ -119,7 +119,7 @@ class ScriptedMotion:
         x, y, _, _, _ = self.player_sample
         nx, ny = x + vx * self._dt, y + vy * self._dt
         radius = self._scenario.player.radius
-        field = wall_distance_field(self._scenario)
+        field = wall_distance_field(self._scenario.level.at(0.0))
         inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
         if inside and (vx or vy):
             return nx, ny, vx, vy, -1

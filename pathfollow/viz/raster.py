@@ -119,7 +119,8 @@ class Renderer:
         if grid:  # the grid controllers' blocked cells (walls inflated by the radius)
             from pathfollow.nav.navgrid import static_grid
 
-            cells = static_grid(self.scenario, GRID_CELL, self.scenario.followers[0].radius)
+            level, radius = self.scenario.level.at(0.0), self.scenario.followers[0].radius
+            cells = static_grid(level, GRID_CELL, radius)
             side = max(1, round(GRID_CELL * self.scale))
             for index in np.flatnonzero(~cells.free):
                 cx, cy = self._px(cells.centre(int(index)))

@@ -29,6 +29,7 @@ from pathfollow.agents.controllers.base import agent_points, seek
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
+from pathfollow.nav.level_change import LevelChange, free_after
 from pathfollow.nav.navgrid import Grid, WorldGrid
 
 DEFAULT_CELL = 0.5  # units
@@ -47,7 +48,7 @@ class AStarController:
 
     def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
         me = scenario.followers[follower]
-        self.grids = WorldGrid(scenario, self.cell, clearance=me.radius)
+        self.grids = WorldGrid(scenario.level.at(0.0), self.cell, clearance=me.radius)
         self.max_speed = me.max_speed
         self.reach = me.radius  # units: a waypoint counts as passed
         self.waypoints = []
@@ -60,6 +61,15 @@ class AStarController:
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoints[0] if self.waypoints else None, "force": self.command}
+
+    def level_changed(self, change: LevelChange) -> None:
+        """The static walls changed: the grid's free cells are recomputed where the
+        change reaches (`nav.level_change.free_after`), and the path is planned again."""
+        grids = self.grids
+        grids.static_free = free_after(change, grids.static_free, grids.cell, grids.clearance)
+        grids.level = change.after
+        self.grid = None  # replan at the next decision
+        self.waypoints = []
 
     def act(self, obs: Observation) -> Vec:
         world = obs.sensing

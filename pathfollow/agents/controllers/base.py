@@ -4,6 +4,12 @@ One algorithm per file behind one small base class, as in python-pathfinding and
 PythonRobotics. A controller returns the follower's desired
 velocity in units/s; the world clips it to `follower.max_speed` and rejects non-finite
 values before they reach the physics.
+
+A controller may also have `level_changed(change)`, called when the level's static
+walls change at run time (a door shuts or opens, a game calls `Squad.level_changed`)
+with a `pathfollow.nav.level_change.LevelChange`: it brings what it planned over the
+walls up to date (every bundled controller has one). One without it is `reset` again
+for the new level, with a fresh generator: it loses what it had learnt.
 """
 
 from __future__ import annotations

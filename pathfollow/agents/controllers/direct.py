@@ -15,6 +15,7 @@ import numpy as np
 from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
+from pathfollow.nav.level_change import LevelChange
 
 
 class DirectController:
@@ -36,3 +37,6 @@ class DirectController:
 
     def debug(self) -> dict[str, Vec | None]:
         return {"force": self.command}
+
+    def level_changed(self, change: LevelChange) -> None:
+        """Nothing to bring up to date: pure attraction plans nothing."""

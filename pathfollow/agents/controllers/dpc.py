@@ -38,6 +38,7 @@ from pathfollow.agents.controllers.recovery import StallWatch, visible_path_poin
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
+from pathfollow.nav.level_change import LevelChange, free_after
 from pathfollow.nav.navfield import NavigationField
 
 LINK_RADIUS = 5.0  # units
@@ -55,13 +56,19 @@ class DpcController:
         me = scenario.followers[follower]
         self.max_speed = me.max_speed
         self.radius = me.radius
-        self.nav = NavigationField(scenario, clearance=me.radius)
+        self.nav = NavigationField(scenario.level.at(0.0), clearance=me.radius)
         self.stall = StallWatch(near=2.0 * me.radius)
         self.chain = []
         self.command = (0.0, 0.0)
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.chain[0] if self.chain else None, "force": self.command}
+
+    def level_changed(self, change: LevelChange) -> None:
+        """The static walls changed: the navigation field is repaired where its free
+        cells flipped, and the chain is built again."""
+        self.nav.restrict(free_after(change, self.nav.free, self.nav.cell, self.radius))
+        self.chain = []
 
     def act(self, obs: Observation) -> Vec:
         world = obs.sensing

@@ -42,14 +42,17 @@ crowded centre of the Circle example). Squad mates are not ORCA agents.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from pathfollow.agents.controllers.astar import AStarController
 from pathfollow.agents.observation import Observation
 from pathfollow.base.geometry import Capsule, Piece, Vec
+from pathfollow.model.level import Level
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import BOUNDARY_RADIUS
+from pathfollow.nav.level_change import LevelChange
 
 NEIGHBOUR_DIST = 5.0  # units
 MAX_NEIGHBOURS = 10  # agents
@@ -100,9 +103,25 @@ class OrcaController:
         self.command: Vec = (0.0, 0.0)
 
     def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        self.planner.reset(scenario, follower, rng)
+        self.scenario, self.follower = scenario, follower
+        self.sim = self._simulator(scenario.level.at(0.0))
+        me = scenario.followers[follower]
+        self.max_speed = me.max_speed  # units/s
+        self.command = (0.0, 0.0)
+
+    def level_changed(self, change: LevelChange) -> None:
+        """The static walls changed: the planner replans over them, and the RVO2
+        simulator is built again with the new walls (RVO2 cannot remove an obstacle)."""
+        self.planner.level_changed(change)
+        self.sim = self._simulator(change.after)
+
+    def _simulator(self, level: Level) -> Any:
+        """An RVO2 simulator of this follower, the obstacles, its squad mates and the
+        walls of `level` (its agents are placed from each observation)."""
         import pyrvo
 
-        self.planner.reset(scenario, follower, rng)
+        scenario, follower = self.scenario, self.follower
         me = scenario.followers[follower]
         sim = pyrvo.RVOSimulator()
         sim.set_time_step(scenario.dt)
@@ -138,14 +157,12 @@ class OrcaController:
                 mate.radius,
                 mate.max_speed,
             )
-        for _, piece in scenario.wall_pieces():
+        for _, piece in level.wall_pieces():
             sim.add_obstacle([list(v) for v in piece_polygon(piece)])
-        for polygon in boundary_polygons(scenario.size):
+        for polygon in boundary_polygons(level.size):
             sim.add_obstacle([list(v) for v in polygon])
         sim.process_obstacles()
-        self.sim = sim
-        self.max_speed = me.max_speed  # units/s
-        self.command = (0.0, 0.0)
+        return sim
 
     def debug(self) -> dict[str, Vec | None]:
         hints = self.planner.debug()

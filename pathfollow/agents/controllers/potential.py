@@ -107,6 +107,7 @@ from pathfollow.agents.controllers.sight import PlanningSight
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
+from pathfollow.nav.level_change import LevelChange, free_after
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.navgrid import WorldGrid
 
@@ -187,11 +188,11 @@ class PotentialFieldController:
         self.live: NavigationField | None = None  # the static field minus moving footprints
         self.next_refresh = 0.0  # s: when the live field is next recomputed
         if self.options.cost_to_go or self.options.stall_recovery:
-            self.nav = NavigationField(scenario, clearance=me.radius)
+            self.nav = NavigationField(scenario.level.at(0.0), clearance=me.radius)
             if self.options.live_field and scenario.obstacles:
                 self.live = self.nav.copy()
                 self.footprints = WorldGrid(
-                    scenario, self.nav.cell, me.radius, static_free=self.nav.free
+                    scenario.level.at(0.0), self.nav.cell, me.radius, static_free=self.nav.free
                 )
         reach = []  # units: centre distance at which an obstacle touches our margin
         owner, offsets, disc_reach = [], [], []  # the discs covering each obstacle
@@ -214,7 +215,8 @@ class PotentialFieldController:
         self.shuttle_reach = [r - AVOID_MARGIN + CROSSING_MARGIN for r in reach]  # units
         self.gate_flags = [False] * len(scenario.obstacles)  # `_gates`, once known
         self.gate_settled = [False] * len(scenario.obstacles)  # both its ends judged
-        self.pieces = [piece for _, piece in scenario.wall_pieces()]  # the static walls
+        # the static walls
+        self.pieces = [piece for _, piece in scenario.level.at(0.0).wall_pieces()]
         self.stalls_at: dict[int, int] = {}  # shuttle -> stalls beside its sweep
         self.costly_until: dict[int, float] = {}  # shuttle -> s: its sweep is avoided
         self.disc_owner = np.array(owner, dtype=np.intp)
@@ -229,6 +231,20 @@ class PotentialFieldController:
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoint, "force": self.command}
+
+    def level_changed(self, change: LevelChange) -> None:
+        """The static walls changed (a door shut or opened): the navigation field is
+        repaired where its free cells flipped (`nav.level_change`), the live field is
+        refreshed at the next decision, and the waypoint is chosen again."""
+        if self.nav is not None:
+            free = free_after(change, self.nav.free, self.nav.cell, self.radius)
+            self.nav.restrict(free)
+            if self.live is not None:
+                self.footprints.static_free = free.reshape(self.footprints.cx.shape)
+                self.next_refresh = 0.0
+        self.pieces = [piece for _, piece in change.after.wall_pieces()]
+        self.waypoint, self.waypoint_boid = None, -1
+        self.next_review = 0.0
 
     # ------------------------------------------------------------------ rings
 
