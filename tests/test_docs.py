@@ -33,6 +33,7 @@ FULL: dict[str, Any] = {  # a valid file with every kind of table
         {"box": {"center": [10.0, 30.0], "size": [2.0, 2.0]}},
         {"polygon": [[30.0, 10.0], [32.0, 10.0], [31.0, 12.0]]},
     ],
+    "doors": [{"box": {"center": [20.0, 20.0], "size": [1.0, 4.0]}, "shut": [[1.0, 2.0]]}],
     "obstacles": [
         {"box": {"size": [1.0, 1.0]}, "path": [[10.0, 15.0], [14.0, 15.0]], "speed": 1.0},
         {"circle": {"radius": 0.5}, "path": [[25.0, 25.0], [25.0, 28.0]], "speed": 1.0},
@@ -48,6 +49,8 @@ TABLES = [  # key paths of every table the loader reads, as a list of steps into
     ["potential"],
     ["walls", 0],
     ["walls", 1, "box"],
+    ["doors", 0],
+    ["doors", 0, "box"],
     ["obstacles", 0],
     ["obstacles", 0, "box"],
     ["obstacles", 1, "circle"],

@@ -62,6 +62,17 @@ class ScriptedPath:
         )
         self._pausing = pause > 0.0 and mode != "bounce"
 
+    @property
+    def period(self) -> float:
+        """s: one pass of the motion after the delay: a "once" walk stands at its end
+        from `delay + period` on, a "loop" or "bounce" repeats every `period` (0 for a
+        script that never moves)."""
+        if self._still is not None:
+            return 0.0
+        if self.mode == "bounce":
+            return 2.0 * self.length / self.speed
+        return self._leg_starts[-1]
+
     def sample(self, t: float) -> tuple[float, float, float, float, int]:
         """Position, velocity and leg id at time t.
 

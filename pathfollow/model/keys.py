@@ -14,12 +14,13 @@ as the docs show them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 from pathfollow.base.geometry import Vec
-from pathfollow.model.reader import Reader, show
+from pathfollow.model.reader import Reader, is_number, show
 
 SPEC = "pathfollow.key"  # the metadata entry that makes a dataclass field a file key
 MAX_SEED = 2**63 - 1  # the largest seed a file may give (a 64-bit signed integer)
@@ -230,6 +231,71 @@ class Seeds(Kind):
 
     def limits(self) -> str:
         return f"non-empty, distinct, each >= 0 and <= {limit_text(MAX_SEED)}"
+
+
+@dataclass(frozen=True)
+class Intervals(Kind):
+    """An array of time intervals `[start, end]` (s): each start finite and >= 0, each
+    end after its start (`inf`: for good), ascending and not overlapping (one may
+    start where the one before ends). Each refused interval is reported at its index."""
+
+    type_name = "intervals"
+
+    def read(self, r: Reader, value: Any, key: str) -> tuple[tuple[float, float], ...] | None:
+        if not isinstance(value, list):
+            r.fail(key, f"expected an array of [start, end] intervals, got {show(value)}")
+            return None
+        out: list[tuple[float, float]] = []
+        ok = True
+        for i, item in enumerate(value):
+            where = f"{key}[{i}]"
+            span = _interval(r, item, where)
+            if span is None:
+                ok = False
+                continue
+            if out and span[0] < out[-1][1]:
+                r.fail(
+                    where,
+                    f"starts at {span[0]:g}, before the interval before it ends "
+                    f"({out[-1][1]:g}): intervals are ascending and do not overlap",
+                )
+                ok = False
+            out.append(span)
+        return tuple(out) if ok else None
+
+    def limits(self) -> str:
+        return (
+            "each `[start, end]` with 0 <= start < end (end may be `inf`); ascending, not "
+            "overlapping"
+        )
+
+
+def _interval(r: Reader, item: Any, where: str) -> tuple[float, float] | None:
+    """One `[start, end]` interval of an `Intervals` key, or None (reported)."""
+    times = [_time(v) for v in item] if isinstance(item, list) and len(item) == 2 else []
+    if len(times) != 2 or None in times:
+        r.fail(where, f"expected [start, end], two numbers (end may be inf), got {show(item)}")
+        return None
+    start, end = float(item[0]), float(item[1])
+    if not math.isfinite(start) or start < 0.0:
+        r.fail(where, f"the start must be a finite number >= 0, got {show(item[0])}")
+        return None
+    if not end > start:
+        r.fail(where, f"the end must be after the start, got [{start:g}, {end:g}]")
+        return None
+    return (start, end)
+
+
+def _time(value: Any) -> float | None:
+    """A number as a float (inf allowed), or None: not a number, NaN, or an integer
+    beyond the float range."""
+    if not is_number(value):
+        return None
+    try:
+        x = float(value)
+    except OverflowError:
+        return None
+    return None if math.isnan(x) else x
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ serve (pathfollow.model.substeps).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -18,6 +19,7 @@ from pathfollow.base.geometry import (
     Piece,
     Vec,
 )
+from pathfollow.base.motion import ScriptedPath
 from pathfollow.model.controller_names import CONTROLLER_NAMES
 from pathfollow.model.reader import Reader
 from pathfollow.model.substeps import (
@@ -32,6 +34,7 @@ from pathfollow.model.substeps import (
 from pathfollow.model.types import (
     BoxWall,
     CircleShape,
+    Door,
     Follower,
     Obstacle,
     Player,
@@ -65,6 +68,7 @@ class Parts:
     followers: Sequence[tuple[str, Follower]]
     walls: Sequence[tuple[int, Wall]]
     obstacles: Sequence[tuple[int, Obstacle]]
+    doors: Sequence[tuple[int, Door]] = ()
 
     @classmethod
     def of(cls, s: Scenario, follower_keys: Sequence[str]) -> Parts:
@@ -75,19 +79,25 @@ class Parts:
             list(zip(follower_keys, s.followers, strict=True)),
             list(enumerate(s.walls)),
             list(enumerate(s.obstacles)),
+            list(enumerate(s.doors)),
         )
 
 
 def check_world_geometry(r: Reader, s: Scenario, follower_keys: Sequence[str]) -> None:
-    """Inside-the-world and start-overlap rules on a whole scenario."""
+    """Inside-the-world and start-overlap rules on a whole scenario, and the player's
+    walk against the doors (`check_player_doors`)."""
     check_parts(r, Parts.of(s, follower_keys))
+    check_player_doors(r, s)
 
 
 def check_parts(r: Reader, parts: Parts) -> None:
     """Inside-the-world and start-overlap rules on every valid part: a rule that needs a
-    part that is missing (the world size, the player) is skipped."""
+    part that is missing (the world size, the player) is skipped. A door counts as a
+    wall for the starts when it is shut at t = 0, and never for the player's route
+    (`check_player_doors` judges that, on a whole scenario)."""
     if parts.size is not None:
         _check_inside(r, parts, parts.size)
+    shut = [(f"doors[{i}]", p) for i, d in parts.doors if d.shut_at(0.0) for p in d.pieces()]
     pieces = [(i, piece) for i, wall in parts.walls for piece in wall.pieces()]
     starts = [(i, ob.shape.footprint(ob.start)) for i, ob in parts.obstacles]
     agents: list[tuple[str, Player | Follower]] = [("player", parts.player)] if parts.player else []
@@ -102,6 +112,9 @@ def check_parts(r: Reader, parts: Parts) -> None:
         hit = next((i for i, piece in pieces if piece.distance_to_segment(p, p) < radius), None)
         if hit is not None:
             r.fail(f"{who}.position", f"the {who} at {p} starts overlapping walls[{hit}]")
+        door = next((k for k, piece in shut if piece.distance_to_segment(p, p) < radius), None)
+        if door is not None:
+            r.fail(f"{who}.position", f"the {who} at {p} starts overlapping {door}, shut at t = 0")
         hit = next((i for i, piece in starts if piece.distance_to_segment(p, p) < radius), None)
         if hit is not None:
             r.fail(f"{who}.position", f"the {who} at {p} starts overlapping obstacles[{hit}]")
@@ -133,9 +146,82 @@ def check_parts(r: Reader, parts: Parts) -> None:
                 break
 
 
+def check_player_doors(r: Reader, s: Scenario) -> None:
+    """Refuse a scripted player who walks into a door while it is shut: the player is
+    kinematic and would pass through it. Each door is followed step by step as the
+    world shuts it (`player_meets_shut_door`), with the player its only body: the
+    followers can only keep a door open longer, never shut it sooner."""
+    player = s.player
+    if not s.doors or not player.path:
+        return  # a standing player can only keep a door open (it waits)
+    script = player.script()
+    legs = list(itertools.pairwise(script.points))
+    steps = max(1, math.ceil(s.time_limit / s.dt - 1e-9))
+    for j, door in enumerate(s.doors):
+        if not any(door.overlaps(a, b, player.radius) for a, b in legs):
+            continue  # the route never comes near the door
+        t = player_meets_shut_door(door, script, player.radius, s.dt, steps)
+        if t is not None:
+            r.fail(
+                f"doors[{j}].shut",
+                f"the player walks into doors[{j}] at t = {t:.3f} s while it is shut (a "
+                "scripted player is not stopped by doors: change its path, its delay or "
+                "the intervals)",
+            )
+
+
+def player_meets_shut_door(
+    door: Door, script: ScriptedPath, radius: float, dt: float, steps: int
+) -> float | None:
+    """The first step time (s) at which the player's disc, swept along its script over
+    the step, overlaps `door` while the door is shut, or None; the door shuts as the
+    world shuts it, at the start of a step at which it is due (`Door.shut_at`) and the
+    player's disc is clear of it, and stays shut while it is due (sim/doors.py).
+
+    The steps are followed only where they can matter: not while the door is open, not
+    once the walk is over (the player then stands), and in a loop not for longer than
+    one round of it in any one stretch of the door's state (every leg has been swept
+    by then)."""
+    delay, period = script.delay, script.period
+    walks_until = delay + period if script.mode == "once" else math.inf
+    edges = sorted({edge for span in door.shut for edge in span})
+    shut = False
+    k = 0
+    stretch = (-1, 0)  # (the step a stretch of one state began, how many steps it may run)
+    while k < steps:
+        t = k * dt
+        if t >= walks_until:
+            return None  # the player stands from here on: it can only keep the door open
+        if not door.shut_at(t):
+            shut, stretch = False, (-1, 0)
+            later = next((e for e in edges if e > t), math.inf)
+            if not math.isfinite(later):
+                return None
+            k = max(k + 1, math.floor(later / dt) - 1)
+            continue
+        here = script.position(t)
+        state = shut or not door.overlaps(here, here, radius)
+        if state != shut or stretch[0] < 0:
+            stretch = (k, math.ceil((max(0.0, delay - t) + period) / dt) + 2)
+        shut = state
+        if shut and door.overlaps(here, script.position((k + 1) * dt), radius):
+            return t
+        if k - stretch[0] > stretch[1]:  # a whole round in one state: skip to its end
+            later = next((e for e in edges if e > t), math.inf)
+            if not math.isfinite(later):
+                return None
+            k = max(k + 1, math.floor(later / dt) - 1)
+            stretch = (-1, 0)
+            continue
+        k += 1
+    return None
+
+
 def _check_inside(r: Reader, parts: Parts, size: Vec) -> None:
     """Every wall point and every obstacle footprint along its path inside the world."""
-    for i, wall in parts.walls:
+    solids = [(f"walls[{i}]", wall) for i, wall in parts.walls]
+    solids += [(f"doors[{i}]", door.wall) for i, door in parts.doors]
+    for name, wall in solids:
         if isinstance(wall, PolylineWall):
             pts: Sequence[Vec] = wall.points
             shape_key = "polyline"
@@ -145,7 +231,7 @@ def _check_inside(r: Reader, parts: Parts, size: Vec) -> None:
             pts, shape_key = wall.points, "polygon"
         for j, p in enumerate(pts):
             if not _inside(p, size):
-                where = f"walls[{i}].{shape_key}" + (f"[{j}]" if shape_key != "box" else "")
+                where = f"{name}.{shape_key}" + (f"[{j}]" if shape_key != "box" else "")
                 r.fail(
                     where, f"point {p} lies outside the world [0, {size[0]:g}] x [0, {size[1]:g}]"
                 )
@@ -223,12 +309,14 @@ def _thin_feature(
         if isinstance(shape, CircleShape):
             return f"obstacles[{i}].circle.radius", "the obstacle's radius", shape.radius, 1.0
         return f"obstacles[{i}].box.size", "the obstacle's smaller side", min(shape.size), 2.0
-    wall = s.walls[i]
+    kind = "door" if feature.kind == "door" else "wall"
+    wall = s.doors[i].wall if kind == "door" else s.walls[i]
+    key = f"{kind}s[{i}]"
     if isinstance(wall, PolylineWall):
-        return f"walls[{i}].thickness", "the wall's thickness", wall.thickness, 2.0
+        return f"{key}.thickness", f"the {kind}'s thickness", wall.thickness, 2.0
     if isinstance(wall, BoxWall):
-        return f"walls[{i}].box.size", "the wall's smaller side", min(wall.size), 2.0
-    return f"walls[{i}].polygon", "the wall's smallest width", 2.0 * half, 2.0
+        return f"{key}.box.size", f"the {kind}'s smaller side", min(wall.size), 2.0
+    return f"{key}.polygon", f"the {kind}'s smallest width", 2.0 * half, 2.0
 
 
 def check_substeps(r: Reader, s: Scenario, follower_keys: Sequence[str]) -> None:

@@ -4,7 +4,8 @@ The loader reports all the problems it finds, not only the first, each as
 `FILE: KEY: reason` (`complex.toml: walls[3].box.size: expected 2 positive numbers, got
 [4.0]`). Format v1.1 (squads) adds `[[followers]]`, an alternative to `[follower]` with
 an optional formation `offset`; v1.2 adds `[expect]`, what a regression test of the
-scenario checks (pathfollow.testing).
+scenario checks (pathfollow.testing); v1.5 adds `[[doors]]`, walls shut during given
+intervals, each written as a wall plus its `shut` intervals.
 
 Every key's type, default and limits are declared on the dataclass field it fills and
 read through the tables of `model/schema.py`. What is left here is what no one key
@@ -37,6 +38,7 @@ from pathfollow.model.legality import (
 from pathfollow.model.reader import Reader
 from pathfollow.model.schema import (
     CIRCLE,
+    DOORS,
     EXPECT,
     FLOCK,
     FOLLOWER,
@@ -60,6 +62,7 @@ from pathfollow.model.types import (
     BoxShape,
     BoxWall,
     CircleShape,
+    Door,
     Expect,
     FlockParams,
     Follower,
@@ -102,6 +105,11 @@ def _read_wall(r: Reader, raw: Any, key: str) -> Wall | None:
     table = r.table(raw, key, WALLS.names())
     if table is None:
         return None
+    return _wall_shape(r, table, key)
+
+
+def _wall_shape(r: Reader, table: dict[str, Any], key: str) -> Wall | None:
+    """The wall a table's shape keys give (a `[[walls]]` or a `[[doors]]` element)."""
     shape = _one_shape(r, table, key, WALLS)
     if shape is None:
         return None
@@ -121,6 +129,18 @@ def _read_wall(r: Reader, raw: Any, key: str) -> Wall | None:
         r.fail(f"{key}.polygon", "polygon must be convex, simple and of non-zero area")
         return None
     return wall
+
+
+def _read_door(r: Reader, raw: Any, key: str) -> Door | None:
+    """A `[[doors]]` element: a wall's shape keys and the intervals it is shut in."""
+    table = r.table(raw, key, DOORS.names(), DOORS.required())
+    if table is None:
+        return None
+    wall = _wall_shape(r, table, key)
+    read = read_keys(r, table, (DOORS.key("shut"),), key)
+    if wall is None or not read.ok:
+        return None
+    return Door(wall, **read.values)
 
 
 _OBSTACLE_SHAPES: dict[str, tuple[Table, type[BoxShape] | type[CircleShape]]] = {
@@ -259,6 +279,12 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         r.fail("walls", "expected an array of tables ([[walls]])")
     else:
         walls = [_read_wall(r, w, f"walls[{i}]") for i, w in enumerate(raw_walls)]
+    doors: list[Door | None] = []
+    raw_doors = top.get("doors", [])
+    if not isinstance(raw_doors, list):
+        r.fail("doors", "expected an array of tables ([[doors]])")
+    else:
+        doors = [_read_door(r, d, f"doors[{i}]") for i, d in enumerate(raw_doors)]
     obstacles: list[Obstacle | None] = []
     raw_obs = top.get("obstacles", [])
     if not isinstance(raw_obs, list):
@@ -281,6 +307,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
                 [(key, f) for key, f in zip(keys, squad, strict=True) if f is not None],
                 [(i, w) for i, w in enumerate(walls) if w is not None],
                 [(i, o) for i, o in enumerate(obstacles) if o is not None],
+                [(i, d) for i, d in enumerate(doors) if d is not None],
             ),
         )
         raise ScenarioError(r.problems)
@@ -293,6 +320,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         potential=potential,
         walls=tuple(w for w in walls if w is not None),
         obstacles=tuple(o for o in obstacles if o is not None),
+        doors=tuple(d for d in doors if d is not None),
         source=source,
         expect=expect,
         vary=vary,

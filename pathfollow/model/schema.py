@@ -22,6 +22,7 @@ from pathfollow.model.types import (
     BoxShape,
     BoxWall,
     CircleShape,
+    Door,
     Expect,
     FlockParams,
     Follower,
@@ -130,6 +131,23 @@ WALLS = Table(
     ),
 )
 WALL_BOX = Table("walls[i].box", fields_of(BoxWall))
+# A door is written as a wall (its shape keys, a box's keys those of `walls[i].box`)
+# with the intervals it is shut in.
+DOORS = Table(
+    "doors[i]",
+    (
+        WALLS.key("polyline"),
+        WALLS.key("thickness"),
+        _shape_table(
+            "box",
+            BoxWall,
+            "a rotated rectangle with the keys of a wall's `box` (`walls[i].box`); all four "
+            "corners inside the world",
+        ),
+        WALLS.key("polygon"),
+        *fields_of(Door, "shut"),
+    ),
+)
 OBSTACLES = Table(
     "obstacles[i]",
     (
@@ -153,6 +171,7 @@ TABLES = {
         POTENTIAL,
         WALLS,
         WALL_BOX,
+        DOORS,
         OBSTACLES,
         OBSTACLE_BOX,
         CIRCLE,
@@ -170,6 +189,7 @@ TOP = (
     "flock",
     "potential",
     "walls",
+    "doors",
     "obstacles",
     "expect",
     "vary",
@@ -183,11 +203,14 @@ ELSEWHERE: dict[tuple[type, str], str] = {
     (Scenario, "flock"): "the [flock] table",
     (Scenario, "potential"): "the [potential] table",
     (Scenario, "walls"): "the [[walls]] array",
+    (Scenario, "doors"): "the [[doors]] array",
     (Scenario, "obstacles"): "the [[obstacles]] array",
     (Scenario, "expect"): "the [expect] table",
     (Scenario, "vary"): "the [vary] table",
     (Scenario, "source"): "no key: the name the file was given by",
     (Obstacle, "shape"): "the obstacle's `box` or `circle` table",
+    (Door, "wall"): "the door's shape keys, a wall's: `polyline` (and `thickness`), `box` or "
+    "`polygon`",
 }
 
 

@@ -1,8 +1,8 @@
 """How many physics substeps a world needs per step (the rule of docs/physics.md).
 
 No body may move, relative to another, more than SAFE_FRACTION of the thinnest feature
-(every follower's radius, every wall's half-thickness, every obstacle's half-extent,
-the boundary) nor more than PENETRATION_BUDGET in one substep. pymunk moves bodies
+(every follower's radius, every wall's and door's half-thickness, every obstacle's
+half-extent, the boundary) nor more than PENETRATION_BUDGET in one substep. pymunk moves bodies
 before it resolves contacts, so first-contact overlap is about the relative speed times
 the substep; bounding that motion bounds penetration and rules out tunnelling.
 
@@ -19,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from pathfollow.base.geometry import Capsule, Vec
+from pathfollow.base.geometry import Capsule, Piece, Vec
 
 if TYPE_CHECKING:
     from pathfollow.model.types import Scenario
@@ -90,26 +90,34 @@ class Feature:
     """One feature the rule looks at: what it is, its index among its kind (followers,
     walls, obstacles; 0 for the player and the boundary) and its half-width (units)."""
 
-    kind: Literal["boundary", "player", "follower", "wall", "obstacle"]
+    kind: Literal["boundary", "player", "follower", "wall", "door", "obstacle"]
     index: int
     half_width: float
 
 
 def features(scenario: Scenario) -> list[Feature]:
     """Every feature whose thinness bounds the substep: the boundary, the player and
-    each follower (radius), each wall (the thinnest of its pieces) and each obstacle
-    (half its smaller extent)."""
+    each follower (radius), each wall and each door (the thinnest of its pieces) and
+    each obstacle (half its smaller extent)."""
     found = [Feature("boundary", 0, BOUNDARY_RADIUS), Feature("player", 0, scenario.player.radius)]
     found += [Feature("follower", i, f.radius) for i, f in enumerate(scenario.followers)]
     walls: dict[int, float] = {}
     for i, piece in scenario.wall_pieces():
-        half = piece.radius if isinstance(piece, Capsule) else min_half_width(piece.vertices)
-        walls[i] = min(half, walls.get(i, math.inf))
+        walls[i] = min(_half_width(piece), walls.get(i, math.inf))
     found += [Feature("wall", i, half) for i, half in walls.items()]
+    found += [
+        Feature("door", i, min(_half_width(piece) for piece in door.pieces()))
+        for i, door in enumerate(scenario.doors)
+    ]
     found += [
         Feature("obstacle", i, ob.shape.half_extent) for i, ob in enumerate(scenario.obstacles)
     ]
     return found
+
+
+def _half_width(piece: Piece) -> float:
+    """Units: a capsule's radius, a convex polygon's half minimum width."""
+    return piece.radius if isinstance(piece, Capsule) else min_half_width(piece.vertices)
 
 
 def thinnest_feature(scenario: Scenario) -> float:

@@ -1,8 +1,9 @@
 """Raw scenario tables -> TOML text (the standard library reads TOML but cannot write it).
 
 Handles exactly what scenario files hold: tables of scalars, arrays and inline tables,
-and arrays of tables (`[[walls]]`, `[[obstacles]]`, `[[followers]]`). Floats are written
-with repr, so a written file loads back to the same numbers bit for bit.
+and arrays of tables (`[[walls]]`, `[[doors]]`, `[[obstacles]]`, `[[followers]]`). Floats
+are written with repr, so a written file loads back to the same numbers bit for bit; an
+infinite one (a door shut for good, `shut = [[5.0, inf]]`) is TOML's `inf`.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ def toml_value(v: Any) -> str:
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        return repr(v)
+        return repr(v)  # TOML spells the special floats as repr does: inf, -inf, nan
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
     if isinstance(v, list | tuple):

@@ -41,6 +41,7 @@ from pathfollow.model.keys import (
     TEXT,
     Choice,
     Integer,
+    Intervals,
     Names,
     Number,
     Pair,
@@ -139,7 +140,16 @@ class Door:
     followers, the flock and the planners); while open it is not there."""
 
     wall: Wall  # its geometry, written as a wall's (`polyline`, `box` or `polygon`)
-    shut: tuple[tuple[float, float], ...] = ()  # s: [start, end) intervals when it is shut
+    shut: tuple[tuple[float, float], ...] = field(  # s: [start, end) intervals
+        metadata=spec(
+            Intervals(),
+            "s",
+            "shut from each `start` until its `end` (`inf`: for good), open otherwise; "
+            "`[]`: always open. A door due to shut while a follower's or the player's disc "
+            "overlaps it waits, and shuts as soon as its doorway is clear",
+            since="v1.5",
+        )
+    )
 
     def shut_at(self, t: float) -> bool:
         """True when the door is shut at time t (s): t in some [start, end)."""
@@ -148,6 +158,12 @@ class Door:
     def pieces(self) -> tuple[Piece, ...]:
         """Its wall's convex pieces (present only while it is shut)."""
         return self.wall.pieces()
+
+    def overlaps(self, a: Vec, b: Vec, radius: float) -> bool:
+        """A disc of `radius` (units) at `a`, or swept from `a` to `b`, overlaps the
+        door's solid: comes nearer to it than `radius` (touching is clear). A door due
+        to shut waits while a body's disc overlaps it (docs/physics.md, "Doors")."""
+        return any(piece.distance_to_segment(a, b) < radius for piece in self.pieces())
 
 
 @dataclass(frozen=True)
