@@ -29,3 +29,4 @@ class Frame:
     following: bool = False  # follow mode: after the reach the caption says FOLLOWING
     obstacle_contacts: int = 0  # contact begin events with moving obstacles so far
     wall_contacts: int = 0  # contact begin events with walls and the boundary so far
+    doors: tuple[bool, ...] = ()  # each door shut now (scenario.doors order; v1.5)

@@ -20,7 +20,14 @@ from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.sim.world import World
 
-TRACE_COLUMNS = ("t", "player_x", "player_y")  # then `follower_columns(i)` for each i
+TRACE_COLUMNS = ("t", "player_x", "player_y")  # then `follower_columns(i)` for each i,
+# then `door_column(k)` for each door k of a world with doors
+
+
+def door_column(k: int) -> str:
+    """The trace column of door k (docs/format.md, "Traces"): 1.0 when it was shut
+    during the step that ended at the row (row 0: at t = 0), else 0.0."""
+    return f"door{k}_shut"
 
 
 def follower_columns(i: int) -> tuple[str, ...]:
@@ -138,12 +145,15 @@ class DecisionSample:
 class Recorder:
     """Accumulates the per-step measurements of one episode."""
 
-    def __init__(self, record_trace: bool, squad_size: int = 1) -> None:
+    def __init__(self, record_trace: bool, squad_size: int = 1, doors: int = 0) -> None:
         self.record_trace = record_trace
         self.scenario: Scenario | None = None  # the world recorded, when the runner says
-        self.columns = TRACE_COLUMNS + tuple(
-            name for i in range(squad_size) for name in follower_columns(i)
+        self.columns = (
+            TRACE_COLUMNS
+            + tuple(name for i in range(squad_size) for name in follower_columns(i))
+            + tuple(door_column(k) for k in range(doors))
         )
+        self._doors = doors  # a column each: only a world with doors has them
         self.rows: list[tuple[float, ...]] = []
         self.max_penetration = 0.0
         self.penetration_time: float | None = None
@@ -187,6 +197,8 @@ class Recorder:
                 position, velocity = world.follower_pose(i)
                 row += (*position, *velocity, float(command[0]), float(command[1]))
                 row.append(world.step_penetrations[i])
+            if self._doors:
+                row += [1.0 if shut else 0.0 for shut in world.doors_shut]
             self.rows.append(tuple(row))
 
     def decision_ms(self) -> tuple[float, float]:

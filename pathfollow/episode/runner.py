@@ -139,7 +139,7 @@ class Episode:
         self._step_arrays: dict[str, tuple[int, np.ndarray]] = {}
         n = len(controllers)
         self.commands: list[Vec] = [(0.0, 0.0)] * n  # the last step's
-        self.recorder = Recorder(record_trace, n)
+        self.recorder = Recorder(record_trace, n, doors=len(scenario.doors))
         self.recorder.scenario = scenario
         self.recorder.record(world, self.commands)
         self.watch = FollowWatch(world)
@@ -323,10 +323,13 @@ class Episode:
     def step(
         self, fixed: dict[int, Vec] | None = None, commands: list[Vec] | None = None
     ) -> list[Vec]:
-        """One step: decide (`decide(fixed)`), or take `commands` as they are (one
-        per follower, no controller asked, no spacing added); then the physics, the
-        flock and the step's measurements. Returns the commands that ran."""
+        """One step: the doors due now shut or open (`World.set_doors`, and the level
+        changes with them); decide (`decide(fixed)`), or take `commands` as they are
+        (one per follower, no controller asked, no spacing added); then the physics,
+        the flock and the step's measurements. Returns the commands that ran."""
         world = self.world
+        if self.scenario.doors and world.set_doors(self.scenario.level.shut_doors(world.t)):
+            self.change_level(self.scenario.level.with_shut(world.doors_shut))  # a door moved
         if commands is None:
             if self._charged and self._owed >= world.dt:
                 self._owed -= world.dt  # still thinking: the previous commands run on
@@ -394,6 +397,7 @@ class Episode:
             following=self.scenario.mode == "follow",
             obstacle_contacts=world.obstacle_contacts,
             wall_contacts=world.wall_contacts,
+            doors=world.doors_shut,
         )
 
     def result(self) -> EpisodeResult:

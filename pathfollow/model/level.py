@@ -14,6 +14,7 @@ a scenario's at the ends of its doors' intervals (`change_times`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pathfollow.base.geometry import Piece, Vec
@@ -41,10 +42,16 @@ class Level:
     def at(self, t: float) -> Level:
         """The level at time t: the walls with every door shut at t added after them,
         and no doors (the geometry a planner searches until the next change)."""
+        return self.with_shut(self.shut_doors(t))
+
+    def with_shut(self, shut: Sequence[bool]) -> Level:
+        """The level with the doors `shut` flags (one per door) added after the walls,
+        and no doors: the snapshot of a world whose doors are in those states (a door
+        may shut later than its schedule says, when it waits for its doorway)."""
         if not self.doors:
             return self
-        shut = tuple(d.wall for d in self.doors if d.shut_at(t))
-        return Level(self.size, self.walls + shut, (), self.obstacles)
+        walls = tuple(d.wall for d, flag in zip(self.doors, shut, strict=True) if flag)
+        return Level(self.size, self.walls + walls, (), self.obstacles)
 
     def change_times(self) -> tuple[float, ...]:
         """Every time (s) at which some door opens or shuts, ascending, without repeats."""

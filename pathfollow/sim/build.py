@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import pymunk
 
-from pathfollow.base.geometry import Capsule, ConvexPolygon
+from pathfollow.base.geometry import Capsule, ConvexPolygon, Piece
 from pathfollow.base.motion import ScriptedPath
 from pathfollow.model.scenario import BoxShape, Scenario
 from pathfollow.model.substeps import BOUNDARY_RADIUS
@@ -80,15 +80,32 @@ def build(scenario: Scenario) -> Bodies:
     )
 
 
-def _add_static(
-    space: pymunk.Space, shape: pymunk.Shape, label: str, labels: dict[pymunk.Shape, str]
-) -> None:
+def static_solid(shape: pymunk.Shape, label: str, labels: dict[pymunk.Shape, str]) -> pymunk.Shape:
+    """`shape` made a static solid (a wall's, the boundary's or a door's): collision
+    type WALL, the wall category, no friction or bounce, and its label."""
     shape.collision_type = WALL
     shape.filter = pymunk.ShapeFilter(categories=CAT_WALL)
     shape.friction = 0.0
     shape.elasticity = 0.0
     labels[shape] = label
-    space.add(shape)
+    return shape
+
+
+def _add_static(
+    space: pymunk.Space, shape: pymunk.Shape, label: str, labels: dict[pymunk.Shape, str]
+) -> None:
+    space.add(static_solid(shape, label, labels))
+
+
+def piece_shapes(body: pymunk.Body, piece: Piece) -> tuple[pymunk.Shape, Grow]:
+    """A wall piece's pymunk shape on `body` (a Segment for a capsule, a Poly for a
+    convex polygon) and how its clearance copies are grown."""
+    if isinstance(piece, Capsule):
+        a, b, r = piece.a, piece.b, piece.radius
+        return pymunk.Segment(body, a, b, r), grown_segment(body, a, b, r)
+    assert isinstance(piece, ConvexPolygon)
+    vertices = list(piece.vertices)
+    return pymunk.Poly(body, vertices), grown_poly(body, vertices)
 
 
 def _build_walls(
@@ -96,15 +113,9 @@ def _build_walls(
 ) -> None:
     static = space.static_body
     for index, piece in scenario.wall_pieces():
-        label = f"walls[{index}]"
-        if isinstance(piece, Capsule):
-            a, b, r = piece.a, piece.b, piece.radius
-            _add_static(space, pymunk.Segment(static, a, b, r), label, labels)
-            add_clearance(space, sets, grown_segment(static, a, b, r))
-        elif isinstance(piece, ConvexPolygon):
-            vertices = list(piece.vertices)
-            _add_static(space, pymunk.Poly(static, vertices), label, labels)
-            add_clearance(space, sets, grown_poly(static, vertices))
+        shape, grown = piece_shapes(static, piece)
+        _add_static(space, shape, f"walls[{index}]", labels)
+        add_clearance(space, sets, grown)
     w, h = scenario.size
     r = BOUNDARY_RADIUS
     corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]

@@ -64,17 +64,25 @@ def clearance_sets(scenario: Scenario) -> list[float]:
     return growths[:MAX_CLEARANCE_SETS]
 
 
-def add_clearance(space: pymunk.Space, sets: list[float], make: Grow, group: int = 0) -> None:
+def clearance_copies(sets: list[float], make: Grow, group: int = 0) -> list[pymunk.Shape]:
     """Query-only copies of a solid, one grown by each of `sets` (`make(grow)` builds
-    one): a ray against these is a swept-disc test (Minkowski sum), one cheap
-    `segment_query_first`. Copies of set k carry category bit k; a moving obstacle's
-    copies are in group OBSTACLE_COPIES."""
+    one), not yet in a space: a ray against these is a swept-disc test (Minkowski sum),
+    one cheap `segment_query_first`. Copies of set k carry category bit k; a moving
+    obstacle's copies are in group OBSTACLE_COPIES."""
+    copies = []
     for k, grow in enumerate(sets):
         shape = make(grow)
         shape.sensor = True
         shape.filter = pymunk.ShapeFilter(
             group=group, categories=1 << (FIRST_CLEARANCE_BIT + k), mask=CAT_QUERY
         )
+        copies.append(shape)
+    return copies
+
+
+def add_clearance(space: pymunk.Space, sets: list[float], make: Grow, group: int = 0) -> None:
+    """A solid's query-only copies (`clearance_copies`), added to `space` in set order."""
+    for shape in clearance_copies(sets, make, group):
         space.add(shape)
 
 

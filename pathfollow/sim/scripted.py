@@ -35,6 +35,7 @@ class ScriptedMotion:
         "_player_handle",
         "_scenario",
         "kinematic_velocity",
+        "level",
         "obstacle_samples",
         "obstacle_scripts",
         "player_command",
@@ -58,6 +59,9 @@ class ScriptedMotion:
         self.obstacle_samples: list[Sample] = [s.sample(0.0) for s in self.obstacle_scripts]
         self.player_sample: Sample = self.player_script.sample(0.0)
         self.player_command: tuple[float, float] | None = None  # units/s, when driven
+        # The walls a driven player is kept out of: the static ones and the shut doors
+        # (`World.set_doors` keeps it up to date).
+        self.level = scenario.level.at(0.0)
 
     def begin_step(self, t1: float) -> tuple[Turning, list[Sample], Sample]:
         """Set the velocities of the bodies that move linearly until time `t1` (s, the
@@ -115,11 +119,11 @@ class ScriptedMotion:
 
     def _driven_player(self, vx: float, vy: float) -> Sample:
         """The player's next sample when driven: it moves unless that would put its disc
-        into a wall or out of the world (it then stands)."""
+        into a wall, a shut door or out of the world (it then stands)."""
         x, y, _, _, _ = self.player_sample
         nx, ny = x + vx * self._dt, y + vy * self._dt
         radius = self._scenario.player.radius
-        field = wall_distance_field(self._scenario.level.at(0.0))
+        field = wall_distance_field(self.level)
         inside = float(field.sample(np.array([nx]), np.array([ny]))[0]) >= radius
         if inside and (vx or vy):
             return nx, ny, vx, vy, -1

@@ -28,6 +28,7 @@ not part of the physics: the episode steps it beside the world
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,7 @@ from pathfollow.sim.clearance import (
     QueryFilters,
 )
 from pathfollow.sim.contacts import ContactLog
+from pathfollow.sim.doors import DoorShapes
 from pathfollow.sim.queries import FollowerSensing, SolidQueries
 from pathfollow.sim.scripted import ScriptedMotion
 from pathfollow.sim.stepping import Stepper
@@ -110,6 +112,8 @@ class World:
         self.player_script = bodies.player_script
         self.player_body = bodies.player_body
         self.max_speeds = [f.max_speed for f in scenario.followers]
+        # The doors' shapes, in the space while shut (doors.py), after every other body.
+        self._doors = DoorShapes(self.space, scenario, self.shape_labels, self.clearance_sets)
         filters = QueryFilters(scenario, self.clearance_sets)
         self.query_filters = filters.filters
         self._queries = SpaceQueries(self.space)
@@ -203,6 +207,31 @@ class World:
     def _tunnelled(self, trail: list[tuple[float, float]]) -> bool:
         """tunnelling.py's test of one centre's substep positions `trail`."""
         return tunnelled(self._queries, trail)
+
+    # ------------------------------------------------------------------ doors
+
+    @property
+    def doors_shut(self) -> tuple[bool, ...]:
+        """Whether each door (`scenario.doors`) is shut now: in the space, a wall."""
+        return tuple(self._doors.shut)
+
+    def set_doors(self, due: Sequence[bool]) -> bool:
+        """Shut or open each door as `due` says (one flag per door: the schedule's
+        states, `scenario.level.shut_doors(t)`), from the next step on. A door does not
+        shut onto a body: one due to shut while a follower's or the player's disc
+        overlaps it stays open, and shuts at the first call at which its doorway is
+        clear (doors.py). True when some door changed."""
+        if not self.scenario.doors:
+            return False
+        discs = [
+            (pose[0], f.radius)
+            for pose, f in zip(self._stepper.poses, self.scenario.followers, strict=True)
+        ]
+        discs.append((self.player_position, self.scenario.player.radius))
+        changed = self._doors.set(due, discs)
+        if changed:
+            self._motion.level = self.scenario.level.with_shut(self._doors.shut)
+        return changed
 
     # ------------------------------------------------------------------ contacts
 

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from pathfollow.base.geometry import Piece, Vec, detour_lower_bound
-from pathfollow.episode.metrics import EpisodeResult, Recorder, follower_columns
+from pathfollow.episode.metrics import EpisodeResult, Recorder, door_column, follower_columns
 from pathfollow.episode.runner import FrameOptions, run_episode
 from pathfollow.experiments.worlds import resolve_world
 from pathfollow.model.controller_names import controller_names_for, squad_label
@@ -161,11 +161,26 @@ def _trace_columns(trace: Recorder | str | Path) -> tuple[list[str], list[tuple[
         return header, [tuple(float(v) for v in row) for row in reader]
 
 
+def _door_states(
+    scenario: Scenario, index: dict[str, int]
+) -> Callable[[tuple[float, ...], float], list[bool]]:
+    """How to read whether each door was shut during the step that ended at a row:
+    the trace's `door{k}_shut` columns (docs/format.md, "Traces"), or for a trace
+    without them the doors' schedule at the step's start (the time of the row before;
+    0 for row 0), which is the world's unless a door waited for its doorway."""
+    columns = [index.get(door_column(k)) for k in range(len(scenario.doors))]
+    if all(c is not None for c in columns):
+        return lambda row, _before: [row[c] != 0.0 for c in columns if c is not None]
+    return lambda _row, before: list(scenario.level.shut_doors(before))
+
+
 def audit_trace(
     scenario: Scenario, trace: Recorder | str | Path, seed: int | None = None
 ) -> TraceAudit:
     """Penetration and tunnelling of every follower of a trace, and its deepest overlap
-    with the player's body, from geometry alone.
+    with the player's body, from geometry alone. A door is a wall of the rows in which
+    it was shut: its solid counts for penetration, and a centre that went through it
+    between two rows, the door shut during the step, tunnelled.
 
     A scenario with `[vary]` is a family of worlds: the audit checks the one the trace
     ran, the recorder's own, or for a CSV trace the draw of `seed`.
@@ -182,6 +197,10 @@ def audit_trace(
     xy = [(index[f"follower{i}_x"], index[f"follower{i}_y"]) for i in range(len(squad))]
     walls = solid_pieces(scenario, None)  # built once; obstacles move, so per row
     scripts = [(f"obstacles[{i}]", ob, ob.script()) for i, ob in enumerate(scenario.obstacles)]
+    door_pieces = [
+        [(f"doors[{k}]", piece) for piece in door.pieces()] for k, door in enumerate(scenario.doors)
+    ]
+    door_state = _door_states(scenario, index)
     deepest, when, into = 0.0, None, None
     player_overlap = 0.0
     body = scenario.player.radius
@@ -192,9 +211,15 @@ def audit_trace(
     for row in rows:
         t = row[index["t"]]
         reach = step_reach(scenario, t - t_previous)
-        t_previous = t
+        t_before, t_previous = t_previous, t
         footprints = [(k, ob.shape.footprint(s.position(t))) for k, ob, s in scripts]
-        solids = walls + footprints
+        static = walls
+        if door_pieces:  # a shut door is a wall of the rows it was shut in
+            shut = door_state(row, t_before)
+            static = walls + [
+                p for pieces, on in zip(door_pieces, shut, strict=True) if on for p in pieces
+            ]
+        solids = static + footprints
         now = [(row[ix], row[iy]) for ix, iy in xy]
         tunnelled = False
         player = (row[px], row[py])
@@ -205,7 +230,7 @@ def audit_trace(
                 deepest, when, into = depth, t, label
             crossed = (
                 previous is not None
-                and _passed_through(walls, previous[k], p, follower.radius, reach) is not None
+                and _passed_through(static, previous[k], p, follower.radius, reach) is not None
             )
             inside = _first_hit(footprints, p, p) is not None
             tunnelled = tunnelled or crossed or inside
