@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 from typing import Any
 
 import numpy as np
 import pytest
 
+from pathfollow.base.geometry import segments_intersect
 from pathfollow.episode.metrics import Recorder
 from pathfollow.episode.runner import Episode, run_episode
 from pathfollow.model.level import Level
@@ -220,3 +222,50 @@ def test_the_audit_counts_a_crossing_of_a_shut_door(tmp_path: Any) -> None:
     path.write_text(_trace(steps, None), encoding="utf-8")
     assert audit_trace(scenario, path).tunnel_steps > 0
     assert audit_trace(doorway([]), path).tunnel_steps == 0
+
+
+# ----------------------------------------------------------------------------- door_shuts
+
+# The bundled door_shuts: the door (x 19.5-20.5, y 17-23) on the straight way shuts at
+# 1.5 s, when the follower is about 6 units short of it, and opens at 8 s; the long way
+# round goes through the gap at y 33-37 of the same dividing wall at x = 20.
+PLANNERS = {"pf": 10.0, "astar": 10.0, "astar-orca": 10.0, "dpc": 14.0}  # s to reach, at most
+DOOR_LINE = ((20.0, 17.0), (20.0, 23.0))  # the door's centre line
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_each_planner_turns_away_from_the_shut_door_and_goes_round(name: str) -> None:
+    if name == "astar-orca":
+        pytest.importorskip("pyrvo", reason="astar-orca needs the optional orca extra")
+    scenario = load_scenario("door_shuts")
+    result, recorder = run_episode(scenario, name, 0, record_trace=True)
+    assert result.reached and result.time_to_target is not None
+    assert result.time_to_target <= PLANNERS[name]
+    assert not result.tunnelled and result.max_penetration <= 0.1
+    audit = audit_trace(scenario, recorder)
+    assert audit.tunnel_steps == 0 and audit.max_penetration <= 0.1
+    columns = recorder.columns
+    x, y, door = (columns.index(c) for c in ("follower0_x", "follower0_y", "door0_shut"))
+    rows = recorder.rows
+    dt = scenario.dt
+    # The door was shut in the step of every row whose step started in [1.5, 8) s: it
+    # never had to wait, the follower being far from it at 1.5 s.
+    shut_rows = [k for k, row in enumerate(rows) if row[door] == 1.0]
+    assert shut_rows == [k for k in range(1, len(rows)) if 1.5 <= (k - 1) * dt < 8.0]
+    # Its centre never crossed the door's line in a step the door was shut in ...
+    for before, after in itertools.pairwise(rows):
+        if after[door] == 1.0:
+            assert not segments_intersect(
+                (before[x], before[y]), (after[x], after[y]), *DOOR_LINE
+            ), (name, after[0])
+    # ... and it went round: it crossed the dividing wall once, through the gap.
+    crossings = [
+        (before[y] + after[y]) / 2.0
+        for before, after in itertools.pairwise(rows)
+        if (before[x] - 20.0) * (after[x] - 20.0) < 0.0
+    ]
+    assert len(crossings) == 1 and 33.0 < crossings[0] < 37.0, crossings
+    # It was heading for the door when it shut (the straight way) and turned at once or
+    # soon after, so the door's shutting is what sent it round.
+    at_shut = rows[round(1.5 / dt)]
+    assert at_shut[y] == pytest.approx(20.0, abs=0.5) and 12.0 < at_shut[x] < 19.0
