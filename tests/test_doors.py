@@ -269,3 +269,38 @@ def test_each_planner_turns_away_from_the_shut_door_and_goes_round(name: str) ->
     # soon after, so the door's shutting is what sent it round.
     at_shut = rows[round(1.5 / dt)]
     assert at_shut[y] == pytest.approx(20.0, abs=0.5) and 12.0 < at_shut[x] < 19.0
+
+
+# ----------------------------------------------------------------------------- drawing
+
+
+def _pixel(renderer: Any, world: tuple[float, float]) -> int:
+    w, h = renderer.size
+    return renderer.indexed_bytes()[
+        int(h - world[1] * renderer.scale) * w + int(world[0] * renderer.scale)
+    ]
+
+
+def test_the_pictures_draw_a_shut_door_filled_and_an_open_one_as_an_outline() -> None:
+    from pathfollow.viz.palette import Ink
+    from pathfollow.viz.raster import Renderer
+
+    scenario = load_scenario("door_shuts")
+    ep = Episode.start(scenario, "astar", 0, trail_every=1)
+    renderer = Renderer(scenario, scale=10.0)
+    frames = {}
+    while ep.world.t < 3.0:
+        ep.step()
+        frames.setdefault(ep.world.doors_shut, ep.frame())
+    assert set(frames) == {(False,), (True,)}
+    centre, edge = (20.0, 20.0), (19.55, 20.0)  # the door's middle, and just inside its face
+    renderer.draw(frames[(True,)])
+    assert _pixel(renderer, centre) == Ink.DOOR and _pixel(renderer, edge) == Ink.DOOR
+    renderer.draw(frames[(False,)])
+    assert _pixel(renderer, centre) == Ink.BACKGROUND
+    w, h = renderer.size
+    column = int(19.5 * renderer.scale)  # the outline of its face at x = 19.5
+    rows = range(int(h - 22.5 * renderer.scale), int(h - 17.5 * renderer.scale))
+    indices = renderer.indexed_bytes()
+    assert sum(indices[y * w + column] == Ink.DOOR for y in rows) >= 40
+    assert _pixel(renderer, (20.0, 10.0)) == Ink.WALL  # the walls stay as they are

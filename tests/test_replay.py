@@ -408,6 +408,85 @@ def test_the_squad_replay_has_a_legend_and_marks_inside_the_timeline(
             assert apart, (a, b)
 
 
+DOOR_PIXEL = """
+const c = document.getElementById('view'), g = c.getContext('2d'), v = replay.state.view;
+const [x, y] = arguments[0];
+const px = Math.round(v.x + x * v.scale), py = Math.round(c.height - (v.y + y * v.scale));
+const d = g.getImageData(px, py, 1, 1).data;
+return '#' + [d[0], d[1], d[2]].map(n => n.toString(16).padStart(2, '0')).join('');
+"""
+
+
+DOOR_TINT = """
+const c = document.getElementById('view'), g = c.getContext('2d'), v = replay.state.view;
+const [x, y0, y1] = arguments[0], want = arguments[1];
+const ink = [1, 3, 5].map(i => parseInt(want.slice(i, i + 2), 16));
+const px = Math.round(v.x + x * v.scale);
+const top = Math.round(c.height - (v.y + y1 * v.scale));
+const bottom = Math.round(c.height - (v.y + y0 * v.scale));
+const d = g.getImageData(px - 2, top, 5, bottom - top).data;
+let n = 0;
+for (let i = 0; i < d.length; i += 4) {
+  // nearer the door's colour than the background's by its green, which differs most
+  if (Math.abs(d[i + 1] - ink[1]) < 100) n++;
+}
+return n;
+"""
+
+
+@pytest.fixture(scope="module")
+def door_replay(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """The bundled door_shuts (its door shut from 1.5 s to 8 s): replay and trace."""
+    out = tmp_path_factory.mktemp("door")
+    page, trace = out / "door.html", out / "door.csv"
+    assert main(["run", "door_shuts", "--html", str(page), "--trace", str(trace)]) == 0
+    return page, trace
+
+
+def test_the_page_carries_each_door_s_state_at_every_step(door_replay: tuple[Path, Path]) -> None:
+    page, trace = door_replay
+    data = embedded(page)
+    with trace.open(newline="") as f:
+        header = next(csv.reader(f))
+    rows = np.array(trace_rows(trace))
+    states = decode(data["doors"], "u1").reshape(data["steps"], 1)
+    assert np.array_equal(states[:, 0], rows[:, header.index("door0_shut")].astype(np.uint8))
+    assert 0 < states.sum() < data["steps"]  # shut for a while, open before and after
+    (door,) = data["world"]["doors"]
+    assert door == {
+        "capsules": [],
+        "polygons": [[[19.5, 17.0], [20.5, 17.0], [20.5, 23.0], [19.5, 23.0]]],
+    }
+    assert data["palette"]["door"] not in (data["palette"]["wall"], data["palette"]["background"])
+
+
+def test_the_replay_draws_a_door_shut_and_open(
+    browser: Any, door_replay: tuple[Path, Path]
+) -> None:
+    from selenium.webdriver.common.by import By
+
+    page, _ = door_replay
+    data = embedded(page)
+    states = decode(data["doors"], "u1")
+    shut, open_ = int(np.flatnonzero(states)[0]), int(np.flatnonzero(states == 0)[0])
+    browser.get(page.resolve().as_uri())
+    assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    palette = browser.execute_script("return DATA.palette")
+    browser.execute_script("replay.state.overlays.rings = false")
+    for step, ink, drawn in ((shut, "door", True), (open_, "background", False)):
+        browser.execute_script("replay.seek(arguments[0])", step)
+        assert browser.execute_script("return replay.state.drawn.doors") == [drawn]
+        assert browser.execute_script(DOOR_PIXEL, [20.0, 20.0]) == palette[ink], step
+    # Open, its outline is still there, drawn in the door colour across its face at
+    # x = 19.5 (a thin, anti-aliased line: the window holds pixels tinted by it); the
+    # readout says so too.
+    tinted = browser.execute_script(DOOR_TINT, [19.5, 18.5, 21.5], palette["door"])
+    assert tinted > 20, tinted
+    assert "doors   0 open" in browser.find_element(By.ID, "readout").text
+    legend = browser.find_elements(By.CSS_SELECTOR, "#legend .legend-door")
+    assert len(legend) == 1 and "door" in legend[0].text
+
+
 # ---------------------------------------------------------------- bench --html
 
 

@@ -43,6 +43,7 @@ class Ink(IntEnum):
     SQUAD_5 = 20
     SQUAD_6 = 21
     SQUAD_7 = 22
+    DOOR = 23  # a door: filled while shut, a thin outline while open
 
 
 _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
@@ -69,6 +70,7 @@ _COLOURS: Final[dict[Ink, tuple[int, int, int]]] = {
     Ink.SQUAD_5: (0, 105, 92),
     Ink.SQUAD_6: (240, 130, 200),
     Ink.SQUAD_7: (128, 128, 0),
+    Ink.DOOR: (150, 70, 40),
 }
 SQUAD_INKS: Final = (
     Ink.SQUAD_1,

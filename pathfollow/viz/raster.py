@@ -8,7 +8,7 @@ chose others), so no display or sound card is needed. `pygame.init()` is never c
 (it prints ALSA errors on machines without a sound card); only `pygame.font.init()` is,
 for the caption.
 
-Frames are drawn with the one fixed palette (palette.py, `PALETTE`, 19 entries) and no
+Frames are drawn with the one fixed palette (palette.py, `PALETTE`, 24 entries) and no
 anti-aliasing, so every pixel already *is* a palette index:
 `pygame.image.tobytes(surface, "P")` hands the indices over in ~0.03 ms, ready for the
 PNG and GIF writers (frames.py, gif.py) without any colour quantisation. The canvas and
@@ -164,6 +164,8 @@ class Renderer:
         """Draw `frame` onto the internal surface (replacing the previous frame)."""
         surf = self._surface
         surf.get_buffer().write(self._background())
+        if self.scenario.doors:
+            self._draw_doors(frame)
         for ob, centre in zip(self.scenario.obstacles, frame.obstacles, strict=True):
             self._draw_piece(ob.shape.footprint(centre), Ink.OBSTACLE)
         overlays = self.overlays
@@ -179,6 +181,45 @@ class Renderer:
             self._draw_force(frame.follower, frame.force)
         self._draw_agents(frame)
         self._draw_caption(frame)
+
+    def _draw_doors(self, frame: Frame) -> None:
+        """Each door in the door colour: filled like a wall while shut, a thin outline
+        while open. The frame says which are shut (`Frame.doors`); a frame that does
+        not (one made by hand) is drawn as the doors' schedule has them at its time."""
+        doors = self.scenario.doors
+        shut = (
+            frame.doors if len(frame.doors) == len(doors) else [d.shut_at(frame.t) for d in doors]
+        )
+        for door, closed in zip(doors, shut, strict=True):
+            for piece in door.pieces():
+                if closed:
+                    self._draw_piece(piece, Ink.DOOR)
+                else:
+                    self._outline_piece(piece, Ink.DOOR)
+
+    def _outline_piece(self, piece: Piece, ink: Ink) -> None:
+        """A piece's outline, one pixel wide (a capsule's sides and round ends)."""
+        import pygame
+
+        surf = self._surface
+        if isinstance(piece, ConvexPolygon):
+            pygame.draw.polygon(surf, ink, [self._px(v) for v in piece.vertices], 1)
+            return
+        assert isinstance(piece, Capsule)
+        a, b = self._px(piece.a), self._px(piece.b)
+        r = piece.radius * self.scale
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(dx, dy)
+        if r < 1.0 or length <= 1e-9:
+            pygame.draw.circle(surf, ink, a, max(r, 1.0), 1)
+            if length > 1e-9:
+                pygame.draw.line(surf, ink, a, b, 1)
+            return
+        nx, ny = -dy / length * r, dx / length * r
+        pygame.draw.line(surf, ink, (a[0] + nx, a[1] + ny), (b[0] + nx, b[1] + ny), 1)
+        pygame.draw.line(surf, ink, (a[0] - nx, a[1] - ny), (b[0] - nx, b[1] - ny), 1)
+        pygame.draw.circle(surf, ink, a, r, 1)
+        pygame.draw.circle(surf, ink, b, r, 1)
 
     def _draw_rings(self, player: Vec) -> None:
         import pygame

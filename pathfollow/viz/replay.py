@@ -13,11 +13,14 @@ What is embedded, per physics step k = 0 .. steps (row 0 is the start):
 - `waypoint` and `force` (the first follower's controller hints), float32, NaN when
   there is none;
 - `contacts`: obstacle and wall contact events so far, int32;
+- `doors`: whether each door was shut, uint8 (1 shut, 0 open), as the frame says, which
+  is the trace's `door{k}_shut` (none in a world without doors);
 - `boids`: every `boid_every`-th step, the flock's positions quantised to uint16 over
   the world's extent (a step of size / 65535 units: 0.0006 units on a 40-unit world),
   with `boid_every` the smallest power of two that keeps the flock within
   `BOID_BUDGET` bytes.
-The static world (walls, obstacle shapes, radii, the potential field's rings), each
+The static world (walls, each door's pieces, obstacle shapes, radii, the potential
+field's rings), each
 follower's controller and colour (`palette.follower_ink`, the colour the PNG and GIF
 renderer draws it in), the episode's result and the timeline's marks go in as plain
 JSON. The marks are the step of the reach (the squad's, all members at once), each
@@ -33,13 +36,14 @@ from __future__ import annotations
 import base64
 import json
 import math
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from pathfollow.base.geometry import Capsule, ConvexPolygon
+from pathfollow.base.geometry import Capsule, ConvexPolygon, Piece
 from pathfollow.episode.frame import Frame
 from pathfollow.episode.metrics import EpisodeResult, Recorder, follower_columns
 from pathfollow.io.atomic import atomic_write_text
@@ -63,6 +67,7 @@ class ReplayFrames:
         self.obstacles: list[tuple[tuple[float, float], ...]] = []
         self.hints: list[tuple[float, float, float, float]] = []
         self.contacts: list[tuple[int, int]] = []
+        self.doors: list[tuple[bool, ...]] = []  # each door shut, per step
         # The flock every `boid_every`-th step: when the kept steps outgrow BOID_BUDGET,
         # every other one is dropped and the stride doubles (an evenly spaced sample of
         # the whole episode in bounded memory, whatever its length and flock).
@@ -76,6 +81,7 @@ class ReplayFrames:
         fx, fy = frame.force if frame.force is not None else (math.nan, math.nan)
         self.hints.append((wx, wy, fx, fy))
         self.contacts.append((frame.obstacle_contacts, frame.wall_contacts))
+        self.doors.append(frame.doors)
         if self.seen % self.boid_every == 0:
             self.boids.append(np.asarray(frame.boids, dtype=np.float32))
             if len(self.boids) * frame.boids.shape[0] * 4 > BOID_BUDGET:  # 4 bytes a boid
@@ -84,13 +90,23 @@ class ReplayFrames:
         self.seen += 1
 
 
-def _world(scenario: Scenario, controllers: list[str]) -> dict[str, Any]:
+def _pieces(pieces: Sequence[Piece]) -> tuple[list[list[float]], list[list[list[float]]]]:
+    """Capsules as [ax, ay, bx, by, radius] and convex polygons as their vertices."""
     capsules, polygons = [], []
-    for _, piece in scenario.wall_pieces():
+    for piece in pieces:
         if isinstance(piece, Capsule):
             capsules.append([*piece.a, *piece.b, piece.radius])
         elif isinstance(piece, ConvexPolygon):
             polygons.append([list(v) for v in piece.vertices])
+    return capsules, polygons
+
+
+def _world(scenario: Scenario, controllers: list[str]) -> dict[str, Any]:
+    capsules, polygons = _pieces([piece for _, piece in scenario.wall_pieces()])
+    doors = []
+    for door in scenario.doors:
+        door_capsules, door_polygons = _pieces(door.pieces())
+        doors.append({"capsules": door_capsules, "polygons": door_polygons})
     shapes = []
     for ob in scenario.obstacles:
         if isinstance(ob.shape, BoxShape):
@@ -106,6 +122,7 @@ def _world(scenario: Scenario, controllers: list[str]) -> dict[str, Any]:
         "mode": scenario.mode,
         "capsules": capsules,
         "polygons": polygons,
+        "doors": doors,
         "obstacles": shapes,
         "player_radius": scenario.player.radius,
         "followers": [
@@ -185,6 +202,9 @@ def replay_data(
         "obstacles": _b64(np.array(frames.obstacles).reshape(steps, -1), "<f4"),
         "hints": _b64(np.array(frames.hints), "<f4"),
         "contacts": _b64(np.array(frames.contacts), "<i4"),
+        "doors": _b64(
+            np.array(frames.doors, dtype=np.uint8).reshape(steps, len(scenario.doors)), "u1"
+        ),
         "boid_count": count,
         "boid_every": boid_every,
         "boids": _b64(quantised, "<u2"),
