@@ -60,7 +60,8 @@ def pinch_points(
     empty list means no moving obstacle can crush a follower. `exempt(i, piece)` names
     wall pieces obstacle i may come close to by design (a gate's own door frame)."""
     need = 2.0 * max(f.radius for f in scenario.followers) + margin  # units
-    walls = scenario.wall_pieces()
+    walls = [(f"walls[{j}]", piece) for j, piece in scenario.wall_pieces()]
+    walls += [(f"doors[{j}]", p) for j, door in enumerate(scenario.doors) for p in door.pieces()]
     sweeps = [swept(ob) if exact else capsule_sweep(ob) for ob in scenario.obstacles]
     stride, slack = (PAIR_STRIDE, SAMPLE) if exact else (1, 0.0)
     found = []
@@ -68,12 +69,12 @@ def pinch_points(
         gap = min(boundary_gap(fp, scenario.size) for fp in sweep)
         if gap < need - slack:
             found.append(f"obstacles[{i}] passes {gap:.3f} from the boundary")
-        for j, wall in walls:
+        for name, wall in walls:  # a door as a wall: it may be shut when the obstacle passes
             if exempt is not None and exempt(i, wall):
                 continue
             gap = min(piece_distance(fp, wall) for fp in sweep)
             if gap < need - slack:
-                found.append(f"obstacles[{i}] passes {gap:.3f} from walls[{j}]")
+                found.append(f"obstacles[{i}] passes {gap:.3f} from {name}")
         for k in range(i + 1, len(sweeps)):
             gap = min(piece_distance(a, b) for a in sweep[::stride] for b in sweeps[k][::stride])
             if gap < need - slack * stride:

@@ -17,7 +17,9 @@ its own, and `World` composes them and answers for them:
   (`Space.on_collision`);
 - queries.py answers the read-only queries of the solids (`clear_path`,
   `line_of_sight`, `ray_distances`, `clearance`) and gives each follower's controller
-  its `Sensing` view.
+  its `Sensing` view;
+- doors.py keeps each door's shapes in the space while it is shut, and does not shut
+  a door onto a body (`set_doors`, called by the episode at the start of each step).
 
 `World` itself checks every command before anything moves (`CommandError`) and reads
 out the state the parts keep (poses, the player, the obstacles, reach). The flock is
