@@ -19,9 +19,12 @@ _EXPORTS = {
     "Controller": "pathfollow.agents.controllers",
     "Episode": "pathfollow.episode.runner",
     "EpisodeResult": "pathfollow.episode.metrics",
+    "Follower": "pathfollow.game.follower",
+    "Level": "pathfollow.model.level",
     "Observation": "pathfollow.agents.observation",
     "Scenario": "pathfollow.model.scenario",
     "ScenarioError": "pathfollow.model.scenario",
+    "Squad": "pathfollow.game.squad",
     "World": "pathfollow.sim.world",
     "controller_names": "pathfollow.agents.controllers",
     "load_scenario": "pathfollow.model.scenario",
@@ -35,9 +38,12 @@ __all__ = [
     "Controller",
     "Episode",
     "EpisodeResult",
+    "Follower",
+    "Level",
     "Observation",
     "Scenario",
     "ScenarioError",
+    "Squad",
     "World",
     "controller_names",
     "load_scenario",
@@ -51,5 +57,8 @@ if TYPE_CHECKING:
     from pathfollow.agents.observation import Observation
     from pathfollow.episode.metrics import EpisodeResult
     from pathfollow.episode.runner import Episode, run_episode
+    from pathfollow.game.follower import Follower
+    from pathfollow.game.squad import Squad
+    from pathfollow.model.level import Level
     from pathfollow.model.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
     from pathfollow.sim.world import CommandError, World

@@ -170,6 +170,7 @@ class Episode:
         trail_every: int | None = None,
         trail_limit: int | None = None,
         time_limit: bool = True,
+        world: World | None = None,
     ) -> Episode:
         """Build the world, the flock and the controllers, and reset each controller
         for its follower.
@@ -190,6 +191,9 @@ class Episode:
         whole `dt` owed one step runs on the previous commands without consulting the
         controllers. Charged runs depend on the machine's speed, so they are not
         bit-reproducible.
+
+        `world` is a world already built for this scenario (a game's, whose physics
+        the game runs: `pathfollow.game`); by default the episode builds its own.
         """
         wall_start = time.perf_counter()
         seed = scenario.seed if seed is None else seed
@@ -201,7 +205,7 @@ class Episode:
         scenario = drawn.scenario
         flock_rng, *controller_rngs = episode_generators(seed, len(scenario.followers))
         controllers = _controllers_for(scenario, controller)
-        world = World(scenario)
+        world = World(scenario) if world is None else world
         flock = Flock(scenario, flock_rng)
         for i, (ctrl, child) in enumerate(zip(controllers, controller_rngs, strict=True)):
             ctrl.reset(scenario, i, child)
@@ -334,6 +338,16 @@ class Episode:
             else:
                 commands = self.decide(fixed)
         world.step_squad(commands)
+        self.after_physics(commands)
+        return commands
+
+    def after_physics(self, commands: list[Vec]) -> None:
+        """What follows the physics of a step that ran `commands`: the flock, the
+        step's measurements, reached and the trail. `step` calls it after the world's
+        physics; a world that another program's physics moves (a game's space,
+        `pathfollow.Squad`) calls it once that physics has run and the world has read
+        the result."""
+        world = self.world
         rows = self.obstacle_rows
         if len(rows):
             rows[:, 1:3] = self._obstacle_view()[:, 0:2]  # the next observation's, too
@@ -347,7 +361,6 @@ class Episode:
         every = self._trail_every
         if every is not None and world.steps % every == 0:
             self.trail.append(world.follower_pose(0)[0])
-        return commands
 
     def change_level(self, level: Level) -> None:
         """The level's static walls are now `level`'s (a door shut or opened, a game's

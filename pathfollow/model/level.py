@@ -1,7 +1,8 @@
 """The level: the geometry every part of a run reads, whoever made it.
 
-A `Level` holds the world's bounds, its static walls, its doors (walls shut during given
-intervals) and its moving obstacles. A scenario file gives one (`Scenario.level`), a
+`Level` (defined beside the scenario's types in types.py) holds the world's bounds,
+its static walls, its doors (walls shut during given intervals) and its moving
+obstacles. A scenario file gives one (`Scenario.level`), a
 level can be built in code, and `pathfollow.Squad` reads one from a game's pymunk space;
 the world, the navigation fields, the flock and the controllers read the level, never
 where it came from.
@@ -14,42 +15,6 @@ a scenario's at the ends of its doors' intervals (`change_times`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from pathfollow.model.types import Door, Level
 
-from pathfollow.base.geometry import Piece, Vec
-from pathfollow.model.types import Door, Obstacle, Wall
-
-
-@dataclass(frozen=True)
-class Level:
-    """Bounds, walls, doors and moving obstacles (module docstring).
-
-    The world is the rectangle [0, W] x [0, H] of `size` (units), closed by an implicit
-    boundary; `walls` are static, `doors` are walls shut during their intervals, and
-    `obstacles` are the moving bodies (kinematic, along their scripts in a scenario;
-    wherever the game puts them in a game's space)."""
-
-    size: Vec
-    walls: tuple[Wall, ...] = ()
-    doors: tuple[Door, ...] = ()
-    obstacles: tuple[Obstacle, ...] = ()
-
-    def shut_doors(self, t: float) -> tuple[bool, ...]:
-        """Whether each door is shut at time t (s)."""
-        return tuple(door.shut_at(t) for door in self.doors)
-
-    def at(self, t: float) -> Level:
-        """The level at time t: the walls with every door shut at t added after them,
-        and no doors (the geometry a planner searches until the next change)."""
-        if not self.doors:
-            return self
-        shut = tuple(d.wall for d in self.doors if d.shut_at(t))
-        return Level(self.size, self.walls + shut, (), self.obstacles)
-
-    def change_times(self) -> tuple[float, ...]:
-        """Every time (s) at which some door opens or shuts, ascending, without repeats."""
-        return tuple(sorted({edge for d in self.doors for span in d.shut for edge in span}))
-
-    def wall_pieces(self) -> tuple[tuple[int, Piece], ...]:
-        """Every convex piece of every wall, with the index of its wall."""
-        return tuple((i, p) for i, w in enumerate(self.walls) for p in w.pieces())
+__all__ = ["Door", "Level"]

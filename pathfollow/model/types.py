@@ -15,7 +15,7 @@ import functools
 import itertools
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
 from pathfollow.base.errors import InputError as InputError
 from pathfollow.base.errors import Problem as Problem
@@ -59,9 +59,6 @@ MAX_STEPS = 10**9  # physics steps: guard on time_limit / dt
 MODES = ("reach", "follow")  # [scenario] mode (v1.4)
 ANCHORS = ("follower", "player", "spawn")  # [flock] anchor: what swarm_radius is measured from
 T = TypeVar("T")
-
-if TYPE_CHECKING:
-    from pathfollow.model.level import Level
 
 # ----------------------------------------------------------------------------- values
 
@@ -604,6 +601,42 @@ class Vary:
 
 
 @dataclass(frozen=True)
+class Level:
+    """Bounds, walls, doors and moving obstacles: the geometry every part of a run
+    reads (pathfollow/model/level.py).
+
+    The world is the rectangle [0, W] x [0, H] of `size` (units), closed by an implicit
+    boundary; `walls` are static, `doors` are walls shut during their intervals, and
+    `obstacles` are the moving bodies (kinematic, along their scripts in a scenario;
+    wherever the game puts them in a game's space)."""
+
+    size: Vec
+    walls: tuple[Wall, ...] = ()
+    doors: tuple[Door, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
+
+    def shut_doors(self, t: float) -> tuple[bool, ...]:
+        """Whether each door is shut at time t (s)."""
+        return tuple(door.shut_at(t) for door in self.doors)
+
+    def at(self, t: float) -> Level:
+        """The level at time t: the walls with every door shut at t added after them,
+        and no doors (the geometry a planner searches until the next change)."""
+        if not self.doors:
+            return self
+        shut = tuple(d.wall for d in self.doors if d.shut_at(t))
+        return Level(self.size, self.walls + shut, (), self.obstacles)
+
+    def change_times(self) -> tuple[float, ...]:
+        """Every time (s) at which some door opens or shuts, ascending, without repeats."""
+        return tuple(sorted({edge for d in self.doors for span in d.shut for edge in span}))
+
+    def wall_pieces(self) -> tuple[tuple[int, Piece], ...]:
+        """Every convex piece of every wall, with the index of its wall."""
+        return tuple((i, p) for i, w in enumerate(self.walls) for p in w.pieces())
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole validated scenario: the world, its agents and what runs them."""
 
@@ -668,8 +701,6 @@ class Scenario:
     def level(self) -> Level:
         """The scenario's geometry as a `Level`: what the world, the navigation fields,
         the flock and the controllers read of it."""
-        from pathfollow.model.level import Level
-
         return Level(self.size, self.walls, self.doors, self.obstacles)
 
     def wall_pieces(self) -> tuple[tuple[int, Piece], ...]:

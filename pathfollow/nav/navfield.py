@@ -310,6 +310,11 @@ class NavigationField:
             self.grid = Grid(free.reshape(self.ny, self.nx), self.cell)
             self._goal_cell = -1
 
+    @property
+    def planned(self) -> bool:
+        """True once the field points at a goal (`to`)."""
+        return self._goal_cell >= 0
+
     def reachable_from(self, p: Vec) -> bool:
         """True when the goal the field points at can be reached from p's free cell."""
         return bool(np.isfinite(self.dist[self.nearest_free(p)]))

@@ -62,6 +62,10 @@ class AStarController:
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoints[0] if self.waypoints else None, "force": self.command}
 
+    def planned_path(self, start: Vec) -> list[Vec]:
+        """For drawing: from `start` along the waypoints still ahead."""
+        return [start, *self.waypoints] if self.waypoints else []
+
     def level_changed(self, change: LevelChange) -> None:
         """The static walls changed: the grid's free cells are recomputed where the
         change reaches (`nav.level_change.free_after`), and the path is planned again."""

@@ -64,6 +64,10 @@ class DpcController:
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.chain[0] if self.chain else None, "force": self.command}
 
+    def planned_path(self, start: Vec) -> list[Vec]:
+        """For drawing: from `start` along the particle chain."""
+        return [start, *self.chain] if self.chain else []
+
     def level_changed(self, change: LevelChange) -> None:
         """The static walls changed: the navigation field is repaired where its free
         cells flipped, and the chain is built again."""

@@ -110,6 +110,10 @@ class OrcaController:
         self.max_speed = me.max_speed  # units/s
         self.command = (0.0, 0.0)
 
+    def planned_path(self, start: Vec) -> list[Vec]:
+        """For drawing: its A* planner's path."""
+        return self.planner.planned_path(start)
+
     def level_changed(self, change: LevelChange) -> None:
         """The static walls changed: the planner replans over them, and the RVO2
         simulator is built again with the new walls (RVO2 cannot remove an obstacle)."""

@@ -161,6 +161,10 @@ PAPER = PfOptions(
 )
 
 
+PATH_EVERY = 4  # cells between the points of `planned_path`
+MAX_PATH_CELLS = 2000  # cells: the longest `planned_path` walked
+
+
 class PotentialFieldController:
     def __init__(self, options: PfOptions = PfOptions(), name: str = "pf") -> None:
         self.options = options
@@ -231,6 +235,16 @@ class PotentialFieldController:
 
     def debug(self) -> dict[str, Vec | None]:
         return {"waypoint": self.waypoint, "force": self.command}
+
+    def planned_path(self, start: Vec) -> list[Vec]:
+        """For drawing: the way down the cost-to-go field it last planned on from
+        `start` (every PATH_EVERY-th cell centre to the goal's), empty before any."""
+        field = self.live if self.live is not None and self.live.planned else self.nav
+        if field is None or not field.planned:
+            return []
+        cells = field.descend(start, MAX_PATH_CELLS)
+        picked = [*cells[::PATH_EVERY], cells[-1]] if len(cells) > 1 else cells
+        return [field.centre(c) for c in picked]
 
     def level_changed(self, change: LevelChange) -> None:
         """The static walls changed (a door shut or opened): the navigation field is

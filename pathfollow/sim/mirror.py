@@ -1,0 +1,168 @@
+"""A world whose bodies another program's physics moves: a game's pymunk space, mirrored.
+
+`pathfollow.Squad` runs its followers inside a game that owns its own pymunk space and
+steps it itself. pathfollow never steps, adds to or removes from that space. It keeps
+this mirror instead: a `World` built from the level read off the game's space (walls,
+the moving obstacles, the followers, the target), whose own space holds the query-only
+copies the controllers' `Sensing` asks (clearance.py). The mirror is never stepped:
+once a frame `sync` copies what the game's physics did into it (every follower's pose,
+the target's, the obstacles'), re-indexes the moved bodies for the queries (pymunk's
+`Space.reindex_shapes_for_body`) and measures the frame as `Stepper` measures a step:
+each follower's depth into a wall or obstacle (the nearest solid surface from its
+centre, `World.clearance`), the overlap of squad mates, contacts begun with walls,
+obstacles and the target, and tunnelling (the segment from the last frame's centre to
+this frame's, against the walls: tunnelling.py). Everything that reads a `World` (the
+episode, the recorder, the follow metrics, squad spacing) reads the mirror the same way.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from pathfollow.base.geometry import Vec
+from pathfollow.model.scenario import Scenario
+from pathfollow.sim.categories import CAT_OBSTACLE, SOLID_FILTER
+from pathfollow.sim.world import World
+
+Pose = tuple[Vec, Vec]  # (position, velocity): units and units/s
+ObstacleState = tuple[float, float, float, float, float]  # x, y, angle (rad), vx, vy
+
+
+class MirrorWorld(World):
+    """A `World` moved by `sync` from another program's physics (module docstring)."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        super().__init__(scenario)
+        self._time = 0.0  # s: the frames' dt added up
+        n = len(self.follower_bodies)
+        self._radii = [f.radius for f in scenario.followers]
+        self._player_radius = scenario.player.radius
+        self._penetrations = [0.0] * n
+        self._penetration = 0.0
+        self._penetration_label = ""
+        self._overlap = 0.0
+        self._tunnelled_each = [False] * n
+        self._touching: list[set[str]] = [set() for _ in range(n)]  # kinds touched now
+        self._begun = {"wall": 0, "obstacle": 0, "player": 0}  # contacts begun so far
+
+    # ------------------------------------------------------------------ moving
+
+    def step_squad(self, commands: Any) -> None:
+        """Refused: a mirror is moved by its owner's physics (`sync`), never stepped."""
+        raise RuntimeError("a MirrorWorld is moved by sync(), never stepped")
+
+    def sync(
+        self,
+        dt: float,
+        followers: Sequence[Pose],
+        player: Pose,
+        obstacles: Sequence[ObstacleState],
+    ) -> None:
+        """Copy one frame of the owner's physics in (`dt` s later than the last):
+        every follower's pose, the player's (the target's) and each obstacle's
+        (x, y, angle, vx, vy), all in this world's units; then measure the frame."""
+        space = self.space
+        stepper = self._stepper
+        previous = [pose[0] for pose in stepper.poses]
+        for body, (position, velocity) in zip(self.follower_bodies, followers, strict=True):
+            body.position, body.velocity = position, velocity
+            space.reindex_shapes_for_body(body)
+        stepper.poses = [(tuple(p), tuple(v)) for p, v in followers]  # type: ignore[misc]
+        (px, py), (pvx, pvy) = player
+        self.player_body.position = (px, py)
+        space.reindex_shapes_for_body(self.player_body)
+        self._motion.player_sample = (px, py, pvx, pvy, -1)
+        samples = []
+        for body, (x, y, angle, vx, vy) in zip(self.obstacle_bodies, obstacles, strict=True):
+            body.position, body.angle, body.velocity = (x, y), angle, (vx, vy)
+            space.reindex_shapes_for_body(body)
+            samples.append((x, y, vx, vy, -1))
+        self._motion.obstacle_samples = samples
+        self.dt = dt
+        self._time += dt
+        stepper.steps += 1
+        self._measure(previous)
+
+    def _measure(self, previous: list[Vec]) -> None:
+        """This frame's depths, overlaps, contacts begun and tunnelling."""
+        poses = self._stepper.poses
+        labels = self.shape_labels
+        deepest, deepest_label = 0.0, ""
+        for i, ((position, _), radius) in enumerate(zip(poses, self._radii, strict=True)):
+            info = self.space.point_query_nearest(position, radius, SOLID_FILTER)
+            depth, touching = 0.0, set()
+            if info is not None and info.shape is not None:
+                depth = max(0.0, radius - info.distance)
+                kind = "obstacle" if info.shape.filter.categories & CAT_OBSTACLE else "wall"
+                if info.distance < radius:
+                    touching.add(kind)
+                if depth > deepest:
+                    deepest, deepest_label = depth, labels.get(info.shape, kind)
+            if math.dist(position, self.player_position) < radius + self._player_radius:
+                touching.add("player")
+            for kind in touching - self._touching[i]:
+                self._begun[kind] += 1
+            self._touching[i] = touching
+            self._penetrations[i] = depth
+            self._tunnelled_each[i] = self._tunnelled([previous[i], position])
+        self._penetration, self._penetration_label = deepest, deepest_label
+        overlap = 0.0
+        for i in range(len(poses)):
+            for j in range(i + 1, len(poses)):
+                gap = math.dist(poses[i][0], poses[j][0]) - self._radii[i] - self._radii[j]
+                overlap = max(overlap, -gap)
+        self._overlap = overlap
+
+    # ------------------------------------------------------------------ reading
+
+    @property
+    def t(self) -> float:
+        """Time, s: the frames' dt added up (a game's frames need not be equal)."""
+        return self._time
+
+    @property
+    def step_tunnelled(self) -> bool:
+        """Some follower's centre crossed a wall between the last two frames."""
+        return any(self._tunnelled_each)
+
+    @property
+    def step_tunnelled_each(self) -> list[bool]:
+        """`step_tunnelled` per follower."""
+        return self._tunnelled_each
+
+    @property
+    def step_penetration(self) -> float:
+        """Units: the deepest any follower is in a wall or obstacle this frame."""
+        return self._penetration
+
+    @property
+    def step_penetration_label(self) -> str:
+        """What this frame's deepest contact is with (`walls[2]`, `obstacles[0]`, ...)."""
+        return self._penetration_label
+
+    @property
+    def step_penetrations(self) -> list[float]:
+        """Units: each follower's depth in a wall or obstacle this frame."""
+        return self._penetrations
+
+    @property
+    def step_follower_overlap(self) -> float:
+        """Units: the deepest overlap between squad mates this frame."""
+        return self._overlap
+
+    @property
+    def obstacle_contacts(self) -> int:
+        """Contacts of followers with moving obstacles begun so far."""
+        return self._begun["obstacle"]
+
+    @property
+    def wall_contacts(self) -> int:
+        """Contacts of followers with walls begun so far."""
+        return self._begun["wall"]
+
+    @property
+    def player_contacts(self) -> int:
+        """Contacts of followers with the target's body begun so far."""
+        return self._begun["player"]
