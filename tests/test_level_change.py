@@ -77,7 +77,7 @@ def test_each_planner_matches_one_built_for_the_new_level(name: str) -> None:
 def test_episode_tells_the_flock_and_each_controller_once() -> None:
     scenario = load_scenario("complex")
     ep = Episode.start(scenario, ["pf"], seed=0)
-    before, after = _levels()
+    _before, after = _levels()
     ep.change_level(after)
     assert ep.level == after and ep.level_changes == 1
     assert np.array_equal(ep.flock.field.values, distance_field.wall_distance_field(after).values)

@@ -131,7 +131,9 @@ def reference_field(free: np.ndarray, nx: int, ny: int, goal: int, cell: float) 
 
 
 def lattice_field() -> NavigationField:
-    return NavigationField(parse_scenario(scaling.lattice_world(40.0), "lattice").level, clearance=0.5)
+    return NavigationField(
+        parse_scenario(scaling.lattice_world(40.0), "lattice").level, clearance=0.5
+    )
 
 
 def test_the_field_and_its_repair_equal_a_fresh_search_bit_for_bit() -> None:

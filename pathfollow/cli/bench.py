@@ -188,6 +188,13 @@ def cmd_soak(args: argparse.Namespace) -> int:
     return _print_lines(soak_lines(out, args.episodes, args.steps))
 
 
+def cmd_game(args: argparse.Namespace) -> int:
+    """`bench game`: `Squad.update` in a game's frame, and one door change."""
+    from pathfollow.game.frame_cost import game_lines
+
+    return _print_lines(game_lines(args.frames))
+
+
 COMMANDS: dict[str, Command] = {
     "suite": cmd_suite,
     "results": cmd_results,
@@ -202,6 +209,7 @@ COMMANDS: dict[str, Command] = {
     "follow": cmd_follow,
     "engines": cmd_engines,
     "soak": cmd_soak,
+    "game": cmd_game,
 }
 
 

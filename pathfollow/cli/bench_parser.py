@@ -44,6 +44,7 @@ SUBCOMMANDS = {
     "follow": "every controller in follow mode, measured from the trace alone",
     "engines": "pf against astar and astar-orca world by world, from a bench directory",
     "soak": "a long stress run and one 10^6-step episode, resident memory sampled",
+    "game": "Squad.update's cost in a game's frame (1, 3, 10 companions) and one door change",
 }
 # Deprecated flags of `bench` -> the subcommand that replaces them.
 DEPRECATED = {"--speed": "speed", "--scaling": "scaling"}
@@ -350,6 +351,16 @@ def _soak_flags(soak: argparse.ArgumentParser) -> None:
     _out(soak, "out/soak")
 
 
+def _game_flags(game: argparse.ArgumentParser) -> None:
+    game.add_argument(
+        "--frames",
+        type=count_positive,
+        default=1200,
+        metavar="N",
+        help="frames timed per squad size, after a warm-up (default 1200)",
+    )
+
+
 # Each subcommand's flags.
 FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "run": experiment_flags,
@@ -366,4 +377,5 @@ FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "follow": _follow_flags,
     "engines": _engines_flags,
     "soak": _soak_flags,
+    "game": _game_flags,
 }

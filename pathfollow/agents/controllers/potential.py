@@ -105,7 +105,7 @@ from pathfollow.agents.controllers.shuttle import (
 )
 from pathfollow.agents.controllers.sight import PlanningSight
 from pathfollow.agents.observation import Observation, Sensing
-from pathfollow.base.geometry import Vec, cosine_law_angles
+from pathfollow.base.geometry import Piece, Vec, cosine_law_angles
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.level_change import LevelChange, free_after
 from pathfollow.nav.navfield import NavigationField
@@ -221,6 +221,7 @@ class PotentialFieldController:
         self.gate_settled = [False] * len(scenario.obstacles)  # both its ends judged
         # the static walls
         self.pieces = [piece for _, piece in scenario.level.at(0.0).wall_pieces()]
+        self.piece_bounds = [piece.bounds() for piece in self.pieces]
         self.stalls_at: dict[int, int] = {}  # shuttle -> stalls beside its sweep
         self.costly_until: dict[int, float] = {}  # shuttle -> s: its sweep is avoided
         self.disc_owner = np.array(owner, dtype=np.intp)
@@ -257,6 +258,7 @@ class PotentialFieldController:
                 self.footprints.static_free = free.reshape(self.footprints.cx.shape)
                 self.next_refresh = 0.0
         self.pieces = [piece for _, piece in change.after.wall_pieces()]
+        self.piece_bounds = [piece.bounds() for piece in self.pieces]
         self.waypoint, self.waypoint_boid = None, -1
         self.next_review = 0.0
 
@@ -550,10 +552,23 @@ class PotentialFieldController:
                 continue
             touch = self.obstacle_reach[i] - self.radius - AVOID_MARGIN + GATE_TOUCH
             for end in tracker.ends(i):
-                if any(piece.distance_to_segment(end, end) <= touch for piece in self.pieces):
+                if any(
+                    piece.distance_to_segment(end, end) <= touch
+                    for piece in self._pieces_near(end, touch)
+                ):
                     gates[i] = True
             settled[i] = tracker.known_ends(i) == 2  # both ends judged: final
         return gates
+
+    def _pieces_near(self, p: Vec, reach: float) -> list[Piece]:
+        """The static wall pieces whose bounding box comes within `reach` of p: every
+        piece within `reach` of p is among them (a cheap test before the exact one)."""
+        x, y = p
+        return [
+            piece
+            for piece, (x0, y0, x1, y1) in zip(self.pieces, self.piece_bounds, strict=True)
+            if x0 - reach <= x <= x1 + reach and y0 - reach <= y <= y1 + reach
+        ]
 
     def _watch_gates(self, f: Vec, t: float) -> None:
         """A stall beside a shuttle's sweep, again and again: make that way costly for

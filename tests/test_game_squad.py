@@ -1,0 +1,255 @@
+"""`pathfollow.Squad` on a game's own pymunk space: what it reads, what it leaves alone,
+the errors it gives, and that it drives followers as a headless run does."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable
+
+import numpy as np
+import pymunk
+import pytest
+
+import pathfollow
+from pathfollow.game.space_level import read_space
+from pathfollow.nav.navfield import NavigationField
+
+DT = 1.0 / 60.0
+
+
+def room(door: bool = False) -> tuple[pymunk.Space, pymunk.Body, list[pymunk.Body]]:
+    """A 40 x 30 room split by a wall with a gap (y 12 to 18), the player on the left,
+    two companions: the game's space, as a game would build it."""
+    space = pymunk.Space()
+    for a, b in [
+        ((0, 0), (40, 0)),
+        ((40, 0), (40, 30)),
+        ((40, 30), (0, 30)),
+        ((0, 30), (0, 0)),
+        ((20, 0), (20, 12)),
+        ((20, 18), (20, 30)),
+    ]:
+        space.add(pymunk.Segment(space.static_body, a, b, 0.25))
+    player = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    player.position = (30, 15)
+    space.add(player, pymunk.Circle(player, 0.5))
+    companions = []
+    for x, y in [(5, 6), (5, 24)]:
+        body = pymunk.Body(1.0, math.inf)
+        body.position = (x, y)
+        space.add(body, pymunk.Circle(body, 0.5))
+        companions.append(body)
+    return space, player, companions
+
+
+def play(
+    space: pymunk.Space,
+    squad: pathfollow.Squad,
+    frames: int,
+    each: Callable[[int], None] | None = None,
+) -> list[list[tuple[float, float]]]:
+    """Run the game loop; each frame's companion centres."""
+    centres = []
+    for frame in range(frames):
+        if each is not None:
+            each(frame)
+        squad.update(DT)
+        space.step(DT)
+        centres.append([tuple(f.body.position) for f in squad.followers])
+    return centres
+
+
+def depth_in_walls(space: pymunk.Space, body: pymunk.Body) -> float:
+    """How deep the body's circle is in any static shape, measured in the game's space."""
+    shape = next(iter(body.shapes))
+    deepest = 0.0
+    for info in space.shape_query(shape):
+        if info.shape.body.body_type == pymunk.Body.STATIC:
+            for point in info.contact_point_set.points:
+                deepest = max(deepest, -point.distance)
+    return deepest
+
+
+def test_companions_reach_the_player_through_the_gap_and_never_sink() -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions, target=player, follow_distance=2.5)
+    deepest = 0.0
+
+    def watch(frame: int) -> None:
+        nonlocal deepest
+        deepest = max(deepest, *(depth_in_walls(space, b) for b in companions))
+
+    play(space, squad, 8 * 60, watch)
+    for f in squad.followers:
+        assert f.arrived and not f.stalled
+        assert abs(f.distance_to_target - 2.5) < 1.0
+    assert deepest < 0.05  # units, measured in the game's own space
+    assert squad.episode.recorder.max_penetration < 0.05
+    assert not squad.episode.recorder.tunnel_steps
+
+
+def test_the_game_space_is_never_stepped_added_to_or_removed_from() -> None:
+    space, player, companions = room()
+    bodies, shapes = set(space.bodies), set(space.shapes)
+    positions = [tuple(b.position) for b in space.bodies]
+    squad = pathfollow.Squad(space, companions, target=player)
+    squad.update(DT)
+    assert set(space.bodies) == bodies and set(space.shapes) == shapes
+    assert [tuple(b.position) for b in space.bodies] == positions  # update steps nothing
+    squad.close()
+    assert all(b.velocity_func == pymunk.Body.update_velocity for b in companions)
+
+
+def test_same_frames_same_velocities_and_drive_false_only_reports() -> None:
+    runs = []
+    for drive in (True, True, False):
+        space, player, companions = room()
+        squad = pathfollow.Squad(space, companions, target=player, seed=3, drive=drive)
+        velocities = []
+        for _ in range(90):
+            squad.update(DT)
+            velocities.append([f.desired_velocity for f in squad.followers])
+            if not drive:  # the game moves its own bodies: here, as the squad would
+                for f in squad.followers:
+                    f.body.velocity = f.desired_velocity
+            space.step(DT)
+        runs.append(velocities)
+        if not drive:
+            assert all(b.velocity_func == pymunk.Body.update_velocity for b in companions)
+    assert runs[0] == runs[1]  # bit-identical
+    assert runs[2][0] == runs[0][0]  # the same first decision either way
+    assert any(v != (0.0, 0.0) for frame in runs[0] for v in frame)
+
+
+def test_the_same_controllers_decide_as_in_a_headless_episode() -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions, target=player, controller=["pf", "astar"])
+    assert [c.name for c in squad.episode.controllers] == ["pf", "astar"]
+    assert isinstance(squad.episode, pathfollow.Episode)
+
+
+def test_a_callable_target_and_a_point_target_are_followed() -> None:
+    space, _, companions = room()
+    spot = [8.0, 15.0]
+    squad = pathfollow.Squad(space, companions[:1], target=lambda: tuple(spot), mode="reach")
+    play(space, squad, 3 * 60)
+    assert squad.followers[0].arrived
+    spot[:] = [34.0, 15.0]  # the spot moves across the wall: the follower goes round
+    play(space, squad, 10 * 60)
+    assert squad.followers[0].arrived
+    squad.target = (8.0, 24.0)
+    play(space, squad, 6 * 60)
+    assert squad.followers[0].arrived and squad.followers[0].distance_to_target < 2.0
+
+
+def test_a_door_shut_on_the_way_is_never_crossed_and_costs_a_patch() -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions, target=player, follow_distance=2.5)
+    door = pymunk.Segment(space.static_body, (20, 12), (20, 18), 0.25)
+    play(space, squad, 60)  # on their way to the gap
+    before = [tuple(b.position) for b in companions]
+    assert all(x < 19 for x, _ in before)
+    space.add(door)
+    squad.level_changed()
+    episode = squad.episode
+    centres = play(space, squad, 6 * 60)
+    assert squad.episode is episode  # patched, not set up again
+    assert all(x < 20 for frame in centres for x, _ in frame)  # never through the door
+    assert squad.episode.recorder.max_penetration < 0.05
+    pf = squad.episode.controllers[0]
+    fresh = NavigationField(squad.level, clearance=0.5, cell=pf.nav.cell)  # type: ignore[attr-defined]
+    assert np.array_equal(pf.nav.free, fresh.free)  # type: ignore[attr-defined]
+    space.remove(door)
+    squad.level_changed()
+    play(space, squad, 10 * 60)
+    assert all(f.arrived for f in squad.followers)
+
+
+def test_moving_bodies_are_obstacles_sensors_and_filtered_shapes_are_not() -> None:
+    space, player, companions = room()
+    crate = pymunk.Body(1.0, 1.0)
+    crate.position = (10, 10)
+    space.add(crate, pymunk.Poly.create_box(crate, (2, 1)))
+    trigger = pymunk.Segment(space.static_body, (10, 0), (10, 30), 0.5)
+    trigger.sensor = True
+    ghost = pymunk.Segment(space.static_body, (30, 0), (30, 30), 0.5)
+    ghost.filter = pymunk.ShapeFilter(categories=0b100)
+    space.add(trigger, ghost)
+    read = read_space(space, companions, player, 1.0, pymunk.ShapeFilter(mask=0b011))
+    assert len(read.level.walls) == 6  # the room's: no sensor, no filtered shape
+    assert [m.body for m in read.moving] == [crate]
+    assert read.level.obstacles[0].shape.size == (2.0, 1.0)  # type: ignore[union-attr]
+    kept_all = read_space(space, companions, player, 1.0)
+    assert len(kept_all.level.walls) == 7  # the ghost is a wall without the filter
+
+
+def test_followers_can_be_added_and_a_removed_body_is_dropped_with_a_warning() -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions[:1], target=player)
+    third = pymunk.Body(1.0, math.inf)
+    third.position = (5, 15)
+    space.add(third, pymunk.Circle(third, 0.4))
+    follower = squad.add(third, max_speed=4.0)
+    assert len(squad.followers) == 2 and follower.radius == pytest.approx(0.4)
+    play(space, squad, 30)
+    space.remove(third, *third.shapes)
+    with pytest.warns(RuntimeWarning, match="removed from the space"):
+        squad.update(DT)
+    assert [f.body for f in squad.followers] == [companions[0]]
+    assert third.velocity_func == pymunk.Body.update_velocity  # given back
+
+
+@pytest.mark.parametrize(
+    ("make", "error", "names"),
+    [
+        (lambda s, p, c: pathfollow.Squad("space", c, p), TypeError, "space"),
+        (lambda s, p, c: pathfollow.Squad(s, [], p), ValueError, "bodies"),
+        (lambda s, p, c: pathfollow.Squad(s, [p], c[0]), ValueError, "bodies[0]: a kinematic"),
+        (lambda s, p, c: pathfollow.Squad(s, [s.static_body], p), ValueError, "static"),
+        (lambda s, p, c: pathfollow.Squad(s, [pymunk.Body(1, 1)], p), ValueError, "not in the"),
+        (lambda s, p, c: pathfollow.Squad(s, c, "player"), TypeError, "target"),
+        (lambda s, p, c: pathfollow.Squad(s, c, (math.nan, 1.0)), ValueError, "target"),
+        (lambda s, p, c: pathfollow.Squad(s, c, c[0]), ValueError, "target"),
+        (lambda s, p, c: pathfollow.Squad(s, c, p, follow_distance=-1), ValueError, "follow"),
+        (lambda s, p, c: pathfollow.Squad(s, c, p, max_speed=[1.0]), ValueError, "max_speed"),
+        (lambda s, p, c: pathfollow.Squad(s, c, p, controller="nope"), ValueError, "controller"),
+        (lambda s, p, c: pathfollow.Squad(s, c, p, mode="chase"), ValueError, "mode"),
+    ],
+)
+def test_bad_arguments_are_named_and_leave_the_space_as_it_was(
+    make: Callable[..., object], error: type[Exception], names: str
+) -> None:
+    space, player, companions = room()
+    funcs = [b.velocity_func for b in companions]
+    with pytest.raises(error, match=names.replace("[", r"\[").replace("]", r"\]")):
+        make(space, player, companions)
+    assert [b.velocity_func for b in companions] == funcs
+
+
+@pytest.mark.parametrize("dt", [0.0, -DT, math.nan, math.inf])
+def test_a_frame_must_last_a_positive_finite_time(dt: float) -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions, target=player)
+    with pytest.raises(ValueError, match="dt"):
+        squad.update(dt)
+
+
+def test_a_game_in_pixels_is_read_at_a_scale_from_the_followers_size() -> None:
+    space = pymunk.Space()
+    for a, b in [((0, 0), (960, 0)), ((960, 0), (960, 720)), ((0, 720), (0, 0))]:
+        space.add(pymunk.Segment(space.static_body, a, b, 6))
+    player = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    player.position = (800, 360)
+    space.add(player, pymunk.Circle(player, 12))
+    body = pymunk.Body(1.0, math.inf)
+    body.position = (100, 360)
+    space.add(body, pymunk.Circle(body, 12))
+    squad = pathfollow.Squad(space, [body], target=player, follow_distance=60)
+    assert squad.scale == pytest.approx(0.5 / 12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        play(space, squad, 6 * 60)
+    f = squad.followers[0]
+    assert f.arrived and abs(f.distance_to_target - 60) < 24  # game units (pixels)
+    assert f.path == [] or all(len(p) == 2 for p in f.path)
