@@ -253,3 +253,26 @@ def test_a_game_in_pixels_is_read_at_a_scale_from_the_followers_size() -> None:
     f = squad.followers[0]
     assert f.arrived and abs(f.distance_to_target - 60) < 24  # game units (pixels)
     assert f.path == [] or all(len(p) == 2 for p in f.path)
+
+
+def test_the_controllers_see_a_moving_body_where_the_game_has_put_it() -> None:
+    space, player, companions = room()
+    crate = pymunk.Body(1.0, 1.0)
+    crate.position = (10, 15)
+    space.add(crate, pymunk.Poly.create_box(crate, (2, 2)))
+    squad = pathfollow.Squad(space, companions, target=player)
+    world = squad.episode.world
+    k = squad.scale
+    frame = squad._read.frame
+
+    def across(x: float) -> bool:
+        return world.clear_path(frame.to_level((x, 10)), frame.to_level((x, 20)), 0)
+
+    assert not across(10) and across(5)
+    crate.position = (5, 15)  # the player kicks it: only the game knows
+    crate.velocity = (-2, 0)
+    squad.update(DT)
+    assert across(10) and not across(5)
+    [(x, _, vx, vy)] = world.obstacle_states()
+    assert x == pytest.approx(frame.to_level((5, 15))[0])
+    assert (vx, vy) == pytest.approx((-2 * k, 0))

@@ -13,7 +13,10 @@ the player walks away. Pushed closer than the follow distance by more than BACK_
 (a blocker shoved it against the player, or the player walked into it), it steps
 back, where the way back is clear (it never backs into walls to make room); within
 BACK_SLACK it holds. Out of sight of the target, or farther than the braking zone, the
-controller's command stands: navigation is the controller's job.
+controller's command stands: navigation is the controller's job; but within the follow
+distance a command that closes on the target is replaced by holding still, so a
+follower never charges a player it cannot see past (one a moving obstacle has shoved
+against it, or one round a door's edge).
 
 The pull is the speed from which a constant deceleration a stops the follower exactly
 at the follow distance, sqrt(2 a (d - follow)), with a = max_speed / BRAKE_S (it could
@@ -49,7 +52,11 @@ def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: fl
     d = math.hypot(dx, dy)
     decel = max_speed / BRAKE_S  # units/s^2
     zone = 0.5 * max_speed * BRAKE_S  # units: where braking from full speed begins
-    if d > follow_distance + zone or not obs.sensing.clear_path((fx, fy), (tx, ty)):
+    if d > follow_distance + zone:
+        return command
+    if not obs.sensing.clear_path((fx, fy), (tx, ty)):
+        if d < follow_distance and command[0] * dx + command[1] * dy > 0.0:
+            return (0.0, 0.0)  # never close in on a target this near: hold
         return command
     gap = d - follow_distance  # units still to close (negative: too close)
     pull = 0.0  # units/s toward the target

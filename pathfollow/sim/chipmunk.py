@@ -29,6 +29,13 @@ get_velocity = lib.cpBodyGetVelocity
 set_position = lib.cpBodySetPosition  # (handle, (x, y))
 set_velocity = lib.cpBodySetVelocity
 set_force = lib.cpBodySetForce
+set_angle = lib.cpBodySetAngle  # (handle, radians)
+reindex_shapes = lib.cpSpaceReindexShapesForBody  # (space handle, body handle)
+
+
+def space_handle(space: pymunk.Space) -> Any:
+    """The Chipmunk space behind a pymunk Space."""
+    return space._space
 
 
 def body_handle(body: pymunk.Body) -> Any:

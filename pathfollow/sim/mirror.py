@@ -23,7 +23,15 @@ from typing import Any
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
-from pathfollow.sim.categories import CAT_OBSTACLE, SOLID_FILTER
+from pathfollow.sim.categories import CAT_OBSTACLE, SOLID_FILTER, SOLID_STRUCT
+from pathfollow.sim.chipmunk import (
+    body_handle,
+    reindex_shapes,
+    set_angle,
+    set_position,
+    set_velocity,
+    space_handle,
+)
 from pathfollow.sim.world import World
 
 Pose = tuple[Vec, Vec]  # (position, velocity): units and units/s
@@ -46,6 +54,9 @@ class MirrorWorld(World):
         self._tunnelled_each = [False] * n
         self._touching: list[set[str]] = [set() for _ in range(n)]  # kinds touched now
         self._begun = {"wall": 0, "obstacle": 0, "player": 0}  # contacts begun so far
+        self._space_handle = space_handle(self.space)
+        self._player_handle = body_handle(self.player_body)
+        self._obstacle_handles = [body_handle(b) for b in self.obstacle_bodies]
 
     # ------------------------------------------------------------------ moving
 
@@ -63,21 +74,21 @@ class MirrorWorld(World):
         """Copy one frame of the owner's physics in (`dt` s later than the last):
         every follower's pose, the player's (the target's) and each obstacle's
         (x, y, angle, vx, vy), all in this world's units; then measure the frame."""
-        space = self.space
         stepper = self._stepper
         previous = [pose[0] for pose in stepper.poses]
-        for body, (position, velocity) in zip(self.follower_bodies, followers, strict=True):
-            body.position, body.velocity = position, velocity
-            space.reindex_shapes_for_body(body)
-        stepper.poses = [(tuple(p), tuple(v)) for p, v in followers]  # type: ignore[misc]
+        # The followers' own bodies here are never queried (the queries ask the grown
+        # copies of the walls and obstacles): their poses are what everything reads.
+        stepper.poses = [((p[0], p[1]), (v[0], v[1])) for p, v in followers]
         (px, py), (pvx, pvy) = player
-        self.player_body.position = (px, py)
-        space.reindex_shapes_for_body(self.player_body)
+        set_position(self._player_handle, (px, py))
         self._motion.player_sample = (px, py, pvx, pvy, -1)
         samples = []
-        for body, (x, y, angle, vx, vy) in zip(self.obstacle_bodies, obstacles, strict=True):
-            body.position, body.angle, body.velocity = (x, y), angle, (vx, vy)
-            space.reindex_shapes_for_body(body)
+        space = self._space_handle
+        for handle, (x, y, angle, vx, vy) in zip(self._obstacle_handles, obstacles, strict=True):
+            set_position(handle, (x, y))
+            set_angle(handle, angle)
+            set_velocity(handle, (vx, vy))
+            reindex_shapes(space, handle)  # its copies answer the queries where it is now
             samples.append((x, y, vx, vy, -1))
         self._motion.obstacle_samples = samples
         self.dt = dt
@@ -91,8 +102,14 @@ class MirrorWorld(World):
         labels = self.shape_labels
         deepest, deepest_label = 0.0, ""
         for i, ((position, _), radius) in enumerate(zip(poses, self._radii, strict=True)):
-            info = self.space.point_query_nearest(position, radius, SOLID_FILTER)
             depth, touching = 0.0, set()
+            near = self._queries.nearest_distance(position, radius, SOLID_STRUCT)
+            # Only a follower that touches something needs pymunk's answer (the shape).
+            info = (
+                None
+                if near is None
+                else self.space.point_query_nearest(position, radius, SOLID_FILTER)
+            )
             if info is not None and info.shape is not None:
                 depth = max(0.0, radius - info.distance)
                 kind = "obstacle" if info.shape.filter.categories & CAT_OBSTACLE else "wall"

@@ -182,8 +182,8 @@ def threatening_shuttle(
     """A gate (a shuttle i with `gates[i]`) coming towards a disc at `start` inside its
     sweep, which would meet it (within `reach[i]`) if it went on at `velocity` for
     `duration` s, by its predicted motion."""
-    ahead = np.arange(step, max(duration, step) + step, step)
-    path = np.column_stack((start[0] + velocity[0] * ahead, start[1] + velocity[1] * ahead))
+    ahead: np.ndarray | None = None  # the times and the disc's path, made when needed
+    path = ahead
     for i in range(len(tracker.tracks)):
         if not tracker.is_shuttle(i):
             continue
@@ -192,6 +192,9 @@ def threatening_shuttle(
             continue
         if not gates[i]:  # a shuttle in the open (a lane): the avoidance dodges it
             continue
+        if ahead is None or path is None:
+            ahead = np.arange(step, max(duration, step) + step, step)
+            path = np.column_stack((start[0] + velocity[0] * ahead, start[1] + velocity[1] * ahead))
         where = tracker.position_at(i, ahead)
         if np.any(np.hypot(*(path - where).T) < r):
             return i
