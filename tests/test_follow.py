@@ -11,12 +11,15 @@ from typing import Any
 import numpy as np
 import pytest
 
+from pathfollow.agents.arrival import arrive
+from pathfollow.agents.observation import Observation
+from pathfollow.base.geometry import Vec
 from pathfollow.episode.runner import run_episode
 from pathfollow.model.scenario import Scenario, load_scenario
 from pathfollow.sim.world import World
 from pathfollow.testing import audit_trace
 
-from helpers import scenario_from
+from helpers import GeometrySensing, scenario_from
 
 CONTROLLERS = ["pf", "astar", "astar-orca", "dpc"]
 CONTACT_TOLERANCE = 0.05  # units a follower may press into the player's body
@@ -334,3 +337,42 @@ def test_a_follower_that_never_arrives_still_has_follow_figures() -> None:
     assert result.follow_max_lag == pytest.approx(result.sim_time)
     assert result.follow_mean_distance is not None and result.follow_mean_distance > 10.0
     assert result.followers[0]["follow_in_range"] == 0.0
+
+
+def _arrival_obs(
+    scenario: Scenario, follower: Vec, player: Vec, player_velocity: Vec
+) -> Observation:
+    """An observation of follower 0 at `follower` with the target at `player`."""
+    return Observation(
+        t=0.0,
+        follower=np.array(follower, dtype=np.float64),
+        follower_velocity=np.zeros(2),
+        player=np.array(player, dtype=np.float64),
+        player_velocity=np.array(player_velocity, dtype=np.float64),
+        obstacles=np.zeros((0, 2)),
+        obstacle_velocities=np.zeros((0, 2)),
+        boids=np.zeros((0, 2)),
+        sensing=GeometrySensing(scenario),
+        others=np.zeros((0, 2)),
+        index=0,
+    )
+
+
+def test_a_follower_with_a_wall_behind_it_steps_aside_from_a_player_walking_at_it() -> None:
+    wall = scenario_from(walls=[{"polyline": [[10.0, 0.0], [10.0, 40.0]], "thickness": 0.5}])
+    # The wall's face is at x = 10.25; the follower (radius 0.5) stands against it, the
+    # player walks at it along -x, 1.2 units away with a follow distance of 2.
+    obs = _arrival_obs(wall, (10.8, 20.0), (12.0, 20.0), (-3.0, 0.2))
+    vx, vy = arrive(obs, (0.0, 0.0), 5.0, 2.0)
+    assert abs(vx) < 1e-9 and vy < -1.0  # across the line, away from where the player heads
+    free = scenario_from()
+    back = arrive(_arrival_obs(free, (10.8, 20.0), (12.0, 20.0), (-3.0, 0.0)), (0, 0), 5.0, 2.0)
+    assert back[0] < -3.0 and abs(back[1]) < 1e-9  # with room behind: straight back
+
+
+def test_within_the_follow_distance_a_hidden_target_is_never_closed_on() -> None:
+    block = scenario_from(walls=[{"box": {"center": [11.0, 20.0], "size": [0.4, 0.4]}}])
+    obs = _arrival_obs(block, (10.0, 20.0), (11.8, 20.0), (0.0, 0.0))  # the block between
+    assert not obs.sensing.clear_path((10.0, 20.0), (11.8, 20.0))
+    assert arrive(obs, (5.0, 0.0), 5.0, 2.0) == (0.0, 0.0)  # would close in: holds
+    assert arrive(obs, (0.0, 5.0), 5.0, 2.0) == (0.0, 5.0)  # round the block: stands

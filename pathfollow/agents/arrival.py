@@ -11,9 +11,11 @@ still there (no command at all, so nothing to oscillate), trails a walking playe
 the follow distance with the player's own velocity, and sets off again as soon as
 the player walks away. Pushed closer than the follow distance by more than BACK_SLACK
 (a blocker shoved it against the player, or the player walked into it), it steps
-back, where the way back is clear (it never backs into walls to make room); within
-BACK_SLACK it holds. Out of sight of the target, or farther than the braking zone, the
-controller's command stands: navigation is the controller's job; but within the follow
+back, where the way back is clear (it never backs into walls to make room), and where
+it is not (a wall behind it, the player walking at it), steps aside, across the line to
+the player, to the side the player is not heading for; within BACK_SLACK it holds. Out
+of sight of the target, or farther than the braking zone, the controller's command
+stands: navigation is the controller's job; but within the follow
 distance a command that closes on the target is replaced by holding still, so a
 follower never charges a player it cannot see past (one a moving obstacle has shoved
 against it, or one round a door's edge).
@@ -66,8 +68,13 @@ def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: fl
         # Pushed up against the target (by an obstacle, or the player walked into it):
         # step back to the follow distance where the way back is clear.
         back = (fx - dx / d * BACK_PROBE, fy - dy / d * BACK_PROBE)
+        out = min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * (-gap - BACK_SLACK))))
         if obs.sensing.clear_path((fx, fy), back):
-            pull = -min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * (-gap - BACK_SLACK))))
+            pull = -out
+        else:  # no way back (a wall behind it): out of the target's way, to a side
+            return _aside(
+                obs, (fx, fy), (dx / d, dy / d), (vx, vy), max(out, math.hypot(vx, vy)), max_speed
+            )
     if d > 1e-12:
         vx, vy = vx + pull * dx / d, vy + pull * dy / d
     speed = math.hypot(vx, vy)
@@ -76,3 +83,21 @@ def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: fl
     elif speed < HOLD_SPEED:
         return (0.0, 0.0)
     return (vx, vy)
+
+
+def _aside(
+    obs: Observation, f: Vec, toward: Vec, target_velocity: Vec, speed: float, max_speed: float
+) -> Vec:
+    """Squeezed between the target and something behind it: step to the side, across
+    the line to the target (first the side the target is not heading for), at `speed`,
+    where the way is clear; else hold."""
+    ux, uy = toward
+    sides = [(-uy, ux), (uy, -ux)]
+    tvx, tvy = target_velocity
+    if tvx * sides[0][0] + tvy * sides[0][1] > 0.0:  # the target heads that way: the other
+        sides.reverse()
+    speed = min(speed, max_speed)
+    for sx, sy in sides:
+        if obs.sensing.clear_path(f, (f[0] + sx * BACK_PROBE, f[1] + sy * BACK_PROBE)):
+            return (sx * speed, sy * speed)
+    return (0.0, 0.0)
