@@ -276,3 +276,17 @@ def test_the_controllers_see_a_moving_body_where_the_game_has_put_it() -> None:
     [(x, _, vx, vy)] = world.obstacle_states()
     assert x == pytest.approx(frame.to_level((5, 15))[0])
     assert (vx, vy) == pytest.approx((-2 * k, 0))
+
+
+def test_a_squad_walking_out_of_an_open_level_is_set_up_again_only_a_few_times() -> None:
+    space = pymunk.Space()  # no walls at all
+    player = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    space.add(player, pymunk.Circle(player, 0.5))
+    body = pymunk.Body(1.0, math.inf)
+    body.position = (-3, 0)
+    space.add(body, pymunk.Circle(body, 0.5))
+    squad = pathfollow.Squad(space, [body], target=player, follow_distance=2.0)
+    player.velocity = (3, 1)
+    play(space, squad, 20 * 60)  # 60 units away from where it started
+    assert squad._rebuilds <= 6  # the bounds double: a logarithmic number of set-ups
+    assert squad.followers[0].arrived

@@ -129,6 +129,7 @@ class Squad:
         self.flock = flock if flock is not None else FlockParams()
         self.on_removed = on_removed
         self._filter, self._include, self._bounds = shape_filter, include, bounds
+        self._given_bounds = bounds is not None
         target_radius = self._target_radius(body_list[0], radii[0])
         per = _PerFollower(len(body_list))
         controllers = per.names("controller", controller)
@@ -198,14 +199,14 @@ class Squad:
         if (len(self.space.bodies), len(self.space.shapes)) != self._read.counts:
             self.level_changed()  # bodies or shapes came or went
         if not self._inside(self._read):
-            if self._bounds is not None:
+            if self._given_bounds:
                 warnings.warn(
-                    "bounds: a follower or the target left them: planning over the "
-                    "extent of the level instead",
+                    "bounds: a follower or the target left them: planning over larger ones",
                     RuntimeWarning,
                     stacklevel=2,
                 )
-                self._bounds = None
+                self._given_bounds = False
+            self._bounds = self._grown_bounds()
             self._rebuilds += 1
             self._start()
         self._sync(dt)
@@ -328,6 +329,20 @@ class Squad:
                 "scale or bounds"
             )
         return read
+
+    def _grown_bounds(self) -> tuple[float, float, float, float]:
+        """Bounds holding the last ones, every follower and the target, widened by half
+        their extent on each side (so a squad that keeps walking out of its level is
+        set up again only a logarithmic number of times)."""
+        x0, y0, x1, y1 = self._read.bounds
+        points = [tuple(f.body.position) for f in self.followers] + [self._target_point()]
+        reach = max(f.radius for f in self.followers)
+        x0 = min(x0, *(p[0] - reach for p in points))
+        y0 = min(y0, *(p[1] - reach for p in points))
+        x1 = max(x1, *(p[0] + reach for p in points))
+        y1 = max(y1, *(p[1] + reach for p in points))
+        pad_x, pad_y = (x1 - x0) / 2.0, (y1 - y0) / 2.0
+        return (x0 - pad_x, y0 - pad_y, x1 + pad_x, y1 + pad_y)
 
     def _inside(self, read: SpaceLevel) -> bool:
         """True when every follower and the target lie inside the level's bounds."""
