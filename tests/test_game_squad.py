@@ -84,8 +84,8 @@ def test_companions_reach_the_player_through_the_gap_and_never_sink() -> None:
     for f in squad.followers:
         assert f.arrived and not f.stalled
         assert abs(f.distance_to_target - 2.5) < 1.0
-    assert deepest < 0.05  # units, measured in the game's own space
-    assert squad.episode.recorder.max_penetration < 0.05
+    assert deepest < 0.01  # units, measured in the game's own space (its slop is 0.1)
+    assert squad.episode.recorder.max_penetration < 0.01
     assert not squad.episode.recorder.tunnel_steps
 
 
@@ -290,3 +290,15 @@ def test_a_squad_walking_out_of_an_open_level_is_set_up_again_only_a_few_times()
     play(space, squad, 20 * 60)  # 60 units away from where it started
     assert squad._rebuilds <= 6  # the bounds double: a logarithmic number of set-ups
     assert squad.followers[0].arrived
+
+
+@pytest.mark.parametrize("name", pathfollow.controller_names())
+def test_every_controller_a_scenario_file_offers_drives_a_game_follower(name: str) -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions[:1], target=player, controller=name)
+    play(space, squad, 10 * 60)
+    follower = squad.followers[0]
+    assert all(math.isfinite(v) for v in follower.desired_velocity)
+    assert squad.episode.recorder.max_penetration < 0.01  # pymunk's slop is 0.1 here
+    if name not in ("direct", "pf-paper"):  # those two have no way round a wall
+        assert follower.arrived, follower

@@ -44,6 +44,7 @@ SPEED_RADII = 10.0  # follower radii a second: the default max_speed
 FOLLOW_RADII = 4.0  # follower radii: the default follow distance (at least the radii added)
 POINT_RADIUS = 0.05  # follower radii: the size a point target is given
 REMOVED = ("warn", "raise")
+DEFAULT_FRAME = 1.0 / 60.0  # s: the frame assumed before the first update
 REBUILD_SEEDS = 2**32  # seeds apart: the episodes of one squad after each set-up
 
 
@@ -459,10 +460,14 @@ class Squad:
 
     def _decide(self, ep: Episode) -> None:
         """Each follower's command now, and its state for the game."""
-        commands = ep.decide()
+        world = ep.world
+        assert isinstance(world, MirrorWorld)
+        dt = world.dt if world.dt > 0 else DEFAULT_FRAME  # the next frame's, as the last
+        commands = [
+            world.slide(i, world.checked_command(i, c), dt) for i, c in enumerate(ep.decide())
+        ]
         self._commands = commands
         k, to_game = self.scale, self._read.frame.to_game
-        world = ep.world
         for i, (follower, ctrl, (vx, vy)) in enumerate(
             zip(self.followers, ep.controllers, commands, strict=True)
         ):

@@ -132,6 +132,30 @@ class MirrorWorld(World):
                 overlap = max(overlap, -gap)
         self._overlap = overlap
 
+    def slide(self, i: int, velocity: Vec, dt: float) -> Vec:
+        """`velocity` for follower i with its part towards the nearest wall or obstacle
+        surface cut to what just closes the gap over the next `dt` s. The other physics
+        may let bodies overlap by its collision slop (pymunk's default is 0.1 units)
+        before it pushes them apart, and a velocity given now moves the body only in
+        the step after the next (pymunk integrates positions with the velocity the last
+        step left, then runs the velocity update): so the gap is measured where the
+        follower will be after the next step, and a follower that never moves into a
+        solid never sinks that far."""
+        (x, y), (vx, vy) = self._stepper.poses[i]
+        x, y = x + vx * dt, y + vy * dt  # where the next step takes it, whatever we ask
+        radius = self._radii[i]
+        reach = math.hypot(*velocity) * dt  # units the velocity asked for covers in dt
+        info = self.space.point_query_nearest((x, y), radius + reach, SOLID_FILTER)
+        if info is None or info.shape is None:
+            return velocity
+        nx, ny = info.gradient  # unit, from the surface out towards the centre
+        into = velocity[0] * nx + velocity[1] * ny  # units/s, negative towards it
+        allowed = -max(0.0, info.distance - radius) / dt  # closes the gap exactly
+        if into >= allowed:
+            return velocity
+        cut = allowed - into
+        return (velocity[0] + cut * nx, velocity[1] + cut * ny)
+
     # ------------------------------------------------------------------ reading
 
     @property

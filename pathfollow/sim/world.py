@@ -170,11 +170,13 @@ class World:
         n = len(self.max_speeds)
         if len(commands) != n:
             raise CommandError(f"expected {n} commands, got {len(commands)}")
-        velocities = [
-            self._validated_velocity(c, limit)
-            for c, limit in zip(commands, self.max_speeds, strict=True)
-        ]
+        velocities = [self.checked_command(i, c) for i, c in enumerate(commands)]
         self._stepper.step(velocities)
+
+    def checked_command(self, i: int, command: Any) -> tuple[float, float]:
+        """Follower i's command as two finite floats clipped to its max_speed (units/s);
+        CommandError when it is not two finite numbers."""
+        return self._validated_velocity(command, self.max_speeds[i])
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
