@@ -5,7 +5,7 @@ STAMP  := $(VENV)/.installed-stamp
 export SDL_VIDEODRIVER ?= dummy
 export SDL_AUDIODRIVER ?= dummy
 
-.PHONY: install browser demo test coverage lint bench bench-suite bench-core bench-pf bench-controllers ablation soak clean
+.PHONY: install browser demo test coverage lint docs bench bench-suite bench-core bench-pf bench-controllers ablation soak clean
 
 install: $(STAMP)
 
@@ -51,6 +51,13 @@ lint: install
 	$(VENV)/bin/ruff format --check pathfollow tests tools examples
 	$(VENV)/bin/mypy
 	$(VENV)/bin/lint-imports
+
+# The documentation site (mkdocs.yml) into out/site; strict: any warning fails the build
+# (not --quiet, which hides the warnings and so lets strict mode pass them).
+# `.venv/bin/mkdocs serve` serves it while you edit. NO_MKDOCS_2_WARNING=1 hides Material's
+# banner about its end of life, which is not a warning of this build.
+docs: install
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict
 
 bench: install
 	$(VENV)/bin/pathfollow bench results

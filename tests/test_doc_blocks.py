@@ -1,4 +1,4 @@
-"""Every ```python block of README.md and docs/*.md runs as written.
+"""Every ```python block of README.md and docs/**/*.md runs as written.
 
 Each block runs in its own interpreter, in a fresh directory that holds
 `levels/doorway.toml` (a copy of the bundled doorway: the level the README's testing
@@ -24,7 +24,7 @@ import pytest
 from pathfollow.model.scenario import resolve_scenario_path
 
 ROOT = Path(__file__).resolve().parent.parent
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 FENCE = re.compile(r"^```python\n(.*?)^```", re.M | re.S)
 SKIP = re.compile(r"<!-- doc-test: skip \((needs [^)]+)\) -->\n$")
 RUN_TESTS = """

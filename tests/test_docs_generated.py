@@ -1,5 +1,5 @@
 """Example output in the docs is the software's own: the generated regions of README.md
-and docs/*.md are what tools/docs_generate.py writes now (wall-clock figures masked),
+and docs/**/*.md are what tools/docs_generate.py writes now (wall-clock figures masked),
 every scenario file the docs give (`<!-- doc-file: NAME.toml -->`) passes
 `pathfollow check`, and the layout trees name every subpackage."""
 
@@ -17,7 +17,7 @@ from pathfollow.model.schema import TABLES
 
 ROOT = Path(__file__).resolve().parent.parent
 TOOL = ROOT / "tools" / "docs_generate.py"
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 DOC_FILE = re.compile(r"<!-- doc-file: (\S+) -->\n```[^\n]*\n(.*?)^```", re.M | re.S)
 ENV = {
     **{k: v for k, v in os.environ.items() if not k.startswith("PATHFOLLOW_")},
@@ -48,7 +48,16 @@ def test_every_generated_region_is_current() -> None:
 def test_the_docs_use_every_generator() -> None:
     text = "".join(p.read_text(encoding="utf-8") for p in PAGES)
     kinds = set(re.findall(r"<!-- generated: (\S+)", text))
-    assert kinds == {"synopsis", "output", "line", "json-fields", "plugin-items", "format-keys"}
+    assert kinds == {
+        "synopsis",
+        "output",
+        "line",
+        "json-fields",
+        "plugin-items",
+        "format-keys",
+        "controllers",
+        "pf-options",
+    }
 
 
 def test_format_md_shows_every_table_of_the_format_once() -> None:
@@ -174,9 +183,9 @@ def test_a_scenario_file_in_the_docs_passes_check(
 
 def _tree_packages(page: Path) -> set[str]:
     text = page.read_text(encoding="utf-8")
-    tree = text[text.index("```\npathfollow/\n") :]
-    tree = tree[: tree.index("\n```", 4)]
-    return set(re.findall(r"^  ([a-z_]+)/", tree, re.M))
+    tree = re.search(r"^```(?:text)?\npathfollow/\n(.*?)^```", text, re.M | re.S)
+    assert tree is not None, f"{page.name} has no layout tree"
+    return set(re.findall(r"^  ([a-z_]+)/", tree.group(1), re.M))
 
 
 @pytest.mark.parametrize("page", ["README.md", "docs/architecture.md"])

@@ -1,4 +1,4 @@
-"""README.md and docs/*.md describe the software as it is: no issue numbers, no commit
+"""README.md and docs/**/*.md describe the software as it is: no issue numbers, no commit
 hashes, no "before and after" and no "used to" (the history is in CHANGELOG.md)."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 HISTORY = {
     "an issue number": re.compile(r"\bissues? #?\d+", re.I),
     "an issue reference": re.compile(r"(?<![\w&/#])#\d+\b"),

@@ -1,18 +1,27 @@
-"""`make browser` (run by `make test`): it says what it installs and why, shows apt's
-messages when apt fails, and PATHFOLLOW_NO_APT=1 skips it.
+"""The Makefile's targets do what the docs say.
 
-Each case runs the real Makefile target with a PATH of its own: the few tools the recipe
-uses, and stand-ins for `id` and `apt-get`, so nothing is installed and whether this
-machine has chromium does not matter.
+`make browser` (run by `make test`): it says what it installs and why, shows apt's
+messages when apt fails, and PATHFOLLOW_NO_APT=1 skips it. Each case runs the real
+Makefile target with a PATH of its own: the few tools the recipe uses, and stand-ins
+for `id` and `apt-get`, so nothing is installed and whether this machine has chromium
+does not matter.
+
+The commands the docs' ```sh blocks give (`make demo`, `make test`, `make docs`,
+`. .venv/bin/activate`): each recipe as `make -n` prints it, and what it does.
 """
 
 from __future__ import annotations
 
+import os
+import shlex
 import shutil
 import subprocess
+import sys
+import tomllib
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
 MAKE = shutil.which("make")
@@ -100,3 +109,78 @@ def test_not_root_installs_nothing(tmp_path: Path) -> None:
     assert code == 0
     assert apt_calls(tmp_path) == []
     assert "not root" in out
+
+
+# ----------------------------------------------------------------------------- the docs' commands
+# The commands the docs give in ```sh blocks (tests/test_doc_coverage.py, COMMANDS), each
+# checked for what it does: the recipe `make -n` prints, and the recipe's effect.
+
+
+def recipe(target: str) -> list[str]:
+    """The commands `make TARGET` would run (`make -n`), one per line."""
+    assert MAKE is not None
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    done = subprocess.run(
+        [MAKE, "-n", "-s", "-C", str(ROOT), target],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return done.stdout.splitlines()
+
+
+def test_make_demo_writes_the_follow_patrol_gif(tmp_path: Path) -> None:
+    runs = [shlex.split(line) for line in recipe("demo") if " run " in line]
+    assert len(runs) == 1, runs
+    args = runs[0]
+    assert args[:3] == [".venv/bin/pathfollow", "run", "scenarios/follow_patrol.toml"], args
+    assert args[args.index("--gif") + 1] == "out/demo.gif"
+    # The same command, 2 simulated seconds of it, into a temporary folder.
+    args[2] = str(ROOT / args[2])
+    args[args.index("--time-limit") + 1] = "2"
+    args[args.index("--gif") + 1] = str(tmp_path / "demo.gif")
+    done = subprocess.run(
+        [sys.executable, "-m", "pathfollow", *args[1:]],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("follow_patrol / pf / seed 0:"), done.stdout
+    with Image.open(tmp_path / "demo.gif") as gif:
+        assert gif.format == "GIF" and gif.n_frames >= 20  # 20 frames per simulated second
+
+
+def test_make_test_runs_this_suite() -> None:
+    lines = recipe("test")
+    assert lines[-1] == ".venv/bin/python -m pytest -q -n auto", lines[-1]
+    with open(ROOT / "pyproject.toml", "rb") as f:
+        assert tomllib.load(f)["tool"]["pytest"]["ini_options"]["testpaths"] == ["tests"]
+
+
+def test_make_docs_builds_the_site_strictly() -> None:
+    builds = [line for line in recipe("docs") if "mkdocs build" in line]
+    assert builds == ["NO_MKDOCS_2_WARNING=1 .venv/bin/mkdocs build --strict"], builds
+    # (tests/test_site.py builds the site the same way and fails on any warning; with
+    # --quiet the warnings would not be logged, and strict mode would pass them)
+
+
+def test_activating_the_venv_puts_pathfollow_on_the_path() -> None:
+    venv = ROOT / ".venv"
+    if not (venv / "bin" / "activate").exists():
+        pytest.skip("no .venv in the checkout (make install makes it)")
+    done = subprocess.run(
+        ["bash", "-c", ". .venv/bin/activate && command -v pathfollow"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == str(venv / "bin" / "pathfollow")

@@ -1,4 +1,4 @@
-"""Rewrite the generated regions of README.md and docs/*.md from the software itself.
+"""Rewrite the generated regions of README.md and docs/**/*.md from the software itself.
 
     .venv/bin/python tools/docs_generate.py                 # rewrite every region, every page
     .venv/bin/python tools/docs_generate.py --check         # exit 1 naming each stale region
@@ -29,6 +29,11 @@ KIND says what produces the text in between:
 - `format-keys TABLE`: the table of one TOML table's keys (`scenario`, `followers[i]`,
   `walls[i].box`, ...: the paths of `pathfollow.model.schema.TABLES`), each with its
   type, default, unit, limits and meaning, from the dataclass field that declares it.
+- `controllers`: the table of every registered controller
+  (`pathfollow.model.controller_names.CONTROLLERS`): how it is made, the optional extra
+  it needs and the first sentence of its module's docstring.
+- `pf-options`: the table of `pf`'s switches (`PfOptions`), on or off in `pf` and in
+  `pf-paper` (its preset).
 
 A page's commands run in order in one fresh working directory, with `pathfollow` the
 one installed beside this interpreter and SDL's dummy drivers. A page may put files
@@ -64,7 +69,7 @@ if TYPE_CHECKING:
     from pathfollow.model.schema import Key
 
 ROOT = Path(__file__).resolve().parent.parent
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 REGION = re.compile(
     r"(?<!`)<!-- generated: (?P<spec>.*?) -->(?P<body>.*?)<!-- end generated -->", re.DOTALL
 )
@@ -337,6 +342,13 @@ def plugin_items() -> str:
 # ----------------------------------------------------------------------------- format keys
 
 
+def _table(rows: list[list[str]]) -> str:
+    """A Markdown table: the header row, its rule, then the rows (a `|` in a cell escaped)."""
+    rows = [rows[0], ["---"] * len(rows[0]), *rows[1:]]
+    cells = (" | ".join(cell.replace("|", "\\|") for cell in row) for row in rows)
+    return "\n" + "\n".join(f"| {line} |" for line in cells) + "\n"
+
+
 def _number_text(x: float) -> str:
     """A default number as a file writes it (`0.5`, `60.0`), a float that is a small
     fraction as `1/60 (0.016666666666666666)`."""
@@ -395,10 +407,58 @@ def format_keys(args: list[str]) -> str:
 
     if len(args) != 1 or args[0] not in TABLES:
         raise DocError(f"format-keys: name one table of {', '.join(TABLES)}, got {args}")
-    rows = [["key", "type", "default", "unit", "limits", "meaning"], ["---"] * 6]
+    rows = [["key", "type", "default", "unit", "limits", "meaning"]]
     rows += [_key_row(key) for key in TABLES[args[0]].keys]
-    cells = (" | ".join(cell.replace("|", "\\|") for cell in row) for row in rows)
-    return "\n" + "\n".join(f"| {line} |" for line in cells) + "\n"
+    return _table(rows)
+
+
+# ----------------------------------------------------------------------------- controllers
+
+
+def _summary(path: Path) -> str:
+    """The first sentence of a module's docstring, read without importing the module."""
+    import ast
+
+    doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+    first = " ".join(doc.split("\n\n")[0].split())
+    end = first.find(". ")
+    return first if end < 0 else first[: end + 1]
+
+
+def controllers_table() -> str:
+    """Every registered controller: how it is made, what it needs and what it is."""
+    import importlib.util
+
+    from pathfollow.model.controller_names import CONTROLLERS, DEFAULT_CONTROLLER
+
+    package = "pathfollow.agents.controllers"
+    rows = [
+        ["controller", f"made as (in `{package}`)", "needs", "what it is (its module's docstring)"]
+    ]
+    for name, entry in sorted(CONTROLLERS.items()):
+        spec = importlib.util.find_spec(f"{package}.{entry.module}")
+        if spec is None or spec.origin is None:
+            raise DocError(f"controllers: no module for {name!r}")
+        made = f"`{entry.module}.{entry.cls}({entry.preset or ''})`"
+        needs = f"`pathfollow[{entry.extra}]` ({entry.needs})" if entry.extra else ""
+        shown = f"`{name}` (default)" if name == DEFAULT_CONTROLLER else f"`{name}`"
+        rows.append([shown, made, needs, _summary(Path(spec.origin))])
+    return _table(rows)
+
+
+def pf_options_table() -> str:
+    """`pf`'s switches, each on or off in `pf` (PfOptions()) and in `pf-paper` (PAPER)."""
+    from pathfollow.agents.controllers.potential import PAPER, PfOptions
+
+    def shown(on: bool) -> str:
+        return "on" if on else "off"
+
+    rows = [["option (`PfOptions`)", "`pf`", "`pf-paper`"]]
+    for f in dataclasses.fields(PfOptions):
+        rows.append(
+            [f"`{f.name}`", shown(getattr(PfOptions(), f.name)), shown(getattr(PAPER, f.name))]
+        )
+    return _table(rows)
 
 
 # ----------------------------------------------------------------------------- pages
@@ -456,6 +516,8 @@ def generate(page: Page, kind: str, args: list[str], body: str) -> str:
         "json-fields": json_fields,
         "plugin-items": plugin_items,
         "format-keys": lambda: format_keys(args),
+        "controllers": controllers_table,
+        "pf-options": pf_options_table,
     }
     if kind not in makers:
         raise DocError(f"unknown generator {kind!r} (known: {', '.join(makers)})")
@@ -480,7 +542,7 @@ def rewrite(path: Path, found: list[Region]) -> bool:
 
 def main(argv: list[str] | None = None) -> int:
     cli = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    cli.add_argument("pages", nargs="*", type=Path, help="default: README.md and docs/*.md")
+    cli.add_argument("pages", nargs="*", type=Path, help="default: README.md and docs/**/*.md")
     cli.add_argument("--check", action="store_true", help="only say which regions are stale")
     cli.add_argument("--verbose", action="store_true", help="time each command on stderr")
     args = cli.parse_args(argv)
