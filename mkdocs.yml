@@ -8,6 +8,9 @@ docs_dir: docs
 site_dir: out/site
 strict: true
 
+extra_css:
+  - stylesheets/extra.css
+
 theme:
   name: material
   features:
