@@ -3,6 +3,7 @@ the errors it gives, and that it drives followers as a headless run does."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 from collections.abc import Callable
@@ -302,3 +303,22 @@ def test_every_controller_a_scenario_file_offers_drives_a_game_follower(name: st
     assert squad.episode.recorder.max_penetration < 0.01  # pymunk's slop is 0.1 here
     if name not in ("direct", "pf-paper"):  # those two have no way round a wall
         assert follower.arrived, follower
+
+
+@pytest.mark.parametrize("name", ["pf", "astar"])
+def test_a_follower_on_its_way_round_a_wall_shows_its_plan(name: str) -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions[:1], target=player, controller=name)
+    play(space, squad, 30)
+    follower = squad.followers[0]
+    path = follower.path
+    assert len(path) >= 2 and follower.following
+    here = tuple(follower.body.position)
+    assert math.dist(path[0], here) < 1.0  # from where it is
+    assert math.dist(path[-1], tuple(player.position)) < 2.0  # to the player
+    crossings = [  # where the plan crosses the dividing wall's line, x = 20
+        a[1] + (b[1] - a[1]) * (20 - a[0]) / (b[0] - a[0])
+        for a, b in itertools.pairwise(path)
+        if (a[0] - 20) * (b[0] - 20) < 0
+    ]
+    assert len(crossings) == 1 and 12.5 < crossings[0] < 17.5  # through the gap

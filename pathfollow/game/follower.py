@@ -8,6 +8,7 @@ lengths are game units and all speeds game units a second.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import pymunk
@@ -57,9 +58,22 @@ class Follower:
         self.distance_to_target = math.inf
         self.desired_velocity: Vec = (0.0, 0.0)
         self.waypoint: Vec | None = None
-        self.path: list[Vec] = []
+        self._plan: Callable[[], list[Vec]] | None = None  # makes `path` when asked
+        self._path: list[Vec] | None = None
         self._best = math.inf  # the nearest it has come since `_since`
         self._since = 0.0  # s
+
+    @property
+    def path(self) -> list[Vec]:
+        """The points of its current plan (game units), for debug drawing; made when
+        first read after an update (walking a plan costs more than deciding)."""
+        if self._path is None:
+            self._path = self._plan() if self._plan is not None else []
+        return self._path
+
+    def _planned(self, plan: Callable[[], list[Vec]] | None) -> None:
+        """This update's plan, for `path` to make when it is read."""
+        self._plan, self._path = plan, None
 
     @property
     def following(self) -> bool:

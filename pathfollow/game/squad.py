@@ -478,7 +478,7 @@ class Squad:
             waypoint = ctrl.debug().get("waypoint")
             follower.waypoint = None if waypoint is None else to_game(waypoint)
             planned = getattr(ctrl, "planned_path", None)
-            follower.path = [to_game(p) for p in planned(here)] if planned is not None else []
+            follower._planned(None if planned is None else _plan_of(planned, here, to_game))
 
     def _drop_removed(self) -> None:
         """Followers whose body the game took out of its space: dropped (or raised)."""
@@ -500,6 +500,13 @@ class Squad:
             self.followers.remove(follower)
         self._rebuilds += 1
         self._start()
+
+
+def _plan_of(
+    planned: Callable[[Vec], list[Vec]], here: Vec, to_game: Callable[[Vec], Vec]
+) -> Callable[[], list[Vec]]:
+    """The controller's plan from `here`, in game coordinates, when called."""
+    return lambda: [to_game(p) for p in planned(here)]
 
 
 # ---------------------------------------------------------------------- argument checks
