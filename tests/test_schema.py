@@ -18,7 +18,9 @@ KEYS = [key for table in TABLES.values() for key in table.keys]
 FORMAT_TYPES = [
     cls
     for _, cls in inspect.getmembers(types, inspect.isclass)
-    if dataclasses.is_dataclass(cls) and cls.__module__ == types.__name__
+    if dataclasses.is_dataclass(cls)
+    and cls.__module__ == types.__name__
+    and cls is not types.Level  # the geometry a run reads, made from a Scenario: no table
 ]
 
 
