@@ -304,3 +304,13 @@ def test_the_pictures_draw_a_shut_door_filled_and_an_open_one_as_an_outline() ->
     indices = renderer.indexed_bytes()
     assert sum(indices[y * w + column] == Ink.DOOR for y in rows) >= 40
     assert _pixel(renderer, (20.0, 10.0)) == Ink.WALL  # the walls stay as they are
+
+
+def test_the_lower_bound_takes_every_door_open() -> None:
+    from pathfollow.experiments.lower_bound import lower_bound_time
+
+    scenario = load_scenario("door_shuts")
+    bound = lower_bound_time(scenario)  # straight through the doorway, to the reach disc
+    assert bound is not None and bound == pytest.approx((34.0 - 6.0 - 1.5) / 5.0, abs=0.05)
+    always = load_scenario("door_shuts", ["doors[0].shut=[[0.0, inf]]"])
+    assert lower_bound_time(always) == bound  # a bound, whatever the door does

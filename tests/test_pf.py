@@ -50,7 +50,7 @@ def test_time_is_within_1_3_of_the_lower_bound_where_the_player_stands() -> None
     for path in bundled_scenarios():
         scenario = load_scenario(path)
         bound = lower_bound_time(scenario)
-        if bound is None:
+        if bound is None or scenario.doors:  # the bound takes every door open: no yardstick
             continue
         times = [run_episode(scenario, "pf", seed)[0].time_to_target for seed in (0, 1, 2)]
         assert all(t is not None for t in times), scenario.name

@@ -9,7 +9,9 @@ units) by Dijkstra from the target, then shortened to the shortest
 chain of mutually visible points along it (the world's swept-disc line of sight), so
 grid zig-zags do not inflate it. Walls are inflated by the radius less the world's
 `CLEARANCE_SLACK`, as in the line of sight, so the bound errs low, never high. Moving
-obstacles are ignored: it is a bound no controller can beat, not a prediction.
+obstacles are ignored, and every door is taken open (format v1.5: the fewest walls the
+level ever has, whatever the doors' intervals): it is a bound no controller can beat,
+not a prediction, and it is loose where a door shuts on the short way.
 """
 
 from __future__ import annotations
@@ -64,7 +66,7 @@ def shortest_path(scenario: Scenario, follower: int = 0) -> list[Vec] | None:
         return None
     cells = nav.descend(f.position, nav.nx * nav.ny)
     points = [f.position, *(nav.centre(c) for c in cells[1:]), goal]
-    static = dataclasses.replace(scenario, obstacles=(), flock=FlockParams(count=0))
+    static = dataclasses.replace(scenario, obstacles=(), doors=(), flock=FlockParams(count=0))
     world = World(static)
     chain = _shortest_chain(points, lambda a, b: world.clear_path(a, b, follower))
     return chain or None
