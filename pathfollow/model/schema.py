@@ -22,9 +22,11 @@ from pathfollow.model.types import (
     BoxShape,
     BoxWall,
     CircleShape,
+    Door,
     Expect,
     FlockParams,
     Follower,
+    Level,
     Obstacle,
     Player,
     PolygonWall,
@@ -188,6 +190,13 @@ ELSEWHERE: dict[tuple[type, str], str] = {
     (Scenario, "vary"): "the [vary] table",
     (Scenario, "source"): "no key: the name the file was given by",
     (Obstacle, "shape"): "the obstacle's `box` or `circle` table",
+    (Level, "size"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "walls"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "doors"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "obstacles"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Scenario, "doors"): "no key yet: a level's doors come from a game or from code",
+    (Door, "wall"): "no key yet: a door is made in code",
+    (Door, "shut"): "no key yet: a door is made in code",
 }
 
 
