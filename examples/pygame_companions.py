@@ -179,7 +179,7 @@ def main(
     """Play: until the window is closed, or for `frames` frames. `keys`, when given,
     scripts the keys (one `(held, pressed)` pair a frame, on top of the keyboard's) and
     the run ends when it does; scripted runs go as fast as they can."""
-    pygame.init()
+    pygame.display.init()  # the window and the keyboard (this game has no sound)
     screen = pygame.display.set_mode((WIDTH, HEIGHT)) if draw else None
     pygame.display.set_caption("pathfollow companions: arrows/WASD walk, space: door")
     clock = pygame.time.Clock()
