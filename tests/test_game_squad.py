@@ -322,3 +322,23 @@ def test_a_follower_on_its_way_round_a_wall_shows_its_plan(name: str) -> None:
         if (a[0] - 20) * (b[0] - 20) < 0
     ]
     assert len(crossings) == 1 and 12.5 < crossings[0] < 17.5  # through the gap
+
+
+def test_stalled_means_blocked_not_outpaced() -> None:
+    space, player, companions = room()
+    space.add(pymunk.Segment(space.static_body, (20, 12), (20, 18), 0.25))  # no way through
+    squad = pathfollow.Squad(space, companions[:1], target=player, max_speed=3.0)
+    play(space, squad, 14 * 60)  # it slides along the wall to the nearest spot, and stays
+    follower = squad.followers[0]
+    assert follower.stalled and not follower.following  # up against the shut wall
+    # Outpaced: in an open room the player runs off faster than the follower can go.
+    space, player, companions = room()
+    for shape in [s for s in space.shapes if isinstance(s, pymunk.Segment) and s.a[0] == 20]:
+        space.remove(shape)
+    player.position = (8, 15)
+    squad = pathfollow.Squad(space, companions[:1], target=player, max_speed=3.0)
+    play(space, squad, 60)
+    player.velocity = (5.0, 0.0)
+    seen = []
+    play(space, squad, 4 * 60, lambda frame: seen.append(squad.followers[0].stalled))
+    assert not any(seen)  # it keeps following, though the gap grows

@@ -8,6 +8,7 @@ lengths are game units and all speeds game units a second.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -15,8 +16,8 @@ import pymunk
 
 from pathfollow.base.geometry import Vec
 
-STALL_SECONDS = 2.0  # s without getting nearer the target before a follower is stalled
-STALL_PROGRESS = 0.5  # follower radii it must gain on its target in that time
+STALL_SECONDS = 2.0  # s: the window a follower's progress is judged over
+STALL_PROGRESS = 0.5  # follower radii: what it must gain on its target, or move, in that time
 
 
 @dataclass(frozen=True)
@@ -40,8 +41,10 @@ class Follower:
     State, read every frame after `Squad.update`:
     - `arrived`: within its arrival distance of the target now (follow mode: in range);
     - `following`: on its way, neither arrived nor stalled;
-    - `stalled`: not arrived, and `STALL_SECONDS` without getting `STALL_PROGRESS`
-      radii nearer the target (blocked, or waiting for a way to open);
+    - `stalled`: not arrived, and over the last `STALL_SECONDS` it has neither got
+      `STALL_PROGRESS` radii nearer the target nor moved that far from where it was
+      (blocked, running on the spot, or waiting for a way to open; a follower walking
+      a detour, or outpaced by the target, is still following);
     - `distance_to_target`: centre to the target's centre, game units;
     - `desired_velocity`: what its controller asks for this frame (game units/s); with
       `drive=True` it is the velocity its body is given in the game's next steps;
@@ -60,8 +63,8 @@ class Follower:
         self.waypoint: Vec | None = None
         self._plan: Callable[[], list[Vec]] | None = None  # makes `path` when asked
         self._path: list[Vec] | None = None
-        self._best = math.inf  # the nearest it has come since `_since`
-        self._since = 0.0  # s
+        # (t, x, y, distance) of the updates in the last STALL_SECONDS, oldest first.
+        self._recent: deque[tuple[float, float, float, float]] = deque()
 
     @property
     def path(self) -> list[Vec]:
@@ -91,9 +94,19 @@ class Follower:
         """Bring `arrived`, `stalled` and `distance_to_target` up to date at time t (s)."""
         self.arrived = arrived
         self.distance_to_target = distance
-        if arrived or distance < self._best - STALL_PROGRESS * self.radius:
-            self._best, self._since = distance, t
-        self.stalled = not arrived and t - self._since >= STALL_SECONDS
+        x, y = float(self.body.position[0]), float(self.body.position[1])
+        recent = self._recent
+        recent.append((t, x, y, distance))
+        while len(recent) > 1 and recent[1][0] <= t - STALL_SECONDS:
+            recent.popleft()  # keep the newest sample at least STALL_SECONDS old
+        t0, x0, y0, d0 = recent[0]
+        need = STALL_PROGRESS * self.radius
+        self.stalled = (
+            not arrived
+            and t - t0 >= STALL_SECONDS
+            and d0 - distance < need
+            and math.hypot(x - x0, y - y0) < need
+        )
 
     def __repr__(self) -> str:
         state = "arrived" if self.arrived else "stalled" if self.stalled else "following"

@@ -244,8 +244,9 @@ class PotentialFieldController:
         if field is None or not field.planned:
             return []
         cells = field.descend(start, MAX_PATH_CELLS)
-        picked = [*cells[::PATH_EVERY], cells[-1]] if len(cells) > 1 else cells
-        return [field.centre(c) for c in picked]
+        if len(cells) < 2:  # at the goal, or no way down from here
+            return []
+        return [field.centre(c) for c in [*cells[::PATH_EVERY], cells[-1]]]
 
     def level_changed(self, change: LevelChange) -> None:
         """The static walls changed (a door shut or opened): the navigation field is
