@@ -73,9 +73,8 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Followers in your game: game.md
-  # Tutorials go here, one line per page of docs/tutorials/ under the heading:
-  # - Tutorials:
-  #     - A squad in your game: tutorials/squad.md
+  - Tutorials:
+      - Companions in a pygame-ce game: tutorials/pygame.md
   - Controllers:
       - Guide: controllers.md
       - "The paper's method": pf.md

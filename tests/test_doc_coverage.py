@@ -55,6 +55,10 @@ COMMANDS = {
     "make test": MAKE_TESTS + "test_make_test_runs_this_suite",
     "make docs": MAKE_TESTS + "test_make_docs_builds_the_site_strictly",
     ". .venv/bin/activate": MAKE_TESTS + "test_activating_the_venv_puts_pathfollow_on_the_path",
+    "python examples/pygame_companions.py": "tests/test_game_examples.py::"
+    "test_companions_game_draws_headless",
+    "python examples/pymunk_sweeper.py": "tests/test_game_examples.py::"
+    "test_sweeper_companions_arrive_without_sinking",
 }
 MINIMAL = {  # the scenario a fragment completes when its page gives no scenario file
     "scenario": {"name": "fragment", "size": [40.0, 40.0]},
