@@ -75,6 +75,7 @@ nav:
   - Followers in your game: game.md
   - Tutorials:
       - Companions in a pygame-ce game: tutorials/pygame.md
+      - A plain pymunk space, and Arcade: tutorials/pymunk.md
   - Controllers:
       - Guide: controllers.md
       - "The paper's method": pf.md
