@@ -26,6 +26,7 @@ from pathfollow.model.types import (
     Expect,
     FlockParams,
     Follower,
+    Level,
     Obstacle,
     Player,
     PolygonWall,
@@ -211,6 +212,10 @@ ELSEWHERE: dict[tuple[type, str], str] = {
     (Obstacle, "shape"): "the obstacle's `box` or `circle` table",
     (Door, "wall"): "the door's shape keys, a wall's: `polyline` (and `thickness`), `box` or "
     "`polygon`",
+    (Level, "size"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "walls"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "doors"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
+    (Level, "obstacles"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
 }
 
 
