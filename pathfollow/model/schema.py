@@ -132,6 +132,23 @@ WALLS = Table(
     ),
 )
 WALL_BOX = Table("walls[i].box", fields_of(BoxWall))
+# A door is written as a wall (its shape keys, a box's keys those of `walls[i].box`)
+# with the intervals it is shut in.
+DOORS = Table(
+    "doors[i]",
+    (
+        WALLS.key("polyline"),
+        WALLS.key("thickness"),
+        _shape_table(
+            "box",
+            BoxWall,
+            "a rotated rectangle with the keys of a wall's `box` (`walls[i].box`); all four "
+            "corners inside the world",
+        ),
+        WALLS.key("polygon"),
+        *fields_of(Door, "shut"),
+    ),
+)
 OBSTACLES = Table(
     "obstacles[i]",
     (
@@ -155,6 +172,7 @@ TABLES = {
         POTENTIAL,
         WALLS,
         WALL_BOX,
+        DOORS,
         OBSTACLES,
         OBSTACLE_BOX,
         CIRCLE,
@@ -172,6 +190,7 @@ TOP = (
     "flock",
     "potential",
     "walls",
+    "doors",
     "obstacles",
     "expect",
     "vary",
@@ -185,18 +204,18 @@ ELSEWHERE: dict[tuple[type, str], str] = {
     (Scenario, "flock"): "the [flock] table",
     (Scenario, "potential"): "the [potential] table",
     (Scenario, "walls"): "the [[walls]] array",
+    (Scenario, "doors"): "the [[doors]] array",
     (Scenario, "obstacles"): "the [[obstacles]] array",
     (Scenario, "expect"): "the [expect] table",
     (Scenario, "vary"): "the [vary] table",
     (Scenario, "source"): "no key: the name the file was given by",
     (Obstacle, "shape"): "the obstacle's `box` or `circle` table",
+    (Door, "wall"): "the door's shape keys, a wall's: `polyline` (and `thickness`), `box` or "
+    "`polygon`",
     (Level, "size"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
     (Level, "walls"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
     (Level, "doors"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
     (Level, "obstacles"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",
-    (Scenario, "doors"): "no key yet: a level's doors come from a game or from code",
-    (Door, "wall"): "no key yet: a door is made in code",
-    (Door, "shut"): "no key yet: a door is made in code",
 }
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -41,6 +42,7 @@ from pathfollow.model.keys import (
     TEXT,
     Choice,
     Integer,
+    Intervals,
     Names,
     Number,
     Pair,
@@ -136,7 +138,16 @@ class Door:
     followers, the flock and the planners); while open it is not there."""
 
     wall: Wall  # its geometry, written as a wall's (`polyline`, `box` or `polygon`)
-    shut: tuple[tuple[float, float], ...] = ()  # s: [start, end) intervals when it is shut
+    shut: tuple[tuple[float, float], ...] = field(  # s: [start, end) intervals
+        metadata=spec(
+            Intervals(),
+            "s",
+            "shut from each `start` until its `end` (`inf`: for good), open otherwise; "
+            "`[]`: always open. A door due to shut while a follower's or the player's disc "
+            "overlaps it waits, and shuts as soon as its doorway is clear",
+            since="v1.5",
+        )
+    )
 
     def shut_at(self, t: float) -> bool:
         """True when the door is shut at time t (s): t in some [start, end)."""
@@ -145,6 +156,12 @@ class Door:
     def pieces(self) -> tuple[Piece, ...]:
         """Its wall's convex pieces (present only while it is shut)."""
         return self.wall.pieces()
+
+    def overlaps(self, a: Vec, b: Vec, radius: float) -> bool:
+        """A disc of `radius` (units) at `a`, or swept from `a` to `b`, overlaps the
+        door's solid: comes nearer to it than `radius` (touching is clear). A door due
+        to shut waits while a body's disc overlaps it (docs/physics.md, "Doors")."""
+        return any(piece.distance_to_segment(a, b) < radius for piece in self.pieces())
 
 
 @dataclass(frozen=True)
@@ -622,10 +639,16 @@ class Level:
     def at(self, t: float) -> Level:
         """The level at time t: the walls with every door shut at t added after them,
         and no doors (the geometry a planner searches until the next change)."""
+        return self.with_shut(self.shut_doors(t))
+
+    def with_shut(self, shut: Sequence[bool]) -> Level:
+        """The level with the doors `shut` flags (one per door) added after the walls,
+        and no doors: the snapshot of a world whose doors are in those states (a door
+        may shut later than its schedule says, when it waits for its doorway)."""
         if not self.doors:
             return self
-        shut = tuple(d.wall for d in self.doors if d.shut_at(t))
-        return Level(self.size, self.walls + shut, (), self.obstacles)
+        walls = tuple(d.wall for d, flag in zip(self.doors, shut, strict=True) if flag)
+        return Level(self.size, self.walls + walls, (), self.obstacles)
 
     def change_times(self) -> tuple[float, ...]:
         """Every time (s) at which some door opens or shuts, ascending, without repeats."""
