@@ -76,6 +76,7 @@ nav:
   - Tutorials:
       - Companions in a pygame-ce game: tutorials/pygame.md
       - A plain pymunk space, and Arcade: tutorials/pymunk.md
+      - Doors that shut and open: tutorials/doors.md
   - Controllers:
       - Guide: controllers.md
       - "The paper's method": pf.md
