@@ -361,7 +361,7 @@ _flock_step_parallel = _compiled(_flock_step_source, "_flock_step_parallel", par
 def obstacle_rows(scenario: Scenario, positions: list[Vec]) -> np.ndarray:
     """Kernel rows for the moving obstacles at `positions`."""
     rows = np.zeros((len(positions), OBSTACLE_COLUMNS))
-    for row, ob, (x, y) in zip(rows, scenario.obstacles, positions, strict=True):
+    for row, ob, (x, y) in zip(rows, scenario.level.obstacles, positions, strict=True):
         if isinstance(ob.shape, BoxShape):
             row[:] = (
                 1.0,
@@ -408,7 +408,7 @@ class Flock:
             ],
             dtype=np.float64,
         )
-        w, h = scenario.size
+        w, h = scenario.level.size
         bw, bh = min(p.bounds[0], w), min(p.bounds[1], h)
         self.bounds = np.array([(w - bw) / 2, (h - bh) / 2, (w + bw) / 2, (h + bh) / 2])
         self.spawn_point = scenario.followers[0].position
@@ -433,7 +433,7 @@ class Flock:
 
     def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         ok = self.field.sample(x, y) >= 2.0 * self.margin
-        rows = obstacle_rows(self.scenario, [ob.start for ob in self.scenario.obstacles])
+        rows = obstacle_rows(self.scenario, [ob.start for ob in self.scenario.level.obstacles])
         for o in range(rows.shape[0]):
             d = np.array([_obstacle_distance(rows, o, a, b)[0] for a, b in zip(x, y, strict=True)])
             ok &= d >= 2.0 * self.margin

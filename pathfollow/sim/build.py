@@ -112,11 +112,11 @@ def _build_walls(
     space: pymunk.Space, scenario: Scenario, labels: dict[pymunk.Shape, str], sets: list[float]
 ) -> None:
     static = space.static_body
-    for index, piece in scenario.wall_pieces():
+    for index, piece in scenario.level.wall_pieces():
         shape, grown = piece_shapes(static, piece)
         _add_static(space, shape, f"walls[{index}]", labels)
         add_clearance(space, sets, grown)
-    w, h = scenario.size
+    w, h = scenario.level.size
     r = BOUNDARY_RADIUS
     corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
     for i in range(4):
@@ -131,7 +131,7 @@ def _build_obstacles(
     """One kinematic body per moving obstacle, at its script's start."""
     scripts: list[ScriptedPath] = []
     bodies: list[pymunk.Body] = []
-    for i, ob in enumerate(scenario.obstacles):
+    for i, ob in enumerate(scenario.level.obstacles):
         script = ob.script()
         body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         body.position = script.position(0.0)

@@ -45,18 +45,18 @@ class DoorShapes:
         sets: list[float],
     ) -> None:
         self._space = space
-        self._doors = scenario.doors
+        self._doors = scenario.level.doors
         static = space.static_body
         self._shapes: list[list[pymunk.Shape]] = []  # per door: piece by piece, solid then copies
-        for k, door in enumerate(scenario.doors):
+        for k, door in enumerate(scenario.level.doors):
             shapes: list[pymunk.Shape] = []
             for piece in door.pieces():
                 solid, grown = piece_shapes(static, piece)
                 shapes.append(static_solid(solid, f"doors[{k}]", labels))
                 shapes += clearance_copies(sets, grown)
             self._shapes.append(shapes)
-        self.shut = [False] * len(scenario.doors)  # each door's state now
-        for k, door in enumerate(scenario.doors):
+        self.shut = [False] * len(scenario.level.doors)  # each door's state now
+        for k, door in enumerate(scenario.level.doors):
             if door.shut_at(0.0):  # the loader has checked that no start overlaps it
                 self._put(k, True)
 

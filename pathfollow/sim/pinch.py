@@ -60,13 +60,15 @@ def pinch_points(
     empty list means no moving obstacle can crush a follower. `exempt(i, piece)` names
     wall pieces obstacle i may come close to by design (a gate's own door frame)."""
     need = 2.0 * max(f.radius for f in scenario.followers) + margin  # units
-    walls = [(f"walls[{j}]", piece) for j, piece in scenario.wall_pieces()]
-    walls += [(f"doors[{j}]", p) for j, door in enumerate(scenario.doors) for p in door.pieces()]
-    sweeps = [swept(ob) if exact else capsule_sweep(ob) for ob in scenario.obstacles]
+    walls = [(f"walls[{j}]", piece) for j, piece in scenario.level.wall_pieces()]
+    walls += [
+        (f"doors[{j}]", p) for j, door in enumerate(scenario.level.doors) for p in door.pieces()
+    ]
+    sweeps = [swept(ob) if exact else capsule_sweep(ob) for ob in scenario.level.obstacles]
     stride, slack = (PAIR_STRIDE, SAMPLE) if exact else (1, 0.0)
     found = []
     for i, sweep in enumerate(sweeps):
-        gap = min(boundary_gap(fp, scenario.size) for fp in sweep)
+        gap = min(boundary_gap(fp, scenario.level.size) for fp in sweep)
         if gap < need - slack:
             found.append(f"obstacles[{i}] passes {gap:.3f} from the boundary")
         for name, wall in walls:  # a door as a wall: it may be shut when the obstacle passes

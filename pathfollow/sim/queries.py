@@ -94,7 +94,7 @@ class SolidQueries:
 
     def clearance(self, p: Vec) -> float:
         """Distance from point p to the nearest wall or obstacle surface (negative inside)."""
-        reach = 2.0 * max(self._scenario.size)  # units: farther than anything in the world
+        reach = 2.0 * max(self._scenario.level.size)  # units: farther than anything in the world
         distance = self._queries.nearest_distance(p, reach, SOLID_STRUCT)
         return math.inf if distance is None else float(distance)
 

@@ -225,7 +225,7 @@ class World:
         shut onto a body: one due to shut while a follower's or the player's disc
         overlaps it stays open, and shuts at the first call at which its doorway is
         clear (doors.py). True when some door changed."""
-        if not self.scenario.doors:
+        if not self.scenario.level.doors:
             return False
         discs = [
             (pose[0], f.radius)

@@ -138,7 +138,7 @@ class OrcaController:
             me.radius + RADIUS_MARGIN,
             me.max_speed,
         )
-        for ob in scenario.obstacles:
+        for ob in scenario.level.obstacles:
             sim.add_agent(
                 list(ob.start),
                 NEIGHBOUR_DIST,

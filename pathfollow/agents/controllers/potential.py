@@ -193,14 +193,14 @@ class PotentialFieldController:
         self.next_refresh = 0.0  # s: when the live field is next recomputed
         if self.options.cost_to_go or self.options.stall_recovery:
             self.nav = NavigationField(scenario.level.at(0.0), clearance=me.radius)
-            if self.options.live_field and scenario.obstacles:
+            if self.options.live_field and scenario.level.obstacles:
                 self.live = self.nav.copy()
                 self.footprints = WorldGrid(
                     scenario.level.at(0.0), self.nav.cell, me.radius, static_free=self.nav.free
                 )
         reach = []  # units: centre distance at which an obstacle touches our margin
         owner, offsets, disc_reach = [], [], []  # the discs covering each obstacle
-        for k, ob in enumerate(scenario.obstacles):
+        for k, ob in enumerate(scenario.level.obstacles):
             reach.append(ob.shape.bounding_radius + self.radius + AVOID_MARGIN)
             for dx, dy, r in covering_discs(ob.shape):
                 owner.append(k)
@@ -212,13 +212,13 @@ class PotentialFieldController:
         self.in_the_way = [True] * len(reach)
         self.shuttles: ShuttleTracker | None = None
         self.sight: PlanningSight | None = None
-        if self.options.gate_timing and scenario.obstacles:
-            self.shuttles = ShuttleTracker(len(scenario.obstacles))
+        if self.options.gate_timing and scenario.level.obstacles:
+            self.shuttles = ShuttleTracker(len(scenario.level.obstacles))
             if self.live is not None:
                 self.sight = PlanningSight()
         self.shuttle_reach = [r - AVOID_MARGIN + CROSSING_MARGIN for r in reach]  # units
-        self.gate_flags = [False] * len(scenario.obstacles)  # `_gates`, once known
-        self.gate_settled = [False] * len(scenario.obstacles)  # both its ends judged
+        self.gate_flags = [False] * len(scenario.level.obstacles)  # `_gates`, once known
+        self.gate_settled = [False] * len(scenario.level.obstacles)  # both its ends judged
         # the static walls
         self.pieces = [piece for _, piece in scenario.level.at(0.0).wall_pieces()]
         self.piece_bounds = [piece.bounds() for piece in self.pieces]
