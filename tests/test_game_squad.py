@@ -342,3 +342,22 @@ def test_stalled_means_blocked_not_outpaced() -> None:
     seen = []
     play(space, squad, 4 * 60, lambda frame: seen.append(squad.followers[0].stalled))
     assert not any(seen)  # it keeps following, though the gap grows
+
+
+def test_bodies_that_come_and_go_every_frame_set_the_squad_up_at_most_twice_a_second() -> None:
+    space, player, companions = room()
+    squad = pathfollow.Squad(space, companions, target=player)
+    bullets: list[pymunk.Body] = []
+
+    def fire(frame: int) -> None:  # a bullet a frame, each gone three frames later
+        bullet = pymunk.Body(0.1, 1.0)
+        bullet.position = (30, 5 + frame % 20)
+        space.add(bullet, pymunk.Circle(bullet, 0.1))
+        bullets.append(bullet)
+        if len(bullets) > 3:
+            old = bullets.pop(0)
+            space.remove(old, *old.shapes)
+
+    play(space, squad, 9 * 60, fire)
+    assert 1 <= squad._rebuilds <= 19  # 9 s: at most once each 0.5 s (and the first)
+    assert all(f.arrived for f in squad.followers)

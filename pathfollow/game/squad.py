@@ -44,6 +44,7 @@ SPEED_RADII = 10.0  # follower radii a second: the default max_speed
 FOLLOW_RADII = 4.0  # follower radii: the default follow distance (at least the radii added)
 POINT_RADIUS = 0.05  # follower radii: the size a point target is given
 REMOVED = ("warn", "raise")
+LOOK_AGAIN_S = 0.5  # s: bodies or shapes that come and go are read at most this often
 DEFAULT_FRAME = 1.0 / 60.0  # s: the frame assumed before the first update
 REBUILD_SEEDS = 2**32  # seeds apart: the episodes of one squad after each set-up
 
@@ -158,6 +159,7 @@ class Squad:
         self._commands: list[Vec] = []
         self._last_point: Vec | None = None
         self._rebuilds = 0
+        self._next_look = 0.0  # s: the earliest time bodies coming or going are read again
         self._read: SpaceLevel = self._read_space()
         self.episode: Episode = self._episode(None)
         for follower in self.followers:
@@ -197,8 +199,13 @@ class Squad:
             raise ValueError(f"dt: must be > 0 seconds, got {dt!r}")
         dt = min(float(dt), MAX_FRAME)
         self._drop_removed()
-        if (len(self.space.bodies), len(self.space.shapes)) != self._read.counts:
-            self.level_changed()  # bodies or shapes came or went
+        counts = (len(self.space.bodies), len(self.space.shapes))
+        if counts != self._read.counts and self.episode.world.t >= self._next_look:
+            # Bodies or shapes came or went: read the space again, at most once every
+            # LOOK_AGAIN_S (a game that makes bodies every frame, such as bullets, would
+            # otherwise set the squad up every frame; leave those out with `include`).
+            self._next_look = self.episode.world.t + LOOK_AGAIN_S
+            self.level_changed()
         if not self._inside(self._read):
             if self._given_bounds:
                 warnings.warn(
