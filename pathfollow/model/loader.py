@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from pathfollow.base.errors import InputError as InputError
@@ -99,6 +99,18 @@ def _whole(r: Reader, raw: Any, key: str, spec: Table, cls: type[T]) -> T | None
         return None
     read = read_keys(r, table, spec.values(), key)
     return cls(**read.values) if read.ok else None
+
+
+def _read_array(
+    r: Reader, top: dict[str, Any], name: str, read: Callable[[Reader, Any, str], T]
+) -> list[T]:
+    """The array of tables `name` ([[name]]), each read by `read` at `name[i]`; empty,
+    with the problem noted, when it is not an array."""
+    raw = top.get(name, [])
+    if not isinstance(raw, list):
+        r.fail(name, f"expected an array of tables ([[{name}]])")
+        return []
+    return [read(r, item, f"{name}[{i}]") for i, item in enumerate(raw)]
 
 
 def _read_wall(r: Reader, raw: Any, key: str) -> Wall | None:
@@ -273,24 +285,9 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     if potential is not None and potential.range > potential.radius:
         r.fail("potential.range", "the ring width must not exceed the field radius")
 
-    walls: list[Wall | None] = []
-    raw_walls = top.get("walls", [])
-    if not isinstance(raw_walls, list):
-        r.fail("walls", "expected an array of tables ([[walls]])")
-    else:
-        walls = [_read_wall(r, w, f"walls[{i}]") for i, w in enumerate(raw_walls)]
-    doors: list[Door | None] = []
-    raw_doors = top.get("doors", [])
-    if not isinstance(raw_doors, list):
-        r.fail("doors", "expected an array of tables ([[doors]])")
-    else:
-        doors = [_read_door(r, d, f"doors[{i}]") for i, d in enumerate(raw_doors)]
-    obstacles: list[Obstacle | None] = []
-    raw_obs = top.get("obstacles", [])
-    if not isinstance(raw_obs, list):
-        r.fail("obstacles", "expected an array of tables ([[obstacles]])")
-    else:
-        obstacles = [_read_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs)]
+    walls: list[Wall | None] = _read_array(r, top, "walls", _read_wall)
+    doors: list[Door | None] = _read_array(r, top, "doors", _read_door)
+    obstacles: list[Obstacle | None] = _read_array(r, top, "obstacles", _read_obstacle)
 
     expect = _read_expect(r, top["expect"]) if "expect" in top else None
     vary = _read_params(r, top["vary"], "vary", VARY, Vary) if "vary" in top else None
