@@ -361,3 +361,17 @@ def test_bodies_that_come_and_go_every_frame_set_the_squad_up_at_most_twice_a_se
     play(space, squad, 9 * 60, fire)
     assert 1 <= squad._rebuilds <= 19  # 9 s: at most once each 0.5 s (and the first)
     assert all(f.arrived for f in squad.followers)
+
+
+def test_a_new_target_body_stops_being_an_obstacle_and_the_old_one_becomes_one() -> None:
+    space, player, companions = room()
+    crate = pymunk.Body(1.0, 1.0)
+    crate.position = (10, 15)
+    space.add(crate, pymunk.Poly.create_box(crate, (1, 1)))
+    squad = pathfollow.Squad(space, companions, target=player)
+    assert [m.body for m in squad._read.moving] == [crate]
+    squad.target = crate  # follow the crate now
+    assert [m.body for m in squad._read.moving] == [player]
+    play(space, squad, 4 * 60)
+    assert all(f.arrived for f in squad.followers)
+    assert all(f.distance_to_target < 4.0 for f in squad.followers)

@@ -174,8 +174,13 @@ class Squad:
 
     @target.setter
     def target(self, target: Target) -> None:
+        old = self._target
         self._target = _checked_target(self.space, target, [f.body for f in self.followers])
         self._last_point = None
+        old_body = old if isinstance(old, pymunk.Body) else None
+        new_body = target if isinstance(target, pymunk.Body) else None
+        if new_body is not old_body:  # a body stops or starts being a moving obstacle
+            self.level_changed()
 
     @property
     def level(self) -> Level:
