@@ -375,3 +375,36 @@ def test_a_new_target_body_stops_being_an_obstacle_and_the_old_one_becomes_one()
     play(space, squad, 4 * 60)
     assert all(f.arrived for f in squad.followers)
     assert all(f.distance_to_target < 4.0 for f in squad.followers)
+
+
+def test_a_bar_sweeping_at_a_resting_companion_never_sinks_into_it() -> None:
+    space = pymunk.Space()
+    corners = [(0, 0), (40, 0), (40, 30), (0, 30)]
+    for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+        space.add(pymunk.Segment(space.static_body, a, b, 0.25))
+    player = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    player.position = (20, 15)
+    space.add(player, pymunk.Circle(player, 0.5))
+    body = pymunk.Body(1.0, math.inf)
+    body.position = (16, 15)
+    space.add(body, pymunk.Circle(body, 0.5))
+    bar = pymunk.Body(body_type=pymunk.Body.KINEMATIC)  # sweeps up through its spot
+    bar.position = (16, 3)
+    space.add(bar, pymunk.Poly.create_box(bar, (6, 0.6)))
+    squad = pathfollow.Squad(space, [body], target=player, follow_distance=2.5)
+    deepest, closest = 0.0, math.inf
+
+    def sweep(frame: int) -> None:
+        nonlocal deepest, closest
+        bar.velocity = (0, 3) if frame > 120 and bar.position.y < 27 else (0, 0)
+        for hit in space.shape_query(next(iter(body.shapes))):
+            if hit.shape.body in (bar, space.static_body):
+                for point in hit.contact_point_set.points:
+                    deepest = max(deepest, -point.distance)
+        closest = min(closest, (body.position - player.position).length)
+
+    play(space, squad, 10 * 60, sweep)
+    assert bar.position.y > 26.9  # the bar went right through where the companion stood
+    assert deepest < 0.01  # units, in the game's space
+    assert closest >= 1.0 - 0.01  # and it never pressed into the player getting away
+    assert squad.followers[0].arrived

@@ -34,6 +34,7 @@ from pathfollow.sim.chipmunk import (
 )
 from pathfollow.sim.world import World
 
+SLIDE_MARGIN = 0.01  # units a follower stops short of a surface it moves towards (`slide`)
 Pose = tuple[Vec, Vec]  # (position, velocity): units and units/s
 ObstacleState = tuple[float, float, float, float, float]  # x, y, angle (rad), vx, vy
 
@@ -55,6 +56,7 @@ class MirrorWorld(World):
         self._touching: list[set[str]] = [set() for _ in range(n)]  # kinds touched now
         self._begun = {"wall": 0, "obstacle": 0, "player": 0}  # contacts begun so far
         self._space_handle = space_handle(self.space)
+        self._fastest = 0.0  # units/s: the fastest obstacle at the last sync
         self._player_handle = body_handle(self.player_body)
         self._obstacle_handles = [body_handle(b) for b in self.obstacle_bodies]
 
@@ -83,6 +85,7 @@ class MirrorWorld(World):
         set_position(self._player_handle, (px, py))
         self._motion.player_sample = (px, py, pvx, pvy, -1)
         samples = []
+        fastest = 0.0
         space = self._space_handle
         for handle, (x, y, angle, vx, vy) in zip(self._obstacle_handles, obstacles, strict=True):
             set_position(handle, (x, y))
@@ -90,7 +93,9 @@ class MirrorWorld(World):
             set_velocity(handle, (vx, vy))
             reindex_shapes(space, handle)  # its copies answer the queries where it is now
             samples.append((x, y, vx, vy, -1))
+            fastest = max(fastest, math.hypot(vx, vy))
         self._motion.obstacle_samples = samples
+        self._fastest = fastest  # units/s: the fastest obstacle this frame
         self.dt = dt
         self._time += dt
         stepper.steps += 1
@@ -133,28 +138,38 @@ class MirrorWorld(World):
         self._overlap = overlap
 
     def slide(self, i: int, velocity: Vec, dt: float) -> Vec:
-        """`velocity` for follower i with its part towards the nearest wall or obstacle
-        surface cut to what just closes the gap over the next `dt` s. The other physics
-        may let bodies overlap by its collision slop (pymunk's default is 0.1 units)
-        before it pushes them apart, and a velocity given now moves the body only in
-        the step after the next (pymunk integrates positions with the velocity the last
-        step left, then runs the velocity update): so the gap is measured where the
-        follower will be after the next step, and a follower that never moves into a
-        solid never sinks that far."""
+        """`velocity` for follower i made safe against the nearest wall or obstacle:
+        its part towards the surface, relative to the surface's own motion (a moving
+        obstacle's velocity), cut to what just closes the gap over the next `dt` s, and
+        a follower an obstacle comes at is sent away from it at least as fast (within
+        its max_speed). The other physics may let bodies overlap by its collision slop
+        (pymunk's default is 0.1 units) before it pushes them apart, and a velocity
+        given now moves the body only in the step after the next (pymunk integrates
+        positions with the velocity the last step left, then runs the velocity update):
+        so the gap is measured where the next step leaves the two."""
         (x, y), (vx, vy) = self._stepper.poses[i]
-        x, y = x + vx * dt, y + vy * dt  # where the next step takes it, whatever we ask
         radius = self._radii[i]
-        reach = math.hypot(*velocity) * dt  # units the velocity asked for covers in dt
+        px, py, pvx, pvy, _ = self._motion.player_sample
+        reach = (math.hypot(*velocity) + max(self._fastest, math.hypot(pvx, pvy))) * dt
+        x, y = x + vx * dt, y + vy * dt  # where the next step leaves it, whatever we ask
+        out = velocity
         info = self.space.point_query_nearest((x, y), radius + reach, SOLID_FILTER)
-        if info is None or info.shape is None:
-            return velocity
-        nx, ny = info.gradient  # unit, from the surface out towards the centre
-        into = velocity[0] * nx + velocity[1] * ny  # units/s, negative towards it
-        allowed = -max(0.0, info.distance - radius) / dt  # closes the gap exactly
-        if into >= allowed:
-            return velocity
-        cut = allowed - into
-        return (velocity[0] + cut * nx, velocity[1] + cut * ny)
+        if info is not None and info.shape is not None and info.shape.body is not None:
+            ux, uy = info.shape.body.velocity  # the surface's own velocity (0 for a wall)
+            if ux or uy:  # where the next step leaves the obstacle, too
+                query = (x - ux * dt, y - uy * dt)
+                info = self.space.point_query_nearest(query, radius + reach, SOLID_FILTER)
+            if info is not None and info.shape is not None:
+                gap = info.distance - radius
+                out = _kept_apart(out, info.gradient, (ux, uy), gap, dt)
+        # The player (the target) is a body the follower never pushes into, either.
+        dx, dy = x - (px + pvx * dt), y - (py + pvy * dt)
+        d = math.hypot(dx, dy)
+        gap = d - radius - self._player_radius
+        if d > 1e-12 and gap < reach:
+            out = _kept_apart(out, (dx / d, dy / d), (pvx, pvy), gap, dt)
+        speed, limit = math.hypot(*out), self.max_speeds[i]
+        return out if speed <= limit else (out[0] * limit / speed, out[1] * limit / speed)
 
     # ------------------------------------------------------------------ reading
 
@@ -207,3 +222,17 @@ class MirrorWorld(World):
     def player_contacts(self) -> int:
         """Contacts of followers with the target's body begun so far."""
         return self._begun["player"]
+
+
+def _kept_apart(velocity: Vec, normal: Vec, surface_velocity: Vec, gap: float, dt: float) -> Vec:
+    """`velocity` with its part towards a surface (`normal` points from it to the
+    follower; the surface moves at `surface_velocity`) cut to what closes `gap`, less
+    SLIDE_MARGIN, in `dt` s: pushed away when the surface comes faster than that."""
+    nx, ny = normal
+    ux, uy = surface_velocity
+    into = (velocity[0] - ux) * nx + (velocity[1] - uy) * ny  # units/s, < 0: closing
+    allowed = -max(0.0, gap - SLIDE_MARGIN) / dt
+    if into >= allowed:
+        return velocity
+    cut = allowed - into
+    return (velocity[0] + cut * nx, velocity[1] + cut * ny)
