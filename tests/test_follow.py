@@ -376,3 +376,28 @@ def test_within_the_follow_distance_a_hidden_target_is_never_closed_on() -> None
     assert not obs.sensing.clear_path((10.0, 20.0), (11.8, 20.0))
     assert arrive(obs, (5.0, 0.0), 5.0, 2.0) == (0.0, 0.0)  # would close in: holds
     assert arrive(obs, (0.0, 5.0), 5.0, 2.0) == (0.0, 5.0)  # round the block: stands
+
+
+@pytest.mark.parametrize(("aside", "blocks"), [(0.0, True), (5.0, False)])
+def test_a_follower_standing_in_the_walking_players_way_is_counted_as_blocking(
+    aside: float, blocks: bool
+) -> None:
+    from pathfollow.episode.runner import Episode
+
+    scenario = scenario_from(
+        scenario={"name": "way", "size": [40.0, 40.0], "mode": "follow", "time_limit": 8.0},
+        player={"position": [10.0, 20.0], "path": [[20.0, 20.0], [30.0, 20.0]], "speed": 3.0},
+        follower={"position": [20.0, 20.0 + aside], "follow_distance": 2.0},
+    )
+    ep = Episode.start(scenario, "pf", seed=0)
+    while not ep.finished:
+        ep.step(commands=[(0.0, 0.0)])  # it stands where it is, whatever comes
+    result = ep.result()
+    walking_s = 20.0 / 3.0
+    assert result.blocking_share is not None and result.blocking_time is not None
+    assert result.blocking_share == pytest.approx(result.blocking_time / walking_s, rel=0.02)
+    if blocks:  # from 3 units short of it on (the player's body then shoves it along)
+        assert result.blocking_time >= 1.0 - 0.05
+    else:
+        assert result.blocking_time == 0.0
+    assert result.sight_share == 1.0  # no wall between them, ever

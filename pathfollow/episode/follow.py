@@ -19,13 +19,21 @@ so every member of a squad has every figure (its `reached` stays false):
 - `min_player_gap` (units): the least centre distance to the player minus the two
   radii over the whole episode (negative: the bodies overlapped);
 - `path_efficiency`: the follower's path length over the player's (None when the
-  player does not move).
-In a reach episode (which ends at the first reach) only `min_player_gap` and
-`player_contacts` are measured; the rest are None. A squad's top-level figure is the
-aggregate over all its members: the worst member's (lowest in-range share, longest
-lag, most reversals and sharp turns, highest rest speed, least gap) or the mean over
-all members (distance, efficiency); `player_contacts` counts begin events with the
-player's body (the world).
+  player does not move);
+- `blocking_time` (s) and `blocking_share`: how long the follower stood in the walking
+  player's way, over the whole episode, and that time's share of the player's walking
+  time (None when the player never walks). In the way: within BLOCK_AHEAD units ahead
+  of the player along its velocity (faster than MOVING_SPEED) and closer to that line
+  than the two radii plus BLOCK_SLACK (the player would walk into it);
+- `sight_share`: share of the follow phase with a clear line of sight from the
+  follower's centre to the player's (walls only: a moving obstacle passing between
+  does not hide the player for long).
+In a reach episode (which ends at the first reach) only `min_player_gap`,
+`player_contacts` and the blocking figures are measured; the rest are None. A squad's
+top-level figure is the aggregate over all its members: the worst member's (lowest
+in-range share, longest lag, most reversals and sharp turns, highest rest speed, least
+gap, longest blocking, lowest sight share) or the mean over all members (distance,
+efficiency); `player_contacts` counts begin events with the player's body (the world).
 """
 
 from __future__ import annotations
@@ -45,6 +53,8 @@ MOVING_SPEED = 0.2  # units/s: slower than this, a heading is not judged
 REST_AFTER_S = 1.0  # s the player must have stood before the follower should be at rest
 REVERSAL_COS = 0.0  # cos 90 degrees, exactly: a right-angle turn is not a reversal
 SHARP_COS = 0.5  # cos 60 degrees, exactly
+BLOCK_AHEAD = 3.0  # units ahead of the walking player a follower is in its way within
+BLOCK_SLACK = 0.1  # units beyond the two radii, across the player's line, still in its way
 
 
 @dataclass
@@ -60,13 +70,22 @@ class _Phase:
     sharp: int = 0
     rest_speed_sum: float = 0.0  # units/s, over the rest steps
     rest_steps: int = 0
+    sight: int = 0  # steps with a line of sight to the player
 
     def add(
-        self, t: float, d: float, in_range: bool, turn: float | None, rest: float | None
+        self,
+        t: float,
+        d: float,
+        in_range: bool,
+        turn: float | None,
+        rest: float | None,
+        sight: bool,
     ) -> None:
         """One step at time t (s): distance d to the target, the turn cosine from the
-        step before (None unless both moved) and the speed if the player rests."""
+        step before (None unless both moved), the speed if the player rests and whether
+        the follower sees the player."""
         self.steps += 1
+        self.sight += sight
         self.distance_sum += d
         if in_range:
             self.in_range += 1
@@ -96,6 +115,7 @@ class _Phase:
             "heading_reversals_per_min": self.reversals / minutes if minutes else None,
             "sharp_turns_per_min": self.sharp / minutes if minutes else None,
             "rest_speed_mean": self.rest_speed_sum / self.rest_steps if self.rest_steps else None,
+            "sight_share": self.sight / steps if steps else None,
         }
 
 
@@ -106,6 +126,7 @@ class _Member:
     whole: _Phase = field(default_factory=_Phase)  # every step, for one that never arrives
     min_gap: float = math.inf
     last_velocity: Vec | None = None
+    blocking_steps: int = 0  # steps in the walking player's way
 
 
 class FollowWatch:
@@ -117,6 +138,7 @@ class FollowWatch:
         self.player_last = world.player_position
         self.player_path = 0.0
         self.player_still_since: float | None = 0.0  # s, None while it walks
+        self.walking_steps = 0  # steps on which the player walked
         self.record(world, first=True)
 
     def record(self, world: World, first: bool = False) -> None:
@@ -135,10 +157,20 @@ class FollowWatch:
         )
         body = self.scenario.player.radius
         following = self.scenario.mode == "follow"
+        speed = math.hypot(*pv)
+        walking = not first and speed > MOVING_SPEED
+        self.walking_steps += walking
         for i, (m, f) in enumerate(zip(self.members, self.scenario.followers, strict=True)):
             position, velocity = world.follower_pose(i)
             m.min_gap = min(m.min_gap, math.dist(position, player) - f.radius - body)
-            if not following:  # reach mode: only the gap is measured
+            if walking:
+                hx, hy = pv[0] / speed, pv[1] / speed
+                rx, ry = position[0] - player[0], position[1] - player[1]
+                ahead, across = rx * hx + ry * hy, abs(rx * hy - ry * hx)
+                m.blocking_steps += 0.0 < ahead <= BLOCK_AHEAD and across < (
+                    f.radius + body + BLOCK_SLACK
+                )
+            if not following:  # reach mode: only the gap and blocking are measured
                 continue
             d = math.dist(position, world.target_of(i))
             if m.started is None and world.within_reach(i):
@@ -146,9 +178,10 @@ class FollowWatch:
             in_range = d <= f.keep_distance + IN_RANGE_SLACK
             turn = None if m.last_velocity is None else _turn_cosine(m.last_velocity, velocity)
             rest = math.hypot(*velocity) if resting else None
-            m.whole.add(t, d, in_range, turn, rest)
+            sight = world.line_of_sight(position, player, 0.0, False)
+            m.whole.add(t, d, in_range, turn, rest, sight)
             if m.started is not None:
-                m.follow.add(t, d, in_range, turn, rest)
+                m.follow.add(t, d, in_range, turn, rest, sight)
             m.last_velocity = velocity
 
     def results(self, world: World, path_lengths: list[float]) -> dict[str, Any]:
@@ -166,6 +199,10 @@ class FollowWatch:
                 {
                     **figures,
                     "min_player_gap": m.min_gap,
+                    "blocking_time": m.blocking_steps * world.dt,
+                    "blocking_share": (
+                        m.blocking_steps / self.walking_steps if self.walking_steps else None
+                    ),
                     "path_efficiency": (
                         path / self.player_path if following and self.player_path > 0 else None
                     ),
@@ -179,6 +216,9 @@ class FollowWatch:
             ("sharp_turns_per_min", max),
             ("rest_speed_mean", max),
             ("min_player_gap", min),
+            ("blocking_time", max),
+            ("blocking_share", max),
+            ("sight_share", min),
             ("follow_mean_distance", statistics.fmean),
             ("path_efficiency", statistics.fmean),
         )

@@ -88,6 +88,10 @@ class EpisodeResult:
     rest_speed_mean: float | None = None  # units/s while the player has stood >= 1 s
     min_player_gap: float | None = None  # units: least centre distance minus the radii
     path_efficiency: float | None = None  # follower path length / player path length
+    # Companion figures (episode/follow.py): in the walking player's way, line of sight.
+    blocking_time: float | None = None  # s in the walking player's way
+    blocking_share: float | None = None  # of the player's walking time
+    sight_share: float | None = None  # of the follow phase, seeing the player
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from pathfollow.episode.follow import BLOCK_AHEAD, BLOCK_SLACK, MOVING_SPEED
 from pathfollow.episode.runner import run_episode
 from pathfollow.model.paths import BUNDLED_DIR
 from pathfollow.model.scenario import parse_scenario
@@ -59,6 +60,18 @@ def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
     for k in range(1, len(t)):
         still[k] = still[k - 1] + t[k] - t[k - 1] if standing[k] else 0.0
     rest = (still >= 1.0) & (np.arange(len(t)) > k0)
+    # In the walking player's way (episode/follow.py, `blocking_share`): ahead of it
+    # along its velocity (from its positions) within BLOCK_AHEAD, across its line
+    # nearer than the two radii and BLOCK_SLACK.
+    step = np.diff(player, axis=0)
+    pace = np.hypot(*step.T) / np.maximum(np.diff(t), 1e-12)
+    walking = pace > MOVING_SPEED
+    heading = step / np.maximum(np.hypot(*step.T), 1e-12)[:, None]
+    rel = follower[1:] - player[1:]
+    ahead = np.sum(rel * heading, axis=1)
+    across = np.abs(rel[:, 0] * heading[:, 1] - rel[:, 1] * heading[:, 0])
+    near = f.radius + scenario.player.radius + BLOCK_SLACK
+    in_way = walking & (ahead > 0.0) & (ahead <= BLOCK_AHEAD) & (across < near)
     return {
         "reach": float(t[k0]),
         "in_range": float(np.mean(d[k0:] <= keep + 1.0)),
@@ -67,6 +80,7 @@ def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
         "reversals": float(np.sum((moving & (cos < 0.0))[k0:])) / minutes,
         "sharp": float(np.sum((moving & (cos < 0.5))[k0:])) / minutes,
         "rest": float(np.mean(speed[rest])) if rest.any() else math.nan,
+        "in_way": float(np.sum(in_way) / np.sum(walking)) if walking.any() else math.nan,
     }
 
 
@@ -82,20 +96,21 @@ def follow_lines(controllers: Sequence[str] | None = None) -> Iterator[str]:
     wanted = list(controllers or CONTROLLERS)
     yield (
         "| scenario | controller | first reach (s) | in range | mean distance | least gap "
-        "| reversals/min | sharp turns/min | speed at rest |"
+        "| reversals/min | sharp turns/min | speed at rest | in the way |"
     )
-    yield "|---" * 9 + "|"
+    yield "|---" * 10 + "|"
     for name, raw in worlds():
         scenario = parse_scenario(raw, f"{name}.toml")
         label = name
         for controller in wanted:
             m = measures(scenario, episode(scenario, controller))
             if not m:
-                yield f"| {label} | {controller} | not reached | | | | | | |"
+                yield f"| {label} | {controller} | not reached | | | | | | | |"
                 continue
             rest = "-" if math.isnan(m["rest"]) else f"{m['rest']:.2f}"  # never stood
+            way = "-" if math.isnan(m["in_way"]) else f"{100 * m['in_way']:.1f} %"  # stands
             yield (
                 f"| {label} | {controller} | {m['reach']:.2f} | {m['in_range']:.3f} "
                 f"| {m['distance']:.3f} | {m['gap']:+.3f} | {m['reversals']:.0f} "
-                f"| {m['sharp']:.0f} | {rest} |"
+                f"| {m['sharp']:.0f} | {rest} | {way} |"
             )

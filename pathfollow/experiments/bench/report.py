@@ -136,6 +136,9 @@ FOLLOW_FIELDS = (  # results fields of follow mode (episode/follow.py), averaged
     "rest_speed_mean",
     "min_player_gap",
     "path_efficiency",
+    "blocking_time",
+    "blocking_share",
+    "sight_share",
 )
 
 
