@@ -18,7 +18,12 @@ of sight of the target, or farther than the braking zone, the controller's comma
 stands: navigation is the controller's job; but within the follow
 distance a command that closes on the target is replaced by holding still, so a
 follower never charges a player it cannot see past (one a moving obstacle has shoved
-against it, or one round a door's edge).
+against it, or one round a door's edge). A follower ahead of the walking target and
+near its line (within WAY_AHEAD ahead, nearer the line than the radii added plus
+WAY_MARGIN) also steps out across the line, to the side it is on, fast enough to be
+clear before the target gets there (`_make_way`), so it does not stand in the way of a
+player walking at it or past it (Ellie's rule in The Last of Us: a companion never
+blocks the player's path).
 
 The pull is the speed from which a constant deceleration a stops the follower exactly
 at the follow distance, sqrt(2 a (d - follow)), with a = max_speed / BRAKE_S (it could
@@ -44,9 +49,17 @@ BACK_SLACK = 0.25  # units: closer than follow distance minus this, the follower
 BACK_PROBE = 0.5  # units: how much clear way behind it a step back needs
 
 
-def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: float) -> Vec:
+def arrive(
+    obs: Observation,
+    command: Vec,
+    max_speed: float,
+    follow_distance: float,
+    clearance: float | None = None,
+) -> Vec:
     """The command that walks with the target: `command` where navigation is needed,
-    else the arrival law above (units/s, at most max_speed)."""
+    else the arrival law above (units/s, at most max_speed). With `clearance` (units:
+    the follower's and the target's radii added), a follower in the walking target's
+    way also steps out of it (`_make_way`)."""
     fx, fy = float(obs.follower[0]), float(obs.follower[1])
     tx, ty = float(obs.player[0]), float(obs.player[1])
     vx, vy = float(obs.player_velocity[0]), float(obs.player_velocity[1])
@@ -77,6 +90,8 @@ def arrive(obs: Observation, command: Vec, max_speed: float, follow_distance: fl
             )
     if d > 1e-12:
         vx, vy = vx + pull * dx / d, vy + pull * dy / d
+    if clearance is not None:
+        vx, vy = _make_way(obs, (fx, fy), (-dx, -dy), (vx, vy), clearance, max_speed)
     speed = math.hypot(vx, vy)
     if speed > max_speed:
         vx, vy = vx * max_speed / speed, vy * max_speed / speed
@@ -101,3 +116,34 @@ def _aside(
         if obs.sensing.clear_path(f, (f[0] + sx * BACK_PROBE, f[1] + sy * BACK_PROBE)):
             return (sx * speed, sy * speed)
     return (0.0, 0.0)
+
+
+WAY_AHEAD = 3.0  # units ahead of the walking target within which a follower makes way
+WAY_MARGIN = 0.4  # units beyond the radii added that it leaves to the target's line
+
+
+def _make_way(
+    obs: Observation, f: Vec, rel: Vec, velocity: Vec, clearance: float, max_speed: float
+) -> Vec:
+    """`velocity` plus a step out of the walking target's way: a follower within
+    WAY_AHEAD ahead of the target (along its velocity) and nearer its line than
+    `clearance` + WAY_MARGIN moves across the line, to the side it is on (the other
+    when that side has no room), fast enough to be clear before the target arrives."""
+    tvx, tvy = float(obs.player_velocity[0]), float(obs.player_velocity[1])
+    pace = math.hypot(tvx, tvy)
+    if pace <= CREEP_SPEED:
+        return velocity
+    hx, hy = tvx / pace, tvy / pace
+    ahead = rel[0] * hx + rel[1] * hy
+    side = rel[0] * -hy + rel[1] * hx  # signed: left of the target's heading is positive
+    room = clearance + WAY_MARGIN
+    if not 0.0 < ahead <= WAY_AHEAD or abs(side) >= room:
+        return velocity
+    left = (-hy, hx)
+    first = left if side >= 0.0 else (hy, -hx)
+    for sx, sy in (first, (-first[0], -first[1])):
+        if obs.sensing.clear_path(f, (f[0] + sx * BACK_PROBE, f[1] + sy * BACK_PROBE)):
+            gap = room - abs(side) if (sx, sy) == first else room + abs(side)
+            escape = min(max_speed, max(CREEP_SPEED, gap * pace / max(ahead, 1e-6)))
+            return (velocity[0] + sx * escape, velocity[1] + sy * escape)
+    return velocity

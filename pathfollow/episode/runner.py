@@ -298,7 +298,11 @@ class Episode:
         command = ctrl.act(obs)
         if self.scenario.mode == "follow":
             f = self.scenario.followers[obs.index]
-            command = arrive(obs, command, f.max_speed, f.keep_distance)
+            # A follower whose target is the player makes way for it; one holding a
+            # formation slot (an offset) keeps to the slot.
+            player = self.scenario.player.radius
+            clearance = f.radius + player if f.offset is None else None
+            command = arrive(obs, command, f.max_speed, f.keep_distance, clearance)
         return command
 
     def decide(self, fixed: dict[int, Vec] | None = None) -> list[Vec]:
