@@ -401,3 +401,22 @@ def test_a_follower_standing_in_the_walking_players_way_is_counted_as_blocking(
     else:
         assert result.blocking_time == 0.0
     assert result.sight_share == 1.0  # no wall between them, ever
+
+
+def test_a_follower_ahead_of_the_walking_player_steps_across_its_line() -> None:
+    open_room = scenario_from()
+    # The player at (10, 20) walks along +x at 2 units/s; the follower stands 2 ahead,
+    # 0.3 left of its line (radii added 1.0): it steps further left, out of the way.
+    obs = _arrival_obs(open_room, (12.0, 20.3), (10.0, 20.0), (2.0, 0.0))
+    _, vy = arrive(obs, (0.0, 0.0), 5.0, 2.0, clearance=1.0)
+    _, vy_without = arrive(obs, (0.0, 0.0), 5.0, 2.0)  # the arrival law alone
+    assert vy > vy_without + 0.5  # across the line, on the side it was on
+    # Well to the side of the line, or behind the player: nothing to make way for.
+    beside = _arrival_obs(open_room, (12.0, 22.0), (10.0, 20.0), (2.0, 0.0))
+    assert arrive(beside, (0.0, 0.0), 5.0, 2.0, clearance=1.0) == arrive(
+        beside, (0.0, 0.0), 5.0, 2.0
+    )
+    behind = _arrival_obs(open_room, (8.0, 20.0), (10.0, 20.0), (2.0, 0.0))
+    assert arrive(behind, (0.0, 0.0), 5.0, 2.0, clearance=1.0) == arrive(
+        behind, (0.0, 0.0), 5.0, 2.0
+    )
