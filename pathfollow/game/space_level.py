@@ -91,19 +91,11 @@ def kept(
     return include is None or bool(include(shape))
 
 
-def body_radius(body: pymunk.Body, shapes: Collection[pymunk.Shape]) -> float:
-    """Game units from the body's centre of gravity to the farthest point of its shapes."""
-    reach = 0.0
-    for shape in shapes:
-        if isinstance(shape, pymunk.Circle):
-            reach = max(reach, math.hypot(*shape.offset) + shape.radius)
-        elif isinstance(shape, pymunk.Segment):
-            for p in (shape.a, shape.b):
-                reach = max(reach, math.hypot(*p) + shape.radius)
-        elif isinstance(shape, pymunk.Poly):
-            for p in shape.get_vertices():
-                reach = max(reach, math.hypot(*p) + shape.radius)
-    return reach
+def body_radius(body: pymunk.Body) -> float:
+    """Game units from the body's centre of gravity to the farthest point of its solid
+    (non-sensor) shapes."""
+    points = [p for s in body.shapes if not s.sensor for p in _local_points(s)]
+    return max((math.hypot(x, y) + r for x, y, r in points), default=0.0)
 
 
 def _local_points(shape: pymunk.Shape) -> list[tuple[float, float, float]]:

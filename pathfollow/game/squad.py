@@ -34,7 +34,8 @@ from pathfollow.model.controller_names import DEFAULT_CONTROLLER
 from pathfollow.model.level import Level
 from pathfollow.model.scenario import MAX_WORLD_SIZE, FlockParams, Player, Scenario
 from pathfollow.model.types import Follower as FollowerSpec
-from pathfollow.sim.mirror import MirrorWorld
+from pathfollow.sim.mirror import MirrorWorld, ObstacleState, Pose
+from pathfollow.sim.world import World
 
 Target = pymunk.Body | Vec | Callable[[], Vec]
 PerFollower = float | Sequence[float] | None
@@ -117,7 +118,7 @@ class Squad:
             )
         if include is not None and not callable(include):
             raise TypeError(f"include: expected a callable on shapes, got {include!r}")
-        radii = [body_radius(b, [s for s in b.shapes if not s.sensor]) for b in body_list]
+        radii = [body_radius(b) for b in body_list]
         if scale is None:
             scale = RADIUS_UNITS / radii[0]
         elif not _positive(scale):
@@ -132,7 +133,7 @@ class Squad:
         self.on_removed = on_removed
         self._filter, self._include, self._bounds = shape_filter, include, bounds
         self._given_bounds = bounds is not None
-        target_radius = self._target_radius(body_list[0], radii[0])
+        target_radius = self._target_radius(radii[0])
         per = _PerFollower(len(body_list))
         controllers = per.names("controller", controller)
         speeds = per.distances("max_speed", max_speed, [SPEED_RADII * r for r in radii])
@@ -234,19 +235,17 @@ class Squad:
         outside the level's bounds, the squad is set up again for the new level."""
         old = self._read
         new = self._read_space(bounds=old.bounds)
-        if new.level == old.level and [m.body for m in new.moving] == [m.body for m in old.moving]:
+        same_moving = [m.body for m in new.moving] == [m.body for m in old.moving]
+        if same_moving and new.level == old.level:
             self._read = new  # nothing pathfollow reads changed
             return
-        same_moving = [m.body for m in new.moving] == [m.body for m in old.moving]
         if not same_moving or not self._inside(new):
             self._rebuilds += 1
             self._start()
             return
         self._read = new
         ep = self.episode
-        steps, time = ep.world.steps, ep.world.t
-        world = self._mirror(new)
-        world._stepper.steps, world._time = steps, time
+        world = self._mirror(new, ep.world)
         ep.world = world
         ep.scenario = world.scenario
         ep.change_level(new.level)
@@ -264,7 +263,7 @@ class Squad:
         the first follower's, scaled by radius. The squad is set up again: every
         follower re-plans."""
         [checked] = _checked_bodies(self.space, [body], taken=[f.body for f in self.followers])
-        r = body_radius(checked, [s for s in checked.shapes if not s.sensor])
+        r = body_radius(checked)
         first = self.followers[0]
         k = r / first.radius
         per = _PerFollower(1)
@@ -314,11 +313,12 @@ class Squad:
         if follower.body.velocity_func == follower.drive_velocity:
             follower.body.velocity_func = pymunk.Body.update_velocity
 
-    def _target_radius(self, first: pymunk.Body, first_radius: float) -> float:
-        """Game units: the target body's radius from its shapes, or a small disc."""
+    def _target_radius(self, first_radius: float) -> float:
+        """Game units: the target body's radius from its shapes, or a small disc (a
+        share of the first follower's radius) for a point."""
         target = self._target
         if isinstance(target, pymunk.Body):
-            return body_radius(target, [s for s in target.shapes if not s.sensor])
+            return body_radius(target)
         return POINT_RADIUS * first_radius
 
     def _read_space(self, bounds: tuple[float, float, float, float] | None = None) -> SpaceLevel:
@@ -366,8 +366,7 @@ class Squad:
 
     def _scenario(self, read: SpaceLevel) -> Scenario:
         k, frame = self.scale, read.frame
-        target = self._target
-        radius = self._target_radius(self.followers[0].body, self.followers[0].radius)
+        radius = self._target_radius(self.followers[0].radius)
         player = Player(frame.to_level(self._target_point()), radius=radius * k, speed=0.0)
         specs = tuple(
             FollowerSpec(
@@ -380,7 +379,6 @@ class Squad:
             )
             for f in self.followers
         )
-        del target
         return Scenario(
             name="game",
             size=read.level.size,
@@ -394,12 +392,14 @@ class Squad:
             source="<game space>",
         )
 
-    def _mirror(self, read: SpaceLevel) -> MirrorWorld:
-        """A mirror world of `read`, synced to the game's bodies now (no time passes)."""
+    def _mirror(self, read: SpaceLevel, after: World | None = None) -> MirrorWorld:
+        """A mirror world of `read`, synced to the game's bodies now (no time passes),
+        its clock going on from `after`'s (from 0 without one)."""
         world = MirrorWorld(self._scenario(read))
         followers, player, obstacles = self._state(read, 0.0)
         world.sync(0.0, followers, player, obstacles)
-        world._stepper.steps = 0
+        world._stepper.steps = after.steps if after is not None else 0
+        world._time = after.t if after is not None else 0.0
         return world
 
     def _start(self) -> None:
@@ -411,9 +411,7 @@ class Squad:
     def _episode(self, old: Episode | None) -> Episode:
         """An episode over a mirror of the space as last read, its time going on from
         `old`'s; its first decision made."""
-        world = self._mirror(self._read)
-        if old is not None:
-            world._stepper.steps, world._time = old.world.steps, old.world.t
+        world = self._mirror(self._read, old.world if old is not None else None)
         seed = self.seed + self._rebuilds * REBUILD_SEEDS  # the same frames, the same seeds
         episode = Episode.start(
             world.scenario,
@@ -434,11 +432,7 @@ class Squad:
             return _checked_point("target()", target())
         return target
 
-    def _state(
-        self, read: SpaceLevel, dt: float
-    ) -> tuple[
-        list[tuple[Vec, Vec]], tuple[Vec, Vec], list[tuple[float, float, float, float, float]]
-    ]:
+    def _state(self, read: SpaceLevel, dt: float) -> tuple[list[Pose], Pose, list[ObstacleState]]:
         """Every follower's, the target's and each obstacle's state now, level units."""
         k, frame = self.scale, read.frame
         followers = [
