@@ -80,9 +80,8 @@ def arrive(
     elif gap < -BACK_SLACK and d > 1e-12:
         # Pushed up against the target (by an obstacle, or the player walked into it):
         # step back to the follow distance where the way back is clear.
-        back = (fx - dx / d * BACK_PROBE, fy - dy / d * BACK_PROBE)
         out = min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * (-gap - BACK_SLACK))))
-        if obs.sensing.clear_path((fx, fy), back):
+        if _first_with_room(obs, (fx, fy), [(-dx / d, -dy / d)]) is not None:
             pull = -out
         else:  # no way back (a wall behind it): out of the target's way, to a side
             return _aside(
@@ -112,10 +111,17 @@ def _aside(
     if tvx * sides[0][0] + tvy * sides[0][1] > 0.0:  # the target heads that way: the other
         sides.reverse()
     speed = min(speed, max_speed)
-    for sx, sy in sides:
-        if obs.sensing.clear_path(f, (f[0] + sx * BACK_PROBE, f[1] + sy * BACK_PROBE)):
-            return (sx * speed, sy * speed)
-    return (0.0, 0.0)
+    side = _first_with_room(obs, f, sides)
+    return (0.0, 0.0) if side is None else (side[0] * speed, side[1] * speed)
+
+
+def _first_with_room(obs: Observation, f: Vec, directions: list[Vec]) -> Vec | None:
+    """The first unit direction in which the follower at f has BACK_PROBE units of clear
+    way (`Sensing.clear_path`), or None."""
+    for dx, dy in directions:
+        if obs.sensing.clear_path(f, (f[0] + dx * BACK_PROBE, f[1] + dy * BACK_PROBE)):
+            return (dx, dy)
+    return None
 
 
 WAY_AHEAD = 3.0  # units ahead of the walking target within which a follower makes way
@@ -141,9 +147,9 @@ def _make_way(
         return velocity
     left = (-hy, hx)
     first = left if side >= 0.0 else (hy, -hx)
-    for sx, sy in (first, (-first[0], -first[1])):
-        if obs.sensing.clear_path(f, (f[0] + sx * BACK_PROBE, f[1] + sy * BACK_PROBE)):
-            gap = room - abs(side) if (sx, sy) == first else room + abs(side)
-            escape = min(max_speed, max(CREEP_SPEED, gap * pace / max(ahead, 1e-6)))
-            return (velocity[0] + sx * escape, velocity[1] + sy * escape)
-    return velocity
+    way = _first_with_room(obs, f, [first, (-first[0], -first[1])])
+    if way is None:
+        return velocity
+    gap = room - abs(side) if way == first else room + abs(side)
+    escape = min(max_speed, max(CREEP_SPEED, gap * pace / max(ahead, 1e-6)))
+    return (velocity[0] + way[0] * escape, velocity[1] + way[1] * escape)
