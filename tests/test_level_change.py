@@ -83,3 +83,10 @@ def test_episode_tells_the_flock_and_each_controller_once() -> None:
     assert np.array_equal(ep.flock.field.values, distance_field.wall_distance_field(after).values)
     ep.step()
     assert ep.world.steps == 1
+
+
+def test_a_level_change_that_resizes_the_world_is_refused() -> None:
+    before, _ = _levels()
+    bigger = dataclasses.replace(before, size=(before.size[0] + 10.0, before.size[1]))
+    with pytest.raises(ValueError, match="keeps the world's size"):
+        level_change(before, bigger)

@@ -268,12 +268,13 @@ def patched(before: Level, after: Level) -> tuple[DistanceField, Window | None]:
     within FIELD_RANGE of a wall piece that was added or removed (no other node's
     value can change: each piece reaches only that far), and those nodes' range;
     None when nothing changed. The values are those a build of `after` from scratch
-    gives; the field is kept, so `wall_distance_field(after)` returns it."""
+    gives; the field is kept, so `wall_distance_field(after)` returns it. A change of
+    the world's size is not a patch (every grid's shape changes): ValueError."""
+    if before.size != after.size:
+        raise ValueError(f"a level change keeps the world's size: {before.size} -> {after.size}")
     field = wall_distance_field(before)
     box = changed_box(before, after)
-    if box is None or before.size != after.size:
-        if before.size != after.size:
-            return wall_distance_field(after), None
+    if box is None:
         return field, None
     cell = field.cell
     ny, nx = field.values.shape
