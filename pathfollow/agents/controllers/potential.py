@@ -106,6 +106,7 @@ from pathfollow.agents.controllers.shuttle import (
 from pathfollow.agents.controllers.sight import PlanningSight
 from pathfollow.agents.observation import Observation, Sensing
 from pathfollow.base.geometry import Piece, Vec, cosine_law_angles
+from pathfollow.model.level import Level
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.level_change import LevelChange, free_after
 from pathfollow.nav.navfield import NavigationField
@@ -219,9 +220,7 @@ class PotentialFieldController:
         self.shuttle_reach = [r - AVOID_MARGIN + CROSSING_MARGIN for r in reach]  # units
         self.gate_flags = [False] * len(scenario.level.obstacles)  # `_gates`, once known
         self.gate_settled = [False] * len(scenario.level.obstacles)  # both its ends judged
-        # the static walls
-        self.pieces = [piece for _, piece in scenario.level.at(0.0).wall_pieces()]
-        self.piece_bounds = [piece.bounds() for piece in self.pieces]
+        self._take_walls(scenario.level.at(0.0))
         self.stalls_at: dict[int, int] = {}  # shuttle -> stalls beside its sweep
         self.costly_until: dict[int, float] = {}  # shuttle -> s: its sweep is avoided
         self.disc_owner = np.array(owner, dtype=np.intp)
@@ -258,8 +257,7 @@ class PotentialFieldController:
             if self.live is not None:
                 self.footprints.static_free = free.reshape(self.footprints.cx.shape)
                 self.next_refresh = 0.0
-        self.pieces = [piece for _, piece in change.after.wall_pieces()]
-        self.piece_bounds = [piece.bounds() for piece in self.pieces]
+        self._take_walls(change.after)
         self.waypoint, self.waypoint_boid = None, -1
         self.next_review = 0.0
 
@@ -560,6 +558,11 @@ class PotentialFieldController:
                     gates[i] = True
             settled[i] = tracker.known_ends(i) == 2  # both ends judged: final
         return gates
+
+    def _take_walls(self, level: Level) -> None:
+        """The static wall pieces it judges gates against, and their bounding boxes."""
+        self.pieces = [piece for _, piece in level.wall_pieces()]
+        self.piece_bounds = [piece.bounds() for piece in self.pieces]
 
     def _pieces_near(self, p: Vec, reach: float) -> list[Piece]:
         """The static wall pieces whose bounding box comes within `reach` of p: every
