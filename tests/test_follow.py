@@ -31,10 +31,10 @@ def trace_measures(scenario: Scenario, rows: list[tuple[float, ...]]) -> dict[st
     t, player, follower, velocity = a[:, 0], a[:, 1:3], a[:, 3:5], a[:, 5:7]
     f = scenario.followers[0]
     d = np.hypot(*(follower - player).T)
-    reached = np.flatnonzero(d <= f.reach_distance)
+    reached = np.flatnonzero(d <= f.arrival_distance("follow"))
     assert reached.size, "never reached the player"
     after = slice(int(reached[0]), None)
-    in_range = float(np.mean(d[after] <= f.keep_distance + 1.0))
+    in_range = float(np.mean(d[after] <= f.range_distance))
     speed = np.hypot(*velocity.T)
     moving = (speed[1:] > 0.2) & (speed[:-1] > 0.2)
     dots = np.sum(velocity[1:] * velocity[:-1], axis=1)
@@ -238,7 +238,12 @@ def test_bench_mode_follow_writes_the_follow_metrics(tmp_path: Any) -> None:
     import json
 
     pairs = json.loads((tmp_path / "paired.json").read_text())
-    assert {p["metric"] for p in pairs} == {"time", "follow_in_range"}
+    assert {p["metric"] for p in pairs} == {
+        "time",
+        "follow_in_range",
+        "band_share",
+        "blocking_share",
+    }
 
 
 def test_run_mode_flag_switches_the_episode_from_the_command_line() -> None:

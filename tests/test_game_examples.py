@@ -173,7 +173,12 @@ def test_companions_game_scales_itself_to_pixels(companions: tuple[Run, Any]) ->
 def test_companions_arrive_and_keep_their_band(companions: tuple[Run, Any]) -> None:
     run, game = companions
     g = load("pygame_companions")
-    slack = g.COMPANION_RADIUS  # px
+    # The companions' follow band in pixels: the follow distance plus or minus 1 unit
+    # (its near edge at least the radii added plus 0.25 units: docs/format.md).
+    bands = [c.band for c in game.squad.episode.companions]
+    near = max(b.near for b in bands) / run.scale  # px
+    far = min(b.far for b in bands) / run.scale  # px
+    assert near < g.FOLLOW_DISTANCE < far
     assert len(run.rests) == 5
     for name, rest in run.rests.items():
         if name == "door shut":
@@ -185,7 +190,7 @@ def test_companions_arrive_and_keep_their_band(companions: tuple[Run, Any]) -> N
         for i in range(first, rest.stop):
             assert all(run.arrived[i]), (name, i)
             for d in run.distance[i]:
-                assert abs(d - g.FOLLOW_DISTANCE) <= slack, (name, i, d)
+                assert near <= d <= far, (name, i, d)
     assert all(f.arrived for f in game.squad.followers)
 
 

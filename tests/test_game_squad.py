@@ -308,6 +308,9 @@ def test_every_controller_a_scenario_file_offers_drives_a_game_follower(name: st
 @pytest.mark.parametrize("name", ["pf", "astar"])
 def test_a_follower_on_its_way_round_a_wall_shows_its_plan(name: str) -> None:
     space, player, companions = room()
+    # Both high up either side of the dividing wall: no straight way to any spot near
+    # the player, the way round goes down through the gap.
+    companions[0].position, player.position = (15, 27), (25, 27)
     squad = pathfollow.Squad(space, companions[:1], target=player, controller=name)
     play(space, squad, 30)
     follower = squad.followers[0]
@@ -315,7 +318,8 @@ def test_a_follower_on_its_way_round_a_wall_shows_its_plan(name: str) -> None:
     assert len(path) >= 2 and follower.following
     here = tuple(follower.body.position)
     assert math.dist(path[0], here) < 1.0  # from where it is
-    assert math.dist(path[-1], tuple(player.position)) < 2.0  # to the player
+    far = squad.episode.companions[0].band.far  # type: ignore[union-attr]
+    assert math.dist(path[-1], tuple(player.position)) < far + 0.5  # to its spot by the player
     crossings = [  # where the plan crosses the dividing wall's line, x = 20
         a[1] + (b[1] - a[1]) * (20 - a[0]) / (b[0] - a[0])
         for a, b in itertools.pairwise(path)

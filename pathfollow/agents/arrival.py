@@ -55,18 +55,22 @@ def arrive(
     max_speed: float,
     follow_distance: float,
     clearance: float | None = None,
+    zone: float | None = None,
 ) -> Vec:
     """The command that walks with the target: `command` where navigation is needed,
     else the arrival law above (units/s, at most max_speed). With `clearance` (units:
     the follower's and the target's radii added), a follower in the walking target's
-    way also steps out of it (`_make_way`)."""
+    way also steps out of it (`_make_way`). `zone` (units beyond the follow distance)
+    widens the reach of the arrival law from the braking zone (a companion's follow
+    spot takes it at any distance in clear sight: agents/companion.py)."""
     fx, fy = float(obs.follower[0]), float(obs.follower[1])
     tx, ty = float(obs.player[0]), float(obs.player[1])
     vx, vy = float(obs.player_velocity[0]), float(obs.player_velocity[1])
     dx, dy = tx - fx, ty - fy
     d = math.hypot(dx, dy)
     decel = max_speed / BRAKE_S  # units/s^2
-    zone = 0.5 * max_speed * BRAKE_S  # units: where braking from full speed begins
+    brake = 0.5 * max_speed * BRAKE_S  # units: where braking from full speed begins
+    zone = brake if zone is None else max(zone, brake)
     if d > follow_distance + zone:
         return command
     if not obs.sensing.clear_path((fx, fy), (tx, ty)):
@@ -153,3 +157,18 @@ def _make_way(
     gap = room - abs(side) if way == first else room + abs(side)
     escape = min(max_speed, max(CREEP_SPEED, gap * pace / max(ahead, 1e-6)))
     return (velocity[0] + way[0] * escape, velocity[1] + way[1] * escape)
+
+
+def keep_out(command: Vec, follower: Vec, player: Vec, near: float) -> Vec:
+    """`command` without its part toward the player while the follower is nearer the
+    player's centre than `near` (units): a companion never walks into the player's
+    personal space (agents/companion.py)."""
+    dx, dy = player[0] - follower[0], player[1] - follower[1]
+    d = math.hypot(dx, dy)
+    if d >= near or d < 1e-12:
+        return command
+    ux, uy = dx / d, dy / d
+    closing = command[0] * ux + command[1] * uy
+    if closing <= 0.0:
+        return command
+    return (command[0] - closing * ux, command[1] - closing * uy)

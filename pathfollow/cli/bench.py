@@ -159,6 +159,18 @@ def cmd_follow(args: argparse.Namespace) -> int:
     return _print_lines(follow_lines(args.controllers))
 
 
+def cmd_companion(args: argparse.Namespace) -> int:
+    """`bench companion`: the companion family's table, the layer on and off."""
+    from pathfollow.agents.controllers import make_controller
+    from pathfollow.experiments.bench.companion_table import RUNS, companion_lines
+    from pathfollow.experiments.bench.executors import default_jobs
+
+    for name in args.controllers or ():
+        make_controller(name)  # unknown names are bad input, before anything runs
+    jobs = args.jobs or default_jobs()
+    return _print_lines(companion_lines(args.controllers, args.runs or RUNS, jobs))
+
+
 def cmd_engines(args: argparse.Namespace) -> int:
     """`bench engines`: the table printed, or written into --doc's engines region."""
     from pathfollow.experiments.bench import engine_table
@@ -207,6 +219,7 @@ COMMANDS: dict[str, Command] = {
     "env-speed": cmd_env_speed,
     "ablation": cmd_ablation,
     "follow": cmd_follow,
+    "companion": cmd_companion,
     "engines": cmd_engines,
     "soak": cmd_soak,
     "game": cmd_game,

@@ -42,6 +42,8 @@ SUBCOMMANDS = {
     "ablation": "pf with each of its departures from the paper switched off, on every "
     "bundled scenario",
     "follow": "every controller in follow mode, measured from the trace alone",
+    "companion": "the companion family with the companion layer on and off, every "
+    "controller, paired over the same worlds",
     "engines": "pf against astar and astar-orca world by world, from a bench directory",
     "soak": "a long stress run and one 10^6-step episode, resident memory sampled",
     "game": "Squad.update's cost in a game's frame (1, 3, 10 companions) and one door change",
@@ -125,7 +127,7 @@ def experiment_flags(bench: argparse.ArgumentParser) -> None:
         "--suite",
         default=None,
         metavar="NAME",
-        help="a named set of generated families x difficulties x instances (standard)",
+        help="a named set of generated families x difficulties x instances (standard, companion)",
     )
     bench.add_argument(
         "--controllers",
@@ -318,6 +320,28 @@ def _follow_flags(follow: argparse.ArgumentParser) -> None:
     )
 
 
+def _companion_flags(companion: argparse.ArgumentParser) -> None:
+    companion.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers, a row each per difficulty (default: pf astar astar-orca dpc direct)",
+    )
+    companion.add_argument(
+        "--runs",
+        type=count_positive,
+        default=None,
+        help="worlds per difficulty (default 10)",
+    )
+    companion.add_argument(
+        "--jobs",
+        type=count_positive,
+        default=None,
+        help="worker processes (default: the CPU count)",
+    )
+
+
 def _engines_flags(engines: argparse.ArgumentParser) -> None:
     engines.add_argument(
         "bench", type=Path, metavar="DIR", help="a bench directory (results.csv, paired.json)"
@@ -375,6 +399,7 @@ FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "env-speed": _env_speed_flags,
     "ablation": _ablation_flags,
     "follow": _follow_flags,
+    "companion": _companion_flags,
     "engines": _engines_flags,
     "soak": _soak_flags,
     "game": _game_flags,

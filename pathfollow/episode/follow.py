@@ -7,8 +7,11 @@ player, or its formation slot; `Follower.arrival_distance`: in follow mode its r
 follow distance + FOLLOW_RANGE_SLACK, when a follow distance is set), and runs to the
 end of the episode. A follower that never arrives is measured over the whole episode,
 so every member of a squad has every figure (its `reached` stays false):
-- `follow_in_range`: share of the follow phase within follow distance + IN_RANGE_SLACK
-  of the target;
+- `follow_in_range`: share of the follow phase within the far edge of the follow band
+  of the target (`Follower.range_distance`: follow distance + IN_RANGE_SLACK without a
+  `follow_band`);
+- `band_share`: share of the follow phase in the follow band, between its near and far
+  edges (`Follower.band`; a formation slot's band runs from the slot out to its range);
 - `follow_mean_distance` (units): mean centre distance to the target in it;
 - `follow_max_lag` (s): the longest stretch out of range in it;
 - `heading_reversals_per_min`: steps whose velocity turns by more than 90 degrees from
@@ -31,7 +34,7 @@ so every member of a squad has every figure (its `reached` stays false):
 In a reach episode (which ends at the first reach) only `min_player_gap`,
 `player_contacts` and the blocking figures are measured; the rest are None. A squad's
 top-level figure is the aggregate over all its members: the worst member's (lowest
-in-range share, longest lag, most reversals and sharp turns, highest rest speed, least
+in-range and in-band share, longest lag, most reversals and sharp turns, highest rest speed, least
 gap, longest blocking, lowest sight share) or the mean over all members (distance,
 efficiency); `player_contacts` counts begin events with the player's body (the world).
 """
@@ -71,6 +74,7 @@ class _Phase:
     rest_speed_sum: float = 0.0  # units/s, over the rest steps
     rest_steps: int = 0
     sight: int = 0  # steps with a line of sight to the player
+    in_band: int = 0  # steps within the follow band
 
     def add(
         self,
@@ -80,12 +84,14 @@ class _Phase:
         turn: float | None,
         rest: float | None,
         sight: bool,
+        in_band: bool,
     ) -> None:
         """One step at time t (s): distance d to the target, the turn cosine from the
         step before (None unless both moved), the speed if the player rests and whether
         the follower sees the player."""
         self.steps += 1
         self.sight += sight
+        self.in_band += in_band
         self.distance_sum += d
         if in_range:
             self.in_range += 1
@@ -110,6 +116,7 @@ class _Phase:
         minutes = steps * dt / 60.0
         return {
             "follow_in_range": self.in_range / steps if steps else None,
+            "band_share": self.in_band / steps if steps else None,
             "follow_mean_distance": self.distance_sum / steps if steps else None,
             "follow_max_lag": lag if steps else None,
             "heading_reversals_per_min": self.reversals / minutes if minutes else None,
@@ -139,6 +146,14 @@ class FollowWatch:
         self.player_path = 0.0
         self.player_still_since: float | None = 0.0  # s, None while it walks
         self.walking_steps = 0  # steps on which the player walked
+        # Each follower's follow band (units, centre to its target): a formation slot's
+        # is from its centre out to its range.
+        self.bands = [
+            (0.0, f.range_distance)
+            if f.offset is not None
+            else f.band(world.scenario.player.radius)
+            for f in world.scenario.followers
+        ]
         self.record(world, first=True)
 
     def record(self, world: World, first: bool = False) -> None:
@@ -159,6 +174,7 @@ class FollowWatch:
         following = self.scenario.mode == "follow"
         speed = math.hypot(*pv)
         walking = not first and speed > MOVING_SPEED
+        bands = self.bands
         self.walking_steps += walking
         for i, (m, f) in enumerate(zip(self.members, self.scenario.followers, strict=True)):
             position, velocity = world.follower_pose(i)
@@ -175,13 +191,15 @@ class FollowWatch:
             d = math.dist(position, world.target_of(i))
             if m.started is None and world.within_reach(i):
                 m.started = t
-            in_range = d <= f.keep_distance + IN_RANGE_SLACK
+            in_range = d <= f.range_distance
+            near, far = bands[i]
+            in_band = near <= d <= far
             turn = None if m.last_velocity is None else _turn_cosine(m.last_velocity, velocity)
             rest = math.hypot(*velocity) if resting else None
             sight = world.line_of_sight(position, player, 0.0, False)
-            m.whole.add(t, d, in_range, turn, rest, sight)
+            m.whole.add(t, d, in_range, turn, rest, sight, in_band)
             if m.started is not None:
-                m.follow.add(t, d, in_range, turn, rest, sight)
+                m.follow.add(t, d, in_range, turn, rest, sight, in_band)
             m.last_velocity = velocity
 
     def results(self, world: World, path_lengths: list[float]) -> dict[str, Any]:
@@ -211,6 +229,7 @@ class FollowWatch:
         squad: dict[str, Any] = {}
         picks: tuple[tuple[str, Callable[[list[float]], float]], ...] = (
             ("follow_in_range", min),
+            ("band_share", min),
             ("follow_max_lag", max),
             ("heading_reversals_per_min", max),
             ("sharp_turns_per_min", max),

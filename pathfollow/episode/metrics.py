@@ -92,6 +92,7 @@ class EpisodeResult:
     blocking_time: float | None = None  # s in the walking player's way
     blocking_share: float | None = None  # of the player's walking time
     sight_share: float | None = None  # of the follow phase, seeing the player
+    band_share: float | None = None  # of the follow phase, within the follow band
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pathfollow.agents.arrival import arrive
+from pathfollow.agents.arrival import arrive, keep_out
+from pathfollow.agents.companion import PREDICTION_TIMES, Band, Companion, PlayerWatch
 from pathfollow.agents.controllers import Controller, make_controller
 from pathfollow.agents.flock import Flock, obstacle_rows
 from pathfollow.agents.observation import NO_POINTS, Observation
@@ -97,6 +98,22 @@ def _controllers_for(
     ]
 
 
+def _companions_for(scenario: Scenario) -> list[Companion | None]:
+    """Each follower's companion in follow mode (None for one with `companion` off or
+    on a formation slot, and for every follower in reach mode)."""
+    if scenario.mode != "follow":
+        return [None] * len(scenario.followers)
+    out: list[Companion | None] = []
+    for f in scenario.followers:
+        if not f.companion or f.offset is not None:
+            out.append(None)
+            continue
+        near, far = f.band(scenario.player.radius)
+        band = Band(near, far, min(max(f.keep_distance, near), far))
+        out.append(Companion(band, f.radius, f.max_speed))
+    return out
+
+
 class Episode:
     """The live objects of one episode and its measurements (module docstring).
 
@@ -137,12 +154,16 @@ class Episode:
         self._wall_start = time.perf_counter()
         # Arrays made once per world step (`_per_step`): name -> (the step, the array).
         self._step_arrays: dict[str, tuple[int, np.ndarray]] = {}
+        self._spot_cache: tuple[int, list[tuple[Vec, Vec]]] = (-1, [])
         n = len(controllers)
         self.commands: list[Vec] = [(0.0, 0.0)] * n  # the last step's
         self.recorder = Recorder(record_trace, n, doors=len(scenario.doors))
         self.recorder.scenario = scenario
         self.recorder.record(world, self.commands)
         self.watch = FollowWatch(world)
+        # The companion layer (agents/companion.py): follow spots in follow mode.
+        self.companions = _companions_for(scenario)
+        self._player_watch = PlayerWatch(scenario.player.radius)
         self.reached = self.recorder.all_within  # the squad has reached (it stays so)
         self.time_to_target: float | None = 0.0 if self.reached else None  # s
         # The lead follower's drawn trail: a point every `trail_every` steps (None: none).
@@ -247,7 +268,10 @@ class Episode:
         as `player`, the rest of the squad as `others`."""
         world = self.world
         (fx, fy), (fvx, fvy) = world.follower_pose(i)
-        (px, py), (pvx, pvy) = world.target_of(i), world.player_velocity
+        if self.companions[i] is not None:  # its target: its follow spot
+            (px, py), (pvx, pvy) = self._spots()[i]
+        else:
+            (px, py), (pvx, pvy) = world.target_of(i), world.player_velocity
         agents = _frozen((fx, fy, fvx, fvy, px, py, pvx, pvy))
         obstacles = self._obstacle_view()
         boids = self.flock.positions()
@@ -280,6 +304,42 @@ class Episode:
             self._step_arrays[name] = (self.world.steps, array)
         return array
 
+    def _spots(self) -> list[tuple[Vec, Vec]]:
+        """Each companion's follow spot and its velocity this step, chosen once per
+        step in squad order (a mate's spot is taken for the ones after it); the
+        player's own position for a follower without a companion."""
+        steps, spots = self._spot_cache
+        if steps == self.world.steps:
+            return spots
+        world = self.world
+        future = world.player_future(PREDICTION_TIMES)
+        movers = self._movers()
+        track = self._player_watch.track(
+            world.player_position, world.player_velocity, future, movers
+        )
+        spots = []
+        taken: list[Vec] = []
+        for i, companion in enumerate(self.companions):
+            if companion is None:
+                spots.append((world.target_of(i), world.player_velocity))
+                continue
+            here = world.follower_pose(i)[0]
+            spot = companion.target(world.t, here, track, world.sensing(i), taken)
+            taken.append(spot[0])
+            spots.append(spot)
+        self._spot_cache = (world.steps, spots)
+        return spots
+
+    def _movers(self) -> np.ndarray:
+        """The moving obstacles now moving: rows (x, y, vx, vy, bounding radius)."""
+        states = self._obstacle_view()
+        if not len(states):
+            return np.empty((0, 5))
+        reach = np.array([ob.shape.bounding_radius for ob in self.scenario.obstacles])
+        rows = np.column_stack([states, reach])
+        moving: np.ndarray = rows[np.hypot(rows[:, 2], rows[:, 3]) > 1e-9]
+        return moving
+
     def _squad_view(self) -> np.ndarray:
         """Every follower's position now, (N, 2)."""
         return self._per_step(
@@ -296,6 +356,15 @@ class Episode:
         """`ctrl`'s command for follower `obs.index`, through arrival and
         station-keeping in follow mode (agents/arrival.py)."""
         command = ctrl.act(obs)
+        companion = self.companions[obs.index]
+        if companion is not None:  # to its follow spot, never into the player's space
+            f = self.scenario.followers[obs.index]
+            world = self.world
+            here = world.follower_pose(obs.index)[0]
+            if companion.resting(here):
+                return (0.0, 0.0)
+            command = arrive(obs, command, f.max_speed, 0.0, zone=math.inf)
+            return keep_out(command, here, world.player_position, companion.band.near)
         if self.scenario.mode == "follow":
             f = self.scenario.followers[obs.index]
             # A follower whose target is the player makes way for it; one holding a
@@ -315,6 +384,14 @@ class Episode:
         clock = time.perf_counter
         decisions = self.recorder.decisions
         decided = []
+        # The companions' choice of spots (made once for the squad) is part of deciding:
+        # its time is shared out among the companions' decisions.
+        choosing = 0.0  # s per companion
+        companions = sum(c is not None for c in self.companions)
+        if companions:
+            t0 = clock()
+            self._spots()
+            choosing = (clock() - t0) / companions
         for i, ctrl in enumerate(self.controllers):
             if fixed is not None and i in fixed:  # commanded from outside (a policy)
                 decided.append(fixed[i])
@@ -322,7 +399,7 @@ class Episode:
             obs = self.observe(i)
             t0 = clock()
             decided.append(self.command_of(ctrl, obs))
-            spent = clock() - t0
+            spent = clock() - t0 + (choosing if self.companions[i] is not None else 0.0)
             decisions.append(spent)
             if self._charged:
                 self._owed += spent

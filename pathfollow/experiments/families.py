@@ -16,6 +16,11 @@ world; difficulty 1 to 3 turns its knob:
   closes (more gates, shut sooner and longer).
 - `crowds`: an open hall crossed by many circles on parallel lanes (more, faster).
 - `chase`: the player walks away along a long path through clutter (longer, faster).
+- `companion` (follow mode): a corridor across the world, narrowed to a doorway from
+  difficulty 2, with a player that turns round in it and walks back through the
+  doorway (a narrower corridor and doorway, more turns, a faster player). The world
+  tests a companion rather than a route: the follower starts behind the player in the
+  corridor, and the bench's follow metrics (in the way, in band) say how it did.
 
 A drawn world is kept only when the loader accepts it, the player is reachable for the
 follower's radius past the static walls (and, for `gates`, with every gate shut), and
@@ -266,6 +271,43 @@ def chase(rng: np.random.Generator, d: int) -> Raw:
     return raw
 
 
+COMPANION_CORRIDOR = (5.0, 4.2, 3.6)  # units: the corridor's width at difficulty 1, 2, 3
+COMPANION_DOORWAY = (None, 2.4, 2.0)  # units: its doorway's, where there is one
+
+
+def companion(rng: np.random.Generator, d: int) -> Raw:
+    """A follow-mode world that tests a companion: a corridor across the world, CORRIDOR
+    wide, narrowed to a doorway DOORWAY wide at a random place (from difficulty 2), and a
+    player that walks along it and turns round d + 1 times, through the doorway and back
+    out of it, pausing at each turn."""
+    width, door = COMPANION_CORRIDOR[d - 1], COMPANION_DOORWAY[d - 1]
+    y = float(rng.uniform(12.0, 28.0))  # the corridor's middle
+    lane = float(rng.uniform(-0.3, 0.3)) * (d == 1)  # the player's line, off the middle
+    raw = _base("companion", (4.5, y + lane), (7.5, y + lane), 0.0)
+    raw["scenario"]["mode"] = "follow"
+    half = width / 2.0
+    for side in (-1.0, 1.0):
+        raw["walls"].append(_box((20.0, y + side * (half + 0.5)), (34.0, 1.0)))
+    door_x = float(rng.uniform(15.0, 25.0))
+    if door is not None:
+        jut = half - door / 2.0  # each side of the doorway juts this far in
+        for side in (-1.0, 1.0):
+            raw["walls"].append(_box((door_x, y + side * (half - jut / 2.0)), (0.6, jut)))
+    # Turns alternate beyond and short of the doorway, at least 3 units from it.
+    turns, far_side = [], True
+    for _ in range(d + 1):
+        x = rng.uniform(door_x + 3.0, 34.0) if far_side else rng.uniform(7.0, door_x - 3.0)
+        turns.append([float(x), y + lane])
+        far_side = not far_side
+    speed = 1.5 + 0.5 * d  # units/s
+    pause = float(rng.uniform(0.0, 1.5))  # s at each turn
+    walk = sum(math.dist(a, b) for a, b in zip([(7.5, y + lane), *turns], turns, strict=False))
+    raw["player"].update(path=turns, speed=speed, pause=pause)
+    raw["scenario"]["time_limit"] = round(walk / speed + pause * len(turns) + 4.0, 1)
+    raw["follower"]["follow_distance"] = 2.0
+    return raw
+
+
 FAMILIES: dict[str, Callable[[np.random.Generator, int], Raw]] = {
     "clutter": clutter,
     "rooms": rooms,
@@ -275,6 +317,7 @@ FAMILIES: dict[str, Callable[[np.random.Generator, int], Raw]] = {
     "gates": gates,
     "crowds": crowds,
     "chase": chase,
+    "companion": companion,
 }
 
 

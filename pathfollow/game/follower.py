@@ -27,12 +27,15 @@ class FollowerSettings:
     `controller` is a registered controller name (`pathfollow list`); `max_speed` the
     fastest it is sent (units/s); `follow_distance` the centre distance to the target
     it keeps in follow mode; `reach_distance` the centre distance within which it has
-    reached the target (in follow mode: at least `follow_distance` plus a slack)."""
+    reached the target (in follow mode: at least `follow_distance` plus a slack);
+    `follow_band` the (near, far) centre distances a companion keeps between (None:
+    the follow distance plus or minus 1 pathfollow unit, docs/format.md)."""
 
     controller: str
     max_speed: float
     follow_distance: float
     reach_distance: float
+    follow_band: tuple[float, float] | None = None
 
 
 class Follower:

@@ -39,6 +39,7 @@ from pathfollow.sim.world import World
 
 Target = pymunk.Body | Vec | Callable[[], Vec]
 PerFollower = float | Sequence[float] | None
+Band = tuple[float, float]  # (near, far), game units
 RADIUS_UNITS = 0.5  # pathfollow units a follower's radius is read at by default (`scale`)
 MAX_FRAME = 0.1  # s: a longer frame (a hitch, a paused game) counts as this long
 SPEED_RADII = 10.0  # follower radii a second: the default max_speed
@@ -61,11 +62,17 @@ class Squad:
     Per-follower parameters, game units, each one value for all or a sequence with
     one per body: `controller` (a name from `pathfollow list`, default `pf`),
     `max_speed` (units/s, default 10 follower radii a second), `follow_distance`
-    (default 4 radii, at least the follower's and the target's radii added) and
-    `reach_distance` (default the two radii added plus one follower radius).
+    (default 4 radii, at least the follower's and the target's radii added; the middle
+    of `follow_band` when only that is given), `follow_band` (a `(near, far)` pair, or
+    one pair per body: the centre distances a companion keeps between; default the
+    follow distance plus or minus one pathfollow unit) and `reach_distance` (default
+    the two radii added plus one follower radius).
 
-    `mode` is `"follow"` (keep the follow distance, the default) or `"reach"` (go to
-    the target). `seed` seeds the squad's one generator: the same seed and the same
+    `mode` is `"follow"` (walk with the target, the default) or `"reach"` (go to the
+    target). In follow mode the companion layer chooses where each follower stands
+    (out of the target's way, in its band, in sight: docs/format.md, "Companions");
+    `companion=False` keeps each at its follow distance behind the target's centre.
+    `seed` seeds the squad's one generator: the same seed and the same
     frames give the same velocities. `drive=False` only computes: read each
     follower's `desired_velocity` and move the body yourself.
 
@@ -90,8 +97,10 @@ class Squad:
         controller: str | Sequence[str] = DEFAULT_CONTROLLER,
         max_speed: PerFollower = None,
         follow_distance: PerFollower = None,
+        follow_band: Band | Sequence[Band] | None = None,
         reach_distance: PerFollower = None,
         mode: str = "follow",
+        companion: bool = True,
         seed: int = 0,
         drive: bool = True,
         scale: float | None = None,
@@ -137,11 +146,21 @@ class Squad:
         per = _PerFollower(len(body_list))
         controllers = per.names("controller", controller)
         speeds = per.distances("max_speed", max_speed, [SPEED_RADII * r for r in radii])
+        bands = _checked_bands(follow_band, radii, target_radius)
         follows = per.distances(
             "follow_distance",
             follow_distance,
-            [max(FOLLOW_RADII * r, r + target_radius) for r in radii],
+            [
+                max(FOLLOW_RADII * r, r + target_radius) if b is None else 0.5 * (b[0] + b[1])
+                for r, b in zip(radii, bands, strict=True)
+            ],
         )
+        for i, (d, b) in enumerate(zip(follows, bands, strict=True)):
+            if b is not None and not b[0] <= d <= b[1]:
+                raise ValueError(
+                    f"follow_distance: {d:g} for bodies[{i}] lies outside its follow_band "
+                    f"({b[0]:g}, {b[1]:g})"
+                )
         reaches = per.distances(
             "reach_distance", reach_distance, [2 * r + target_radius for r in radii]
         )
@@ -151,10 +170,13 @@ class Squad:
                     f"follow_distance: {d:g} for bodies[{i}] is less than its radius and the "
                     f"target's added ({r + target_radius:g}): it would push into the target"
                 )
+        if not isinstance(companion, bool):
+            raise TypeError(f"companion: expected True or False, got {companion!r}")
+        self.companion = companion
         self.followers: list[Follower] = [
-            Follower(b, r, FollowerSettings(c, s, f, d))
-            for b, r, c, s, f, d in zip(
-                body_list, radii, controllers, speeds, follows, reaches, strict=True
+            Follower(b, r, FollowerSettings(c, s, f, d, band))
+            for b, r, c, s, f, d, band in zip(
+                body_list, radii, controllers, speeds, follows, reaches, bands, strict=True
             )
         ]
         self._commands: list[Vec] = []
@@ -260,7 +282,8 @@ class Squad:
         reach_distance: float | None = None,
     ) -> Follower:
         """Add a follower (a dynamic body already in the space); unset parameters are
-        the first follower's, scaled by radius. The squad is set up again: every
+        the first follower's (its speed scaled by radius; its follow band as it is).
+        The squad is set up again: every
         follower re-plans."""
         [checked] = _checked_bodies(self.space, [body], taken=[f.body for f in self.followers])
         r = body_radius(checked)
@@ -272,6 +295,7 @@ class Squad:
             per.distances("max_speed", max_speed, [first.settings.max_speed * k])[0],
             per.distances("follow_distance", follow_distance, [first.settings.follow_distance])[0],
             per.distances("reach_distance", reach_distance, [first.settings.reach_distance])[0],
+            first.settings.follow_band,
         )
         follower = Follower(checked, r, settings)
         self.followers.append(follower)
@@ -376,6 +400,8 @@ class Squad:
                 reach_distance=f.settings.reach_distance * k,
                 controller=f.settings.controller,
                 follow_distance=f.settings.follow_distance * k,
+                follow_band=_scaled(f.settings.follow_band, k),
+                companion=self.companion,
             )
             for f in self.followers
         )
@@ -593,6 +619,42 @@ def _checked_target(space: pymunk.Space, target: Any, followers: Sequence[pymunk
             f"got {type(target).__name__}"
         )
     return _checked_point("target", target)
+
+
+def _checked_bands(
+    value: Band | Sequence[Band] | None, radii: list[float], target_radius: float
+) -> list[tuple[float, float] | None]:
+    """`follow_band` as one (near, far) per follower, or None each: near < far, near at
+    least the follower's and the target's radii added."""
+    n = len(radii)
+    if value is None:
+        return [None] * n
+    items = list(value)
+    if len(items) == 2 and all(isinstance(v, int | float) for v in items):
+        items = [tuple(items)] * n
+    elif len(items) != n:
+        raise ValueError(f"follow_band: {len(items)} bands for {n} followers")
+    out: list[tuple[float, float] | None] = []
+    for i, (item, r) in enumerate(zip(items, radii, strict=True)):
+        where = "follow_band" if n == 1 else f"follow_band[{i}]"
+        pair = list(item) if isinstance(item, Sequence) else []
+        if len(pair) != 2 or not all(_positive(v) for v in pair):
+            raise ValueError(f"{where}: expected (near, far), two positive numbers, got {item!r}")
+        near, far = float(pair[0]), float(pair[1])
+        if near >= far:
+            raise ValueError(f"{where}: near {near:g} must be less than far {far:g}")
+        if near < r + target_radius:
+            raise ValueError(
+                f"{where}: near {near:g} is less than the follower's radius and the "
+                f"target's added ({r + target_radius:g})"
+            )
+        out.append((near, far))
+    return out
+
+
+def _scaled(band: tuple[float, float] | None, k: float) -> tuple[float, float] | None:
+    """A band in game units as pathfollow units (`k` units a game unit)."""
+    return None if band is None else (band[0] * k, band[1] * k)
 
 
 class _PerFollower:

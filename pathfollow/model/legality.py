@@ -266,6 +266,27 @@ def _check_distances(r: Reader, player: Player, followers: Sequence[tuple[str, F
                 f"{f.follow_distance:g} lies inside the player's body: at least {touching:g} "
                 "(the follower's and the player's radii added)",
             )
+        if f.follow_band is not None:
+            _check_band(r, who, f, touching)
+
+
+def _check_band(r: Reader, who: str, f: Follower, touching: float) -> None:
+    """A follow band [near, far]: ordered, outside the player's body, round the follow
+    distance, and not on a formation slot."""
+    near, far = f.follow_band or (0.0, 0.0)
+    key = f"{who}.follow_band"
+    if f.offset is not None:
+        r.fail(key, "a follower with an offset keeps to its slot: give it no band")
+    elif near >= far:
+        r.fail(key, f"near {near:g} must be less than far {far:g}")
+    elif near < touching:
+        r.fail(
+            key,
+            f"near {near:g} lies inside the player's body: at least {touching:g} "
+            "(the follower's and the player's radii added)",
+        )
+    elif f.follow_distance is not None and not near <= f.follow_distance <= far:
+        r.fail(key, f"follow_distance {f.follow_distance:g} lies outside [{near:g}, {far:g}]")
 
 
 def check_controller(r: Reader, name: str | None, key: str = "follower.controller") -> None:

@@ -114,6 +114,8 @@ FOLLOWER = Table(
         "max_speed",
         "reach_distance",
         "follow_distance",
+        "follow_band",
+        "companion",
         "controller",
     ),
 )

@@ -56,6 +56,7 @@ DEFAULT_DT = 1.0 / 60.0  # s: physics step (docs/format.md, conventions)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
 MAX_WORLD_SIZE = 1.0e5  # units: far past any game level; keeps float precision sane
 FOLLOW_RANGE_SLACK = 1.0  # units beyond the follow distance that still count as in range
+COMPANION_PERSONAL_GAP = 0.25  # units beyond touching the player a default band's near keeps
 MAX_BOIDS = 100_000  # count: memory guard for the flock arrays
 MAX_STEPS = 10**9  # physics steps: guard on time_limit / dt
 MODES = ("reach", "follow")  # [scenario] mode (v1.4)
@@ -383,23 +384,75 @@ class Follower:
             absent="`reach_distance`",
         ),
     )
+    follow_band: Vec | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE_PAIR,
+            "units",
+            "in follow mode, `[near, far]`: the centre distances to the player a companion "
+            "keeps between (it never comes nearer than `near`, and walks back within "
+            "`far`); near < far, near at least the two radii added, a `follow_distance` "
+            "inside it; not with `offset`",
+            since="v1.6",
+            absent="`follow_distance` (or `reach_distance`) plus or minus 1, its near edge "
+            "at least the radii added plus 0.25",
+        ),
+    )
+    companion: bool = field(
+        default=True,
+        metadata=spec(
+            BOOL,
+            "",
+            "in follow mode, true: the companion layer chooses where the follower stands "
+            "(agents/companion.py: out of the player's way, in the band, in sight); false: "
+            "it walks straight at the follow distance behind the player's centre; a "
+            "follower with an `offset` keeps to its slot either way",
+            since="v1.6",
+        ),
+    )
 
     @property
     def keep_distance(self) -> float:
-        """Units, centre to its target: where it holds while following (follow mode)."""
-        return self.reach_distance if self.follow_distance is None else self.follow_distance
+        """Units, centre to its target: where it holds while following (follow mode):
+        `follow_distance`, else the middle of `follow_band`, else `reach_distance`."""
+        if self.follow_distance is not None:
+            return self.follow_distance
+        if self.follow_band is not None:
+            return 0.5 * (self.follow_band[0] + self.follow_band[1])
+        return self.reach_distance
+
+    def band(self, player_radius: float) -> tuple[float, float]:
+        """Units, centre to the player: the `[near, far]` a companion keeps between
+        (`follow_band`, or the band round `keep_distance`: agents/companion.py)."""
+        if self.follow_band is not None:
+            return self.follow_band
+        touching = self.radius + player_radius
+        near = max(touching + COMPANION_PERSONAL_GAP, self.keep_distance - FOLLOW_RANGE_SLACK)
+        return (near, max(self.keep_distance, near) + FOLLOW_RANGE_SLACK)
+
+    @property
+    def range_distance(self) -> float:
+        """Units, centre to its target: within this it is in range while following (the
+        far edge of `follow_band`, else `keep_distance` + FOLLOW_RANGE_SLACK)."""
+        if self.follow_band is not None:
+            return self.follow_band[1]
+        return self.keep_distance + FOLLOW_RANGE_SLACK
 
     def arrival_distance(self, mode: str) -> float:
         """Units, centre to its target: within this the follower has reached it.
 
-        In reach mode, and in follow mode without a `follow_distance`, it is
-        `reach_distance`. In follow mode with a `follow_distance` the follower stops at
-        that distance (agents/arrival.py), so it arrives when it comes in range: within
-        `follow_distance + FOLLOW_RANGE_SLACK`, or `reach_distance` if that is larger
-        (docs/format.md, follow mode)."""
-        if mode != "follow" or self.follow_distance is None:
+        In reach mode it is `reach_distance`. In follow mode a companion (agents/
+        companion.py), or a follower with a `follow_distance` or `follow_band`, stops in
+        its band or at that distance, so it arrives when it comes in range: within
+        `range_distance`, or `reach_distance` if that is larger (docs/format.md, follow
+        mode); a follower with neither, off the companion layer, holds at
+        `reach_distance` and arrives there."""
+        if mode != "follow":
             return self.reach_distance
-        return max(self.reach_distance, self.follow_distance + FOLLOW_RANGE_SLACK)
+        by_distance = self.follow_distance is not None or self.follow_band is not None
+        if not by_distance and not (self.companion and self.offset is None):
+            return self.reach_distance
+        return max(self.reach_distance, self.range_distance)
 
 
 WEIGHT = "weight"  # the unit of a flock rule's weight: a multiplier of its steering force
@@ -565,6 +618,35 @@ class Expect:
             "1/min",
             "`heading_reversals_per_min` <= this (while moving)",
             since="v1.4",
+        ),
+    )
+    min_band_share: float | None = field(
+        default=None,
+        metadata=spec(
+            Number(low=0.0, high=1.0),
+            "share",
+            "`band_share` >= this: the share of the follow phase in the follow band (a "
+            "follow-mode episode; unreached fails)",
+            since="v1.6",
+        ),
+    )
+    max_blocking_share: float | None = field(
+        default=None,
+        metadata=spec(
+            Number(low=0.0, high=1.0),
+            "share",
+            "`blocking_share` <= this: the share of the player's walking time a follower "
+            "stood in its way",
+            since="v1.6",
+        ),
+    )
+    max_player_contacts: int | None = field(
+        default=None,
+        metadata=spec(
+            Integer(0, 1_000_000),
+            "events",
+            "`player_contacts` <= this: contacts begun with the player's body",
+            since="v1.6",
         ),
     )
 

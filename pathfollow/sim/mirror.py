@@ -42,6 +42,10 @@ ObstacleState = tuple[float, float, float, float, float]  # x, y, angle (rad), v
 class MirrorWorld(World):
     """A `World` moved by `sync` from another program's physics (module docstring)."""
 
+    def player_future(self, times: Sequence[float]) -> list[Vec] | None:
+        """None: a game moves the target, and no script says where it goes next."""
+        return None
+
     def __init__(self, scenario: Scenario) -> None:
         super().__init__(scenario)
         self._time = 0.0  # s: the frames' dt added up

@@ -292,6 +292,15 @@ class World:
         its reach distance, or in follow mode its range (`Follower.arrival_distance`)."""
         return math.dist(self._stepper.poses[i][0], self.target_of(i)) <= self._arrival[i]
 
+    def player_future(self, times: Sequence[float]) -> list[Vec] | None:
+        """The player's scripted positions (units) `times` s from now, or None when no
+        script drives it (the keyboard's `drive_player`; a game's, in a mirror)."""
+        if self._motion.player_command is not None:
+            return None
+        t = self.t
+        script = self.player_script
+        return [script.position(t + ahead) for ahead in times]
+
     @property
     def player_position(self) -> Vec:
         """The player's position (units) now."""

@@ -341,6 +341,7 @@ def check(
             )
         )
     failures += _follow_failures(result, expect)
+    failures += _companion_failures(result, expect)
     return failures
 
 
@@ -376,6 +377,49 @@ def _follow_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
     return failures
 
 
+def _companion_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
+    """The companion expectations (v1.6): share of the follow phase in the band, share
+    of the player's walking time in its way, contacts with the player."""
+    failures = []
+    end = result.sim_time
+    if expect.min_band_share is not None:
+        share = result.band_share
+        if share is None or share < expect.min_band_share:
+            shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
+            failures.append(
+                Failure(
+                    "min_band_share",
+                    f"in the follow band for {shown} of the follow phase, "
+                    f"expected >= {expect.min_band_share:g}",
+                    end,
+                )
+            )
+    if expect.max_blocking_share is not None:
+        blocking = result.blocking_share
+        if blocking is not None and blocking > expect.max_blocking_share:
+            failures.append(
+                Failure(
+                    "max_blocking_share",
+                    f"in the player's way for {blocking:.3f} of its walking time "
+                    f"({result.blocking_time or 0.0:.2f} s), "
+                    f"expected <= {expect.max_blocking_share:g}",
+                    end,
+                )
+            )
+    if expect.max_player_contacts is not None and (
+        result.player_contacts > expect.max_player_contacts
+    ):
+        failures.append(
+            Failure(
+                "max_player_contacts",
+                f"{result.player_contacts} contacts with the player's body, "
+                f"expected <= {expect.max_player_contacts}",
+                end,
+            )
+        )
+    return failures
+
+
 def run_checked(
     scenario: Scenario, controller: str | None = None, seed: int | None = None, **expectations: Any
 ) -> CheckedEpisode:
@@ -398,7 +442,8 @@ def run_and_check(
     """Run a scenario and return the result, or raise AssertionError saying which
     expectation failed with the measured value. Keyword expectations (`reached`,
     `max_time`, `max_penetration`, `no_tunnelling`, `min_follow_in_range`,
-    `max_heading_reversals_per_min`) override the file's [expect]."""
+    `max_heading_reversals_per_min`, `min_band_share`, `max_blocking_share`,
+    `max_player_contacts`) override the file's [expect]."""
     scenario = (
         path_or_scenario
         if isinstance(path_or_scenario, Scenario)

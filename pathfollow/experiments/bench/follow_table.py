@@ -45,9 +45,9 @@ def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
     a = np.array(rows)
     t, player, follower, velocity = a[:, 0], a[:, 1:3], a[:, 3:5], a[:, 5:7]
     f = scenario.followers[0]
-    keep = f.keep_distance
+    near_edge, far_edge = f.band(scenario.player.radius)
     d = np.hypot(*(follower - player).T)
-    hits = np.flatnonzero(d <= f.reach_distance)
+    hits = np.flatnonzero(d <= f.arrival_distance("follow"))
     if not hits.size:
         return {}
     k0 = int(hits[0])
@@ -74,7 +74,8 @@ def measures(scenario: Any, rows: list[tuple[float, ...]]) -> dict[str, float]:
     in_way = walking & (ahead > 0.0) & (ahead <= BLOCK_AHEAD) & (across < near)
     return {
         "reach": float(t[k0]),
-        "in_range": float(np.mean(d[k0:] <= keep + 1.0)),
+        "in_range": float(np.mean(d[k0:] <= f.range_distance)),
+        "in_band": float(np.mean((d[k0:] >= near_edge) & (d[k0:] <= far_edge))),
         "distance": float(np.mean(d[k0:])),
         "gap": float(np.min(d)) - f.radius - scenario.player.radius,
         "reversals": float(np.sum((moving & (cos < 0.0))[k0:])) / minutes,
@@ -95,22 +96,23 @@ def follow_lines(controllers: Sequence[str] | None = None) -> Iterator[str]:
     """The table, a row per scenario and controller (default CONTROLLERS), line by line."""
     wanted = list(controllers or CONTROLLERS)
     yield (
-        "| scenario | controller | first reach (s) | in range | mean distance | least gap "
-        "| reversals/min | sharp turns/min | speed at rest | in the way |"
+        "| scenario | controller | first reach (s) | in range | in band | mean distance "
+        "| least gap | reversals/min | sharp turns/min | speed at rest | in the way |"
     )
-    yield "|---" * 10 + "|"
+    yield "|---" * 11 + "|"
     for name, raw in worlds():
         scenario = parse_scenario(raw, f"{name}.toml")
         label = name
         for controller in wanted:
             m = measures(scenario, episode(scenario, controller))
             if not m:
-                yield f"| {label} | {controller} | not reached | | | | | | | |"
+                yield f"| {label} | {controller} | not reached | | | | | | | | |"
                 continue
             rest = "-" if math.isnan(m["rest"]) else f"{m['rest']:.2f}"  # never stood
             way = "-" if math.isnan(m["in_way"]) else f"{100 * m['in_way']:.1f} %"  # stands
             yield (
                 f"| {label} | {controller} | {m['reach']:.2f} | {m['in_range']:.3f} "
-                f"| {m['distance']:.3f} | {m['gap']:+.3f} | {m['reversals']:.0f} "
+                f"| {m['in_band']:.3f} | {m['distance']:.3f} | {m['gap']:+.3f} "
+                f"| {m['reversals']:.0f} "
                 f"| {m['sharp']:.0f} | {rest} | {way} |"
             )

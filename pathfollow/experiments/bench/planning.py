@@ -37,13 +37,20 @@ DEFAULT_RUNS = 100
 
 
 # Named suites: (families, difficulties, instances, controllers). `standard` is every
-# family at every difficulty, 25 worlds each, for every controller we have.
+# route-finding family at every difficulty, 25 worlds each, for every controller we
+# have; `companion` the companion family, 10 worlds each.
 SUITES: dict[str, tuple[tuple[str, ...], tuple[int, ...], int, tuple[str, ...]]] = {
     "standard": (
         ("clutter", "rooms", "maze", "traps", "sweepers", "gates", "crowds", "chase"),
         (1, 2, 3),
         25,
         ("pf", "pf-paper", "dpc", "astar", "astar-orca", "direct"),
+    ),
+    "companion": (  # follow mode: companions in corridors and doorways (families.py)
+        ("companion",),
+        (1, 2, 3),
+        10,
+        ("pf", "astar", "astar-orca", "dpc", "direct"),
     ),
 }
 

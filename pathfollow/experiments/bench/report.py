@@ -139,6 +139,7 @@ FOLLOW_FIELDS = (  # results fields of follow mode (episode/follow.py), averaged
     "blocking_time",
     "blocking_share",
     "sight_share",
+    "band_share",
 )
 
 
@@ -165,13 +166,24 @@ def paired(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per (scenario, boids, latency): `pf` against each other controller on the same
     worlds (the same seeds), time of `pf` minus time of the other (s, failures counted
     as the time limit), with the 95% interval of the mean difference; for follow-mode
-    episodes also the difference in `follow_in_range` (metric `follow_in_range`)."""
+    episodes also the differences in each of PAIRED_FOLLOW (metric: the field)."""
     rows = list(rows)
     out = _paired(rows, "time", counting_time)
     following = [r for r in rows if r.get("follow_in_range") not in (None, "")]
-    if following:
-        out += _paired(following, "follow_in_range", lambda r: float(r["follow_in_range"]))
+    for name in PAIRED_FOLLOW:
+        have = [r for r in following if r.get(name) not in (None, "")]
+        if have:
+            out += _paired(have, name, _field(name))
     return out
+
+
+def _field(name: str) -> Callable[[dict[str, Any]], float]:
+    """A results row's `name` as a number."""
+    return lambda row: float(row[name])
+
+
+# The follow fields paired between controllers: in range, in band, in the player's way.
+PAIRED_FOLLOW = ("follow_in_range", "band_share", "blocking_share")
 
 
 def _paired(
