@@ -252,3 +252,125 @@ def test_the_companion_family_is_a_companions_test_and_the_layer_passes_it() -> 
         assert on["contacts"] == 0 and on["gap"] > 0.0, (seed, on)
         assert on["in_way"] <= 0.05 and on["band"] >= 0.95, (seed, on)
         assert off["in_way"] > 0.1, (seed, off)  # without the layer it stands in the way
+
+
+def behind_a_wall(**follower: Any) -> Scenario:
+    """The follower starts far behind a long wall from a player who walks on."""
+    return parse_scenario(
+        {
+            "scenario": {"name": "far", "size": [40.0, 30.0], "time_limit": 14.0, "mode": "follow"},
+            "player": {"position": [30.0, 15.0], "speed": 2.0, "path": [[34.0, 25.0], [34.0, 5.0]]},
+            "follower": {"position": [5.0, 5.0], "follow_distance": 2.0, **follower},
+            "walls": [{"box": {"center": [20.0, 12.0], "size": [1.0, 24.0]}}],
+        },
+        "far.toml",
+    )
+
+
+def test_beyond_its_leash_it_runs_at_its_catch_up_speed_and_walks_within() -> None:
+    plain, _ = run_episode(behind_a_wall(), "pf", 0)
+    scenario = behind_a_wall(leash=6.0, catch_up_speed=8.0)
+    result, rec = run_episode(scenario, "pf", 0, record_trace=True)
+    a = np.array(rec.rows)
+    d = np.hypot(*(a[:, 3:5] - a[:, 1:3]).T)
+    speed = np.hypot(*a[:, 5:7].T)
+    assert speed[d > 7.0].max() > 5.5  # running: faster than max_speed ever goes
+    assert speed[1:][d[:-1] < 5.0].max() <= 5.0 + 1e-6  # within its leash: max_speed
+    assert result.time_to_target is not None and plain.time_to_target is not None
+    assert result.time_to_target < plain.time_to_target - 1.0
+    assert not result.tunnelled and result.max_penetration < 0.1
+
+
+def test_a_companion_lost_out_of_sight_is_moved_behind_the_player_and_counted() -> None:
+    scenario = behind_a_wall(teleport_distance=12.0)
+    result, rec = run_episode(scenario, "pf", 0, record_trace=True)
+    assert result.teleports == 1 and result.followers[0]["teleports"] == 1
+    a = np.array(rec.rows)
+    jump = int(np.argmax(np.hypot(*np.diff(a[:, 3:5], axis=0).T)))
+    landed, player = a[jump + 1, 3:5], a[jump + 1, 1:3]
+    near, far = scenario.followers[0].band(scenario.player.radius)
+    assert near <= math.dist(landed, player) <= far  # in its band
+    assert landed[0] > 20.5  # on the player's side of the wall
+    # The path walked leaves the move out; nothing tunnelled or sank.
+    assert result.path_length < 40.0 and not result.tunnelled
+    assert result.player_contacts == 0 and result.max_penetration < 0.1
+    walked, _ = run_episode(behind_a_wall(), "pf", 0)
+    assert walked.teleports == 0
+
+
+@pytest.mark.parametrize(
+    ("keys", "key", "fragment"),
+    [
+        ({"leash": 2.5}, "leash", "inside the follow band"),
+        ({"catch_up_speed": 8.0}, "catch_up_speed", "needs a leash"),
+        ({"leash": 6.0, "catch_up_speed": 3.0}, "catch_up_speed", "slower than max_speed"),
+        ({"leash": 6.0, "teleport_distance": 5.0}, "teleport_distance", "not beyond"),
+    ],
+)
+def test_bad_catch_up_keys_are_refused(keys: dict[str, Any], key: str, fragment: str) -> None:
+    with pytest.raises(ScenarioError) as info:
+        behind_a_wall(**keys)
+    problems = {p.key: p.reason for p in info.value.problems}
+    assert fragment in problems.get(f"follower.{key}", ""), problems
+
+
+def squad_world(formation: str | None, corridor: bool = True) -> Scenario:
+    """Three companions and a player who walks east across an open room and on into a
+    corridor 3.6 wide (x 22 to 37), then turns round and comes back out."""
+    walls = []
+    if corridor:
+        walls = [
+            {"box": {"center": [29.5, 12.7], "size": [15.0, 1.0]}},
+            {"box": {"center": [29.5, 17.3], "size": [15.0, 1.0]}},
+        ]
+    scenario: dict[str, Any] = {"name": "squad", "size": [40.0, 30.0], "time_limit": 34.0}
+    scenario["mode"] = "follow"
+    if formation is not None:
+        scenario["formation"] = formation
+    return parse_scenario(
+        {
+            "scenario": scenario,
+            "player": {"position": [6.0, 15.0], "speed": 2.2, "path": [[35.0, 15.0], [8.0, 15.0]]},
+            "followers": [
+                {"position": [2.0, 13.0], "follow_distance": 2.0},
+                {"position": [2.0, 15.0], "follow_distance": 2.0},
+                {"position": [2.0, 17.0], "follow_distance": 2.0},
+            ],
+            "walls": walls,
+        },
+        "squad.toml",
+    )
+
+
+@pytest.mark.parametrize("formation", ["column", "line", "wedge", "ring"])
+def test_a_formation_folds_into_single_file_in_a_corridor_and_keeps_out_of_the_way(
+    formation: str,
+) -> None:
+    scenario = squad_world(formation)
+    result, rec = run_episode(scenario, "pf", 0, record_trace=True)
+    assert result.player_contacts == 0 and result.blocking_share <= 0.05
+    assert result.max_follower_overlap < 0.05 and result.band_share >= 0.95
+    a = np.array(rec.rows)
+    t, player = a[:, 0], a[:, 1:3]
+    members = [a[:, 3 + 7 * k : 5 + 7 * k] for k in range(3)]  # seven columns each
+    # Deep in the corridor on the way in: every member behind the player, in file.
+    inside = (player[:, 0] > 28.0) & (t < 13.0)
+    assert inside.sum() > 60
+    for m in members:
+        assert np.all(m[inside, 0] < player[inside, 0])
+        assert np.all(np.abs(m[inside, 1] - 15.0) < 1.3)
+
+
+def test_formation_slots_are_held_and_assigned_again_only_when_the_player_turns_round() -> None:
+    from pathfollow.episode.runner import Episode
+
+    episode = Episode.start(squad_world("wedge", corridor=False), "pf")
+    assert episode.formation is not None
+    held, changes = None, 0
+    while not episode.finished:
+        episode.step()
+        now = episode.formation.assigned
+        if now is not None and held is not None and now != held:
+            changes += 1
+        held = None if now is None else list(now)
+    assert held is not None and changes <= 1  # the player turns round once

@@ -49,8 +49,8 @@ def test_deterministic_per_seed(name: str) -> None:
 def test_dpc_reaches_every_bundled_scenario(bundled_path: Path, boids: int) -> None:
     """dpc chains boids, so each seed is another run: ten of them per flock size."""
     scenario = load_scenario(bundled_path, [f"flock.count={boids}"])
-    for seed in range(10):
-        result, _ = run_episode(scenario, "dpc", seed)
+    for seed in range(10):  # a follow-mode file too ends at the reach
+        result, _ = run_episode(scenario, "dpc", seed, stop_on_reach=True)
         where = f"dpc {scenario.name} seed {seed} boids {boids}"
         assert result.reached, f"{where}: {result.final_distance:.2f} away at the end"
         assert not result.tunnelled, where

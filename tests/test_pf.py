@@ -25,8 +25,8 @@ PENETRATION_BOUND = 0.1  # units
 @pytest.mark.parametrize("boids", [70, 90])
 def test_pf_reaches_every_bundled_scenario(bundled_path: Path, boids: int) -> None:
     scenario = load_scenario(bundled_path, [f"flock.count={boids}"])
-    for seed in SEEDS:
-        result, _ = run_episode(scenario, "pf", seed)
+    for seed in SEEDS:  # a follow-mode file too ends at the reach: the rest is follow's
+        result, _ = run_episode(scenario, "pf", seed, stop_on_reach=True)
         where = f"{scenario.name} seed {seed} boids {boids}"
         assert result.reached, f"{where}: not reached, {result.final_distance:.2f} away"
         assert not result.tunnelled, where

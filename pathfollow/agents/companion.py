@@ -66,6 +66,7 @@ LOOK_EVERY_S = 0.25  # s between looks for a better spot while the one in use ho
 SWITCH_GAIN = 0.3  # score another spot must beat the one in use by
 SWEEP_S = 1.0  # s of a moving obstacle's motion ahead that spots keep out of
 NO_MOVERS = np.empty((0, 5))
+HIDDEN_ANGLE = math.radians(120.0)  # off the player's heading beyond which it cannot see
 REST_RADIUS = 0.1  # units from a spot that stays put within which the follower holds still
 MOVING_SPEED = 0.2  # units/s: a player slower than this stands (its heading is kept)
 RING_SHARES = (0.5, 0.2, 0.8)  # where the rings lie in the band (0 near, 1 far), preferred first
@@ -81,6 +82,7 @@ W_DETOUR = 1.0  # score of a spot the follower cannot walk to in a straight line
 W_TRAVEL = 0.5  # score per second of the way to the spot at max speed
 W_DISTANCE = 0.5  # score of leaving the preferred distance by the band's width
 W_ROOM = 0.5  # score of a spot with no room round the disc (linear to WANT_ROOM)
+W_SLOT = 2.0  # score taken off a formation slot (twice: off its place in single file once)
 
 
 @dataclass(frozen=True)
@@ -175,6 +177,16 @@ class PlayerWatch:
         return PlayerTrack(position, velocity, self.radius, heading, path, tuple(trail), movers)
 
 
+@dataclass(frozen=True)
+class Slot:
+    """A member's place in a formation this step: its offset from the player's centre
+    (units, turned with the heading) and how far behind along the player's trail its
+    place in single file is (units)."""
+
+    offset: Vec
+    depth: float
+
+
 @dataclass
 class Spot:
     """A chosen follow spot: an offset from the player's centre that moves with it, or a
@@ -185,6 +197,7 @@ class Spot:
     fixed: bool
     chosen_at: float  # s
     trail: float | None = None  # units behind the player along its trail
+    slot: bool = False  # its formation slot, turned with the player's heading
 
     def where(self, player: Vec) -> Vec:
         """The spot's position (units) with the player at `player`."""
@@ -201,6 +214,7 @@ class Companion:
         self.radius = radius
         self.max_speed = max_speed
         self.spot: Spot | None = None
+        self._slot: Slot | None = None  # this step's formation slot
         self.fallback = False  # the last spot was the one of last resort
 
     def target(
@@ -210,10 +224,18 @@ class Companion:
         player: PlayerTrack,
         sensing: Sensing,
         taken: Sequence[Vec] = (),
+        slot: Slot | None = None,
     ) -> tuple[Vec, Vec]:
         """The follow spot (units) and its velocity (units/s) at time t for the
-        follower at `follower`, its mates' spots `taken` already."""
+        follower at `follower`, its mates' spots `taken` already; `slot`, its place in
+        a formation this step (agents/formation.py), comes first where it is allowed."""
         spot = self.spot
+        self._slot = slot
+        if spot is not None and spot.slot:
+            if slot is None:
+                spot = self.spot = None
+            else:
+                spot.point = slot.offset  # the slot turns with the player's heading
         if spot is not None and spot.trail is not None and player.walking:
             behind = player.behind(spot.trail)  # the trail spot walks on with the player
             if behind is None:
@@ -247,6 +269,39 @@ class Companion:
         spot = self.spot
         return spot is not None and spot.fixed and math.dist(spot.point, follower) <= REST_RADIUS
 
+    def hidden_spot(
+        self, player: PlayerTrack, sensing: Sensing, others: Sequence[Vec]
+    ) -> Vec | None:
+        """Where a companion moved by a teleport appears: the best ring candidate behind
+        the player (more than HIDDEN_ANGLE off its heading, out of its view; any when it
+        has none) that fits, lies out of the predicted path and of moving obstacles'
+        sweeps, and is clear of the squad mates at `others`; None when none is."""
+        px, py = player.position
+        offsets = np.array(
+            [
+                (ux * radius, uy * radius)
+                for radius in self._rings()
+                for ux, uy in _unit_circle(SPOT_ANGLES)
+            ]
+        )
+        lengths = np.hypot(offsets[:, 0], offsets[:, 1])
+        band = self.band
+        score = W_DISTANCE * np.abs(lengths - band.preferred) / (band.far - band.near)
+        ok = np.ones(len(offsets), dtype=bool)
+        if player.heading is not None:
+            hx, hy = player.heading
+            cosine = (offsets[:, 0] * hx + offsets[:, 1] * hy) / lengths
+            ok &= cosine < math.cos(HIDDEN_ANGLE)
+            score += W_AHEAD * (1.0 + cosine) / 2.0
+        # Out of the path and the sweeps; mates where they stand, not where they aim.
+        ok &= self._allowed(offsets, (px, py), player, others, passing=False)
+        self.spot = None
+        for k in np.argsort(score, kind="stable").tolist():
+            point = (px + float(offsets[k, 0]), py + float(offsets[k, 1]))
+            if ok[k] and sensing.clearance(point) >= self.radius + WALL_GAP:
+                return point
+        return None
+
     # ------------------------------------------------------------------ judging
 
     def _still_good(
@@ -264,26 +319,34 @@ class Companion:
             if there and not self.band.holds(math.dist(follower, player.position)):
                 return False  # it got there, and there it is out of the band
         offsets = np.array([[here[0] - player.position[0], here[1] - player.position[1]]])
-        ok = self._allowed(offsets, follower, player, taken)
+        # A mate's spot refuses the spot in use only once the two would touch (to
+        # choose one it must be MATE_GAP clearer): mates do not chase each other off.
+        ok = self._allowed(offsets, follower, player, taken, mate_gap=0.0)
         return bool(ok[0]) and sensing.clearance(here) >= self.radius + WALL_GAP
 
     def _allowed(
-        self, offsets: np.ndarray, follower: Vec, player: PlayerTrack, taken: Sequence[Vec]
+        self,
+        offsets: np.ndarray,
+        follower: Vec,
+        player: PlayerTrack,
+        taken: Sequence[Vec],
+        passing: bool = True,
+        mate_gap: float = MATE_GAP,
     ) -> np.ndarray:
         """Which offsets (M, 2) from the player pass the geometric tests: out of the
-        predicted path, a way to them that keeps clear of the player, and clear of the
-        mates' spots."""
+        predicted path, a way to them that keeps clear of the player (unless `passing`
+        is False), clear of moving obstacles' sweeps and of the mates' spots."""
         px, py = player.position
         points = offsets + np.array([px, py])
         touching = self.radius + player.radius
         ok = _distance_to_path(points, player.path) >= touching + PATH_MARGIN
-        # The way there, in the walking player's frame, from where the follower is.
-        start = np.array([follower[0] - px, follower[1] - py])
-        now = float(np.hypot(*start))
-        ok &= _segment_distance(start, offsets) >= min(touching + PASS_MARGIN, now - 1e-9)
+        if passing:  # the way there, in the walking player's frame, from the follower
+            start = np.array([follower[0] - px, follower[1] - py])
+            now = float(np.hypot(*start))
+            ok &= _segment_distance(start, offsets) >= min(touching + PASS_MARGIN, now - 1e-9)
         for mate in taken:
             gap = np.hypot(points[:, 0] - mate[0], points[:, 1] - mate[1])
-            ok &= gap >= 2.0 * self.radius + MATE_GAP
+            ok &= gap >= 2.0 * self.radius + mate_gap
         for x, y, vx, vy, reach in player.movers.tolist():
             # Where the obstacle sweeps in the next SWEEP_S, by its bounding disc.
             swept = np.array([[x, y], [x + vx * SWEEP_S, y + vy * SWEEP_S]])
@@ -307,15 +370,18 @@ class Companion:
         if not walking and self._can_rest(follower, player, sensing, taken):
             self.fallback = False
             return Spot(follower, True, t)
-        offsets, fixed, trail = self._candidates(follower, player, current)
+        offsets, fixed, trail, slots = self._candidates(follower, player, current)
         ok = self._allowed(offsets, follower, player, taken)
         lengths = np.hypot(offsets[:, 0], offsets[:, 1])
         score = W_DISTANCE * np.abs(lengths - band.preferred) / (band.far - band.near)
         if player.heading is not None:
             hx, hy = player.heading
             cosine = (offsets[:, 0] * hx + offsets[:, 1] * hy) / np.maximum(lengths, 1e-12)
-            # The trail's point is behind by definition: the way the player came.
-            score += np.where(trail, 0.0, W_AHEAD * (1.0 + cosine) / 2.0)
+            # The trail's point is behind by definition: the way the player came; a
+            # formation's slot is where the formation puts it.
+            score += np.where(trail | slots, 0.0, W_AHEAD * (1.0 + cosine) / 2.0)
+        score -= np.where(slots, W_SLOT, 0.0)  # its slot, or its place in single file
+        score -= np.where(slots & ~trail, W_SLOT, 0.0)
         start = np.array([follower[0] - px, follower[1] - py])
         way = np.hypot(offsets[:, 0] - start[0], offsets[:, 1] - start[1])
         score += W_TRAVEL * way / self.max_speed
@@ -347,10 +413,13 @@ class Companion:
         k = best[1]
         offset = (float(offsets[k, 0]), float(offsets[k, 1]))
         if current is not None and k == 0:
-            return Spot(current.point, current.fixed, t, current.trail)
+            return Spot(current.point, current.fixed, t, current.trail, current.slot)
         if fixed[k] or not walking:
             return Spot((px + offset[0], py + offset[1]), True, t)
-        return Spot(offset, False, t, self.band.preferred if trail[k] else None)
+        if trail[k]:
+            depth = self._slot.depth if slots[k] and self._slot is not None else None
+            return Spot(offset, False, t, depth or self.band.preferred)
+        return Spot(offset, False, t, None, bool(slots[k]))
 
     def _can_rest(
         self, follower: Vec, player: PlayerTrack, sensing: Sensing, taken: Sequence[Vec]
@@ -366,10 +435,12 @@ class Companion:
 
     def _candidates(
         self, follower: Vec, player: PlayerTrack, current: Spot | None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Candidate offsets from the player (M, 2), whether each stays put and whether
-        it is on the player's trail: the spot in use first (if any), then the point of
-        the trail at the preferred distance (the way the player came), then the rings.
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Candidate offsets from the player (M, 2), whether each stays put, whether it
+        is on the player's trail and whether it is the formation's: the spot in use
+        first (if any), then the formation slot and its place in single file along the
+        trail (in a formation), then the point of the trail at the preferred distance
+        (the way the player came), then the rings.
         While the player walks, a ring spot ahead of
         its heading stays put, the others move with the player."""
         band = self.band
@@ -380,15 +451,27 @@ class Companion:
             here = current.where(player.position)
             rows.append((here[0] - px, here[1] - py))
             fixed.append(current.fixed)
+        trail = [False] * len(rows)
+        slots = [False] * len(rows)
+        slot = self._slot
+        if slot is not None:
+            rows.append(slot.offset)
+            fixed.append(False)
+            trail.append(False)
+            slots.append(True)
+            single = player.behind(slot.depth) if player.walking else None
+            if single is not None:
+                rows.append((single[0] - px, single[1] - py))
+                fixed.append(False)
+                trail.append(True)
+                slots.append(True)
         behind = player.behind(band.preferred) if player.walking else None
         if behind is not None:
             rows.append((behind[0] - px, behind[1] - py))
             fixed.append(False)
-        trail = [False] * len(rows)
-        if behind is not None:
-            trail[-1] = True
-        angles = np.arange(SPOT_ANGLES) * (2.0 * math.pi / SPOT_ANGLES)
-        units = np.stack([np.cos(angles), np.sin(angles)], axis=1).tolist()
+            trail.append(True)
+            slots.append(False)
+        units = _unit_circle(SPOT_ANGLES)
         heading = player.heading
         if heading is not None:  # just clear of the path, on either side, ahead and behind
             hx, hy = heading
@@ -410,7 +493,8 @@ class Companion:
                 ahead = heading is not None and ux * heading[0] + uy * heading[1] > 0.0
                 fixed.append(player.walking and ahead)
                 trail.append(False)
-        return np.array(rows), np.array(fixed), np.array(trail)
+                slots.append(False)
+        return np.array(rows), np.array(fixed), np.array(trail), np.array(slots)
 
     def _rings(self) -> list[float]:
         """The radii (units) of the candidate rings in the band."""
@@ -435,6 +519,12 @@ class Companion:
             if sensing.clearance(point) >= self.radius + WALL_GAP:
                 return point
         return point
+
+
+def _unit_circle(n: int) -> list[tuple[float, float]]:
+    """n unit vectors evenly round the circle, the first along +x."""
+    angles = np.arange(n) * (2.0 * math.pi / n)
+    return [(float(x), float(y)) for x, y in zip(np.cos(angles), np.sin(angles), strict=True)]
 
 
 def _distance_to_path(points: np.ndarray, path: np.ndarray) -> np.ndarray:

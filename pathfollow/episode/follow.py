@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -139,20 +139,23 @@ class _Member:
 class FollowWatch:
     """Per-step bookkeeping of the follow metrics of one episode (see the module doc)."""
 
-    def __init__(self, world: World) -> None:
+    def __init__(
+        self, world: World, bands: Sequence[tuple[float, float] | None] | None = None
+    ) -> None:
         self.scenario = world.scenario
         self.members = [_Member() for _ in world.scenario.followers]
         self.player_last = world.player_position
         self.player_path = 0.0
         self.player_still_since: float | None = 0.0  # s, None while it walks
         self.walking_steps = 0  # steps on which the player walked
-        # Each follower's follow band (units, centre to its target): a formation slot's
-        # is from its centre out to its range.
+        # Each follower's follow band (units, centre to its target): `bands` gives some
+        # (a formation widens its members'); an offset slot's runs from the slot out
+        # to its range; else the follower's own.
+        given = list(bands) if bands is not None else [None] * len(world.scenario.followers)
+        body = world.scenario.player.radius
         self.bands = [
-            (0.0, f.range_distance)
-            if f.offset is not None
-            else f.band(world.scenario.player.radius)
-            for f in world.scenario.followers
+            band if band is not None else (0.0, f.range_distance) if f.offset else f.band(body)
+            for f, band in zip(world.scenario.followers, given, strict=True)
         ]
         self.record(world, first=True)
 
@@ -191,8 +194,8 @@ class FollowWatch:
             d = math.dist(position, world.target_of(i))
             if m.started is None and world.within_reach(i):
                 m.started = t
-            in_range = d <= f.range_distance
             near, far = bands[i]
+            in_range = d <= far
             in_band = near <= d <= far
             turn = None if m.last_velocity is None else _turn_cosine(m.last_velocity, velocity)
             rest = math.hypot(*velocity) if resting else None

@@ -93,6 +93,7 @@ class EpisodeResult:
     blocking_share: float | None = None  # of the player's walking time
     sight_share: float | None = None  # of the follow phase, seeing the player
     band_share: float | None = None  # of the follow phase, within the follow band
+    teleports: int = 0  # times a companion was moved out of the player's sight
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

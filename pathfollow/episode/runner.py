@@ -29,9 +29,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathfollow.agents.arrival import arrive, keep_out
-from pathfollow.agents.companion import PREDICTION_TIMES, Band, Companion, PlayerWatch
+from pathfollow.agents.companion import (
+    PREDICTION_TIMES,
+    Band,
+    Companion,
+    PlayerTrack,
+    PlayerWatch,
+    Slot,
+)
 from pathfollow.agents.controllers import Controller, make_controller
 from pathfollow.agents.flock import Flock, obstacle_rows
+from pathfollow.agents.formation import Formation
 from pathfollow.agents.observation import NO_POINTS, Observation
 from pathfollow.base import interrupt
 from pathfollow.base.geometry import Vec
@@ -98,6 +106,21 @@ def _controllers_for(
     ]
 
 
+FORMATION_GAP = 0.5  # units between neighbours' discs in a formation (squad spacing's)
+
+
+def _formation_for(scenario: Scenario, companions: list[Companion | None]) -> Formation | None:
+    """The squad's formation of its companions (`[scenario] formation`), None without
+    one or with fewer than two companions: slots at the companions' preferred distance,
+    neighbours' centres two of the largest radii plus FORMATION_GAP apart."""
+    members = [c for c in companions if c is not None]
+    if scenario.formation is None or len(members) < 2:
+        return None
+    depth = max(c.band.preferred for c in members)
+    spacing = 2.0 * max(c.radius for c in members) + FORMATION_GAP
+    return Formation(scenario.formation, len(members), depth, spacing)
+
+
 def _companions_for(scenario: Scenario) -> list[Companion | None]:
     """Each follower's companion in follow mode (None for one with `companion` off or
     on a formation slot, and for every follower in reach mode)."""
@@ -160,10 +183,24 @@ class Episode:
         self.recorder = Recorder(record_trace, n, doors=len(scenario.doors))
         self.recorder.scenario = scenario
         self.recorder.record(world, self.commands)
-        self.watch = FollowWatch(world)
-        # The companion layer (agents/companion.py): follow spots in follow mode.
+        # The companion layer (agents/companion.py): follow spots in follow mode; a
+        # formation widens its members' bands to its deepest slot.
         self.companions = _companions_for(scenario)
         self._player_watch = PlayerWatch(scenario.player.radius)
+        self.formation = _formation_for(scenario, self.companions)
+        bands: list[tuple[float, float] | None] = [None] * n
+        if self.formation is not None:
+            for i, companion in enumerate(self.companions):
+                if companion is not None:
+                    companion.band = self.formation.widened(companion.band)
+                    bands[i] = (companion.band.near, companion.band.far)
+                    world.widen_arrival(i, companion.band.far)
+        self.watch = FollowWatch(world, bands)
+        self.teleports = [0] * n  # times each follower was moved (`teleport_distance`)
+        self._teleporting = any(
+            c is not None and f.teleport_distance is not None
+            for c, f in zip(self.companions, scenario.followers, strict=True)
+        )
         self.reached = self.recorder.all_within  # the squad has reached (it stays so)
         self.time_to_target: float | None = 0.0 if self.reached else None  # s
         # The lead follower's drawn trail: a point every `trail_every` steps (None: none).
@@ -319,16 +356,59 @@ class Episode:
         )
         spots = []
         taken: list[Vec] = []
+        slots = self._slots(track)
         for i, companion in enumerate(self.companions):
             if companion is None:
                 spots.append((world.target_of(i), world.player_velocity))
                 continue
             here = world.follower_pose(i)[0]
-            spot = companion.target(world.t, here, track, world.sensing(i), taken)
+            spot = companion.target(world.t, here, track, world.sensing(i), taken, slots.get(i))
             taken.append(spot[0])
             spots.append(spot)
         self._spot_cache = (world.steps, spots)
         return spots
+
+    def _slots(self, track: PlayerTrack) -> dict[int, Slot]:
+        """Each companion's formation slot this step (agents/formation.py), by follower
+        index; none without a formation, or before the player has a heading."""
+        formation = self.formation
+        if formation is None or track.heading is None:
+            return {}
+        members = [i for i, c in enumerate(self.companions) if c is not None]
+        positions = [self.world.follower_pose(i)[0] for i in members]
+        held = formation.slots(track.position, track.heading, positions)
+        offsets = formation.offsets(track.heading)
+        return {
+            i: Slot(offsets[k], formation.column_depth(k))
+            for i, k in zip(members, held, strict=True)
+        }
+
+    def _teleport_the_lost(self) -> None:
+        """Move each companion farther than its `teleport_distance` from the player and
+        out of the player's sight past the walls to a hidden spot of its band
+        (`Companion.hidden_spot`), as games do; count it. The recorder's path ends
+        there too, so the move adds nothing to the path walked."""
+        world = self.world
+        player = world.player_position
+        for i, (companion, f) in enumerate(
+            zip(self.companions, self.scenario.followers, strict=True)
+        ):
+            if companion is None or f.teleport_distance is None:
+                continue
+            here = world.follower_pose(i)[0]
+            if math.dist(here, player) <= f.teleport_distance:
+                continue
+            if world.line_of_sight(player, here, 0.0, False):
+                continue  # the player would see it vanish
+            track = self._player_watch.track(player, world.player_velocity, None, self._movers())
+            others = [p for j, p in enumerate(world.follower_positions()) if j != i]
+            spot = companion.hidden_spot(track, world.sensing(i), others)
+            if spot is None:
+                continue  # nowhere to put it: it walks
+            world.teleport(i, spot)
+            self.recorder.followers[i].last = spot
+            self.teleports[i] += 1
+            self._spot_cache = (-1, [])
 
     def _movers(self) -> np.ndarray:
         """The moving obstacles now moving: rows (x, y, vx, vy, bounding radius)."""
@@ -363,7 +443,13 @@ class Episode:
             here = world.follower_pose(obs.index)[0]
             if companion.resting(here):
                 return (0.0, 0.0)
-            command = arrive(obs, command, f.max_speed, 0.0, zone=math.inf)
+            limit = f.max_speed  # units/s
+            if f.leash is not None and math.dist(here, world.player_position) > f.leash:
+                # Beyond the leash it runs: the controller's way, at the catch-up speed.
+                limit = f.top_speed
+                k = limit / f.max_speed
+                command = (command[0] * k, command[1] * k)
+            command = arrive(obs, command, limit, 0.0, zone=math.inf)
             return keep_out(command, here, world.player_position, companion.band.near)
         if self.scenario.mode == "follow":
             f = self.scenario.followers[obs.index]
@@ -415,6 +501,8 @@ class Episode:
         world = self.world
         if self.scenario.doors and world.set_doors(self.scenario.level.shut_doors(world.t)):
             self.change_level(self.scenario.level.with_shut(world.doors_shut))  # a door moved
+        if self._teleporting:
+            self._teleport_the_lost()
         if commands is None:
             if self._charged and self._owed >= world.dt:
                 self._owed -= world.dt  # still thinking: the previous commands run on
@@ -543,6 +631,7 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
                 "max_penetration": m.max_penetration,
                 "tunnelled": m.tunnel_steps > 0,
                 "final_distance": math.dist(p, world.target_of(i)),
+                "teleports": ep.teleports[i],
                 **member,
             }
             for i, (ctrl, m, p, member) in enumerate(
@@ -553,6 +642,7 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
         vary_redraws=ep.redraws,
         mode=ep.scenario.mode,
         **follow,
+        teleports=sum(ep.teleports),
     )
 
 

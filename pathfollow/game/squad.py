@@ -33,6 +33,7 @@ from pathfollow.game.space_level import ShapeTest, SpaceLevel, body_radius, read
 from pathfollow.model.controller_names import DEFAULT_CONTROLLER
 from pathfollow.model.level import Level
 from pathfollow.model.scenario import MAX_WORLD_SIZE, FlockParams, Player, Scenario
+from pathfollow.model.types import FORMATIONS
 from pathfollow.model.types import Follower as FollowerSpec
 from pathfollow.sim.mirror import MirrorWorld, ObstacleState, Pose
 from pathfollow.sim.world import World
@@ -71,7 +72,10 @@ class Squad:
     `mode` is `"follow"` (walk with the target, the default) or `"reach"` (go to the
     target). In follow mode the companion layer chooses where each follower stands
     (out of the target's way, in its band, in sight: docs/format.md, "Companions");
-    `companion=False` keeps each at its follow distance behind the target's centre.
+    `companion=False` keeps each at its follow distance behind the target's centre;
+    `formation` (`"column"`, `"line"`, `"wedge"` or `"ring"`) keeps the companions in
+    a formation turned with the target's heading, folding into single file where it
+    does not fit.
     `seed` seeds the squad's one generator: the same seed and the same
     frames give the same velocities. `drive=False` only computes: read each
     follower's `desired_velocity` and move the body yourself.
@@ -101,6 +105,7 @@ class Squad:
         reach_distance: PerFollower = None,
         mode: str = "follow",
         companion: bool = True,
+        formation: str | None = None,
         seed: int = 0,
         drive: bool = True,
         scale: float | None = None,
@@ -172,7 +177,12 @@ class Squad:
                 )
         if not isinstance(companion, bool):
             raise TypeError(f"companion: expected True or False, got {companion!r}")
+        if formation is not None and formation not in FORMATIONS:
+            raise ValueError(
+                f"formation: must be one of {', '.join(FORMATIONS)} or None, got {formation!r}"
+            )
         self.companion = companion
+        self.formation = formation
         self.followers: list[Follower] = [
             Follower(b, r, FollowerSettings(c, s, f, d, band))
             for b, r, c, s, f, d, band in zip(
@@ -414,6 +424,7 @@ class Squad:
             obstacles=read.level.obstacles,
             flock=self.flock,
             mode=self.mode,
+            formation=self.formation,
             seed=self.seed,
             source="<game space>",
         )

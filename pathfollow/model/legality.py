@@ -268,6 +268,29 @@ def _check_distances(r: Reader, player: Player, followers: Sequence[tuple[str, F
             )
         if f.follow_band is not None:
             _check_band(r, who, f, touching)
+        _check_catch_up(r, who, f, f.band(body)[1])
+
+
+def _check_catch_up(r: Reader, who: str, f: Follower, far: float) -> None:
+    """The leash, the catch-up speed and the teleport distance: beyond the band, the
+    speed no slower than `max_speed` and given with a leash."""
+    if f.leash is not None and f.leash <= far:
+        r.fail(f"{who}.leash", f"{f.leash:g} is inside the follow band (its far edge {far:g})")
+    if f.catch_up_speed is not None:
+        if f.leash is None:
+            r.fail(f"{who}.catch_up_speed", "needs a leash: it is the speed beyond it")
+        elif f.catch_up_speed < f.max_speed:
+            r.fail(
+                f"{who}.catch_up_speed",
+                f"{f.catch_up_speed:g} is slower than max_speed {f.max_speed:g}",
+            )
+    if f.teleport_distance is not None:
+        inner = max(far, f.leash or 0.0)
+        if f.teleport_distance <= inner:
+            r.fail(
+                f"{who}.teleport_distance",
+                f"{f.teleport_distance:g} is not beyond the band and the leash ({inner:g})",
+            )
 
 
 def _check_band(r: Reader, who: str, f: Follower, touching: float) -> None:
@@ -298,7 +321,8 @@ def _fastest_speed_key(s: Scenario, follower_keys: Sequence[str]) -> str:
     """The speed key of the fastest body the closing speed counts (the first follower
     on a tie): a follower's max_speed, an obstacle's speed or the walking player's."""
     speeds = [
-        (f.max_speed, f"{key}.max_speed") for key, f in zip(follower_keys, s.followers, strict=True)
+        (f.top_speed, f"{key}.{'max_speed' if f.top_speed == f.max_speed else 'catch_up_speed'}")
+        for key, f in zip(follower_keys, s.followers, strict=True)
     ]
     speeds += [(ob.speed, f"obstacles[{i}].speed") for i, ob in enumerate(s.obstacles)]
     if s.player.path:

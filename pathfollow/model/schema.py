@@ -102,7 +102,9 @@ def _shape_table(name: str, owner: type, meaning: str) -> Key:
 
 SCENARIO = Table(
     "scenario",
-    fields_of(Scenario, "name", "description", "size", "dt", "time_limit", "seed", "mode"),
+    fields_of(
+        Scenario, "name", "description", "size", "dt", "time_limit", "seed", "mode", "formation"
+    ),
 )
 PLAYER = Table("player", fields_of(Player))
 FOLLOWER = Table(
@@ -115,6 +117,9 @@ FOLLOWER = Table(
         "reach_distance",
         "follow_distance",
         "follow_band",
+        "leash",
+        "catch_up_speed",
+        "teleport_distance",
         "companion",
         "controller",
     ),

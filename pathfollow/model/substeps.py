@@ -78,7 +78,7 @@ def closing_speed(scenario: Scenario) -> float:
     """Units/s: the fastest two moving bodies can approach each other. A follower meets
     a wall (its own speed), an obstacle, the walking player or a squad mate (both
     speeds). The player is driven by hand only in `play`, at its own speed."""
-    speeds = sorted((f.max_speed for f in scenario.followers), reverse=True)
+    speeds = sorted((f.top_speed for f in scenario.followers), reverse=True)
     fastest_obstacle = max((ob.speed for ob in scenario.obstacles), default=0.0)
     mates = speeds[0] + speeds[1] if len(speeds) > 1 else 0.0
     player = scenario.player.speed if scenario.player.path else 0.0  # a body since v1.4

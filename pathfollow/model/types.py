@@ -55,6 +55,7 @@ from pathfollow.model.keys import (
 DEFAULT_DT = 1.0 / 60.0  # s: physics step (docs/format.md, conventions)
 MAX_DT = 0.1  # s: a coarser step is not a simulation of moving bodies any more
 MAX_WORLD_SIZE = 1.0e5  # units: far past any game level; keeps float precision sane
+FORMATIONS = ("column", "line", "wedge", "ring")  # agents/formation.py
 FOLLOW_RANGE_SLACK = 1.0  # units beyond the follow distance that still count as in range
 COMPANION_PERSONAL_GAP = 0.25  # units beyond touching the player a default band's near keeps
 MAX_BOIDS = 100_000  # count: memory guard for the flock arrays
@@ -339,7 +340,10 @@ class Follower:
     max_speed: float = field(
         default=5.0,
         metadata=spec(
-            POSITIVE, "units/s", "the command is clipped to it; enters the substep limit"
+            POSITIVE,
+            "units/s",
+            "the command is clipped to it (to `catch_up_speed` beyond a companion's "
+            "`leash`); enters the substep limit",
         ),
     )
     reach_distance: float = field(
@@ -398,6 +402,41 @@ class Follower:
             "at least the radii added plus 0.25",
         ),
     )
+    leash: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE,
+            "units",
+            "in follow mode, a companion farther than this from the player's centre "
+            "catches up at `catch_up_speed`; beyond the band's far edge",
+            since="v1.6",
+            absent="none: it never runs faster than `max_speed`",
+        ),
+    )
+    catch_up_speed: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE,
+            "units/s",
+            "a companion's top speed beyond `leash` (needs `leash`), at least `max_speed`; "
+            "enters the substep limit",
+            since="v1.6",
+            absent="`max_speed`",
+        ),
+    )
+    teleport_distance: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE,
+            "units",
+            "in follow mode, a companion farther than this from the player's centre and "
+            "out of its sight past the walls is moved to a free spot in its band behind "
+            "the player (out of its view), and counted (`teleports`); beyond `leash` and "
+            "the band's far edge",
+            since="v1.6",
+            absent="none: it is never moved",
+        ),
+    )
     companion: bool = field(
         default=True,
         metadata=spec(
@@ -410,6 +449,12 @@ class Follower:
             since="v1.6",
         ),
     )
+
+    @property
+    def top_speed(self) -> float:
+        """Units/s: the fastest it is ever sent (`catch_up_speed` beyond the leash,
+        else `max_speed`): the world's clip and the substep limit."""
+        return max(self.max_speed, self.catch_up_speed or 0.0)
 
     @property
     def keep_distance(self) -> float:
@@ -795,6 +840,18 @@ class Scenario:
             '`"reach"`: the episode ends when every follower is within reach of its '
             'target; `"follow"`: it runs to `time_limit` (see "Follow mode" below)',
             since="v1.4",
+        ),
+    )
+    formation: str | None = field(
+        default=None,
+        metadata=spec(
+            Choice(FORMATIONS),
+            "",
+            "in follow mode, the companions of a squad keep a formation turned with the "
+            'player\'s heading (see "Companions" below): `"column"`, `"line"`, `"wedge"` '
+            'or `"ring"`',
+            since="v1.6",
+            absent="none: each companion chooses its own spot",
         ),
     )
 

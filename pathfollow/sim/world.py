@@ -113,7 +113,7 @@ class World:
         self.follower_index = bodies.follower_index
         self.player_script = bodies.player_script
         self.player_body = bodies.player_body
-        self.max_speeds = [f.max_speed for f in scenario.followers]
+        self.max_speeds = [f.top_speed for f in scenario.followers]
         # The doors' shapes, in the space while shut (doors.py), after every other body.
         self._doors = DoorShapes(self.space, scenario, self.shape_labels, self.clearance_sets)
         filters = QueryFilters(scenario, self.clearance_sets)
@@ -183,6 +183,15 @@ class World:
         """Follower i's command as two finite floats clipped to its max_speed (units/s);
         CommandError when it is not two finite numbers."""
         return self._validated_velocity(command, self.max_speeds[i])
+
+    def teleport(self, i: int, point: Vec) -> None:
+        """Move follower i to `point` (units) at rest, between steps: nothing is swept
+        on the way (a companion moved out of the player's sight, `teleport_distance`)."""
+        body = self.follower_bodies[i]
+        body.position = point
+        body.velocity = (0.0, 0.0)
+        self.space.reindex_shapes_for_body(body)
+        self._stepper.poses[i] = ((float(point[0]), float(point[1])), (0.0, 0.0))
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
@@ -286,6 +295,11 @@ class World:
         px, py, _, _, _ = self._motion.player_sample
         offset = self.scenario.followers[i].offset
         return (px, py) if offset is None else (px + offset[0], py + offset[1])
+
+    def widen_arrival(self, i: int, distance: float) -> None:
+        """Follower i arrives within `distance` (units) of its target from now on, where
+        that is farther than its own arrival distance (a formation's deeper slots)."""
+        self._arrival[i] = max(self._arrival[i], distance)
 
     def within_reach(self, i: int) -> bool:
         """Follower i is within its arrival distance of its target (player or slot):
