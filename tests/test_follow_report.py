@@ -27,6 +27,7 @@ loop = true
 position = [3.0, 3.0]
 follow_distance = 3.0
 reach_distance = 1.2
+companion = false
 [[followers]]
 position = [3.0, 8.0]
 follow_distance = 1.0

@@ -44,6 +44,8 @@ Units are the simulation's (a follower's radius is 0.5 by default), times second
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 from collections import deque
 from collections.abc import Sequence
@@ -113,6 +115,12 @@ class PlayerTrack:
     trail: tuple[Vec, ...] = ()  # where it has walked, newest first, TRAIL_STEP apart
     # The moving obstacles that move: rows (x, y, vx, vy, bounding radius), units(/s).
     movers: np.ndarray = field(default_factory=lambda: NO_MOVERS)
+
+    @functools.cached_property
+    def path_points(self) -> list[list[float]]:
+        """`path` as plain floats, for the one-point tests."""
+        points: list[list[float]] = self.path.tolist()
+        return points
 
     @property
     def walking(self) -> bool:
@@ -209,10 +217,13 @@ class Spot:
 class Companion:
     """One follower's follow-spot chooser (module docstring)."""
 
-    def __init__(self, band: Band, radius: float, max_speed: float) -> None:
+    def __init__(self, band: Band, radius: float, max_speed: float, phase: float = 0.0) -> None:
         self.band = band
         self.radius = radius
         self.max_speed = max_speed
+        # s: its first spot counts as chosen this long ago, so a squad's companions
+        # look again in different steps rather than all in one.
+        self.phase = phase
         self.spot: Spot | None = None
         self._slot: Slot | None = None  # this step's formation slot
         self.fallback = False  # the last spot was the one of last resort
@@ -256,7 +267,10 @@ class Companion:
         if spot is not None and not self._still_good(spot, follower, player, sensing, taken):
             spot, due = None, True
         if due:
-            spot = self._choose(t, follower, player, sensing, taken, spot)
+            first = self.spot is None and spot is None
+            spot = self._choose(
+                t - (self.phase if first else 0.0), follower, player, sensing, taken, spot
+            )
             self.spot = spot
         assert spot is not None
         here = spot.where(player.position)
@@ -318,11 +332,37 @@ class Companion:
             there = math.dist(here, follower) <= self.radius
             if there and not self.band.holds(math.dist(follower, player.position)):
                 return False  # it got there, and there it is out of the band
-        offsets = np.array([[here[0] - player.position[0], here[1] - player.position[1]]])
         # A mate's spot refuses the spot in use only once the two would touch (to
         # choose one it must be MATE_GAP clearer): mates do not chase each other off.
-        ok = self._allowed(offsets, follower, player, taken, mate_gap=0.0)
-        return bool(ok[0]) and sensing.clearance(here) >= self.radius + WALL_GAP
+        ok = self._point_allowed(here, follower, player, taken, mate_gap=0.0)
+        return ok and sensing.clearance(here) >= self.radius + WALL_GAP
+
+    def _point_allowed(
+        self, here: Vec, follower: Vec, player: PlayerTrack, taken: Sequence[Vec], mate_gap: float
+    ) -> bool:
+        """`_allowed` for one point (units), in plain floats: the test of the spot in
+        use, made every step, where numpy's overhead on one row would dominate."""
+        px, py = player.position
+        hx, hy = here
+        touching = self.radius + player.radius
+        path = player.path_points
+        if len(path) == 1:
+            near_path = math.dist(here, path[0])
+        else:
+            near_path = min(_to_segment(hx, hy, a, b) for a, b in itertools.pairwise(path))
+        if near_path < touching + PATH_MARGIN:
+            return False
+        start = (follower[0] - px, follower[1] - py)
+        way = _to_segment(0.0, 0.0, start, (hx - px, hy - py))
+        if way < min(touching + PASS_MARGIN, math.hypot(*start) - 1e-9):
+            return False
+        if any(math.dist(here, mate) < 2.0 * self.radius + mate_gap for mate in taken):
+            return False
+        for x, y, vx, vy, reach in player.movers.tolist():
+            swept = _to_segment(hx, hy, (x, y), (x + vx * SWEEP_S, y + vy * SWEEP_S))
+            if swept < reach + self.radius + WALL_GAP:
+                return False
+        return True
 
     def _allowed(
         self,
@@ -447,34 +487,34 @@ class Companion:
         px, py = player.position
         rows: list[tuple[float, float]] = []
         fixed: list[bool] = []
+        trail: list[bool] = []
+        slots: list[bool] = []
+
+        def add(offset: Vec, stays: bool, on_trail: bool, in_formation: bool) -> None:
+            rows.append(offset)
+            fixed.append(stays)
+            trail.append(on_trail)
+            slots.append(in_formation)
+
+        def off(point: Vec) -> Vec:
+            return (point[0] - px, point[1] - py)
+
         if current is not None:
-            here = current.where(player.position)
-            rows.append((here[0] - px, here[1] - py))
-            fixed.append(current.fixed)
-        trail = [False] * len(rows)
-        slots = [False] * len(rows)
+            add(off(current.where(player.position)), current.fixed, False, False)
         slot = self._slot
         if slot is not None:
-            rows.append(slot.offset)
-            fixed.append(False)
-            trail.append(False)
-            slots.append(True)
+            add(slot.offset, False, False, True)
             single = player.behind(slot.depth) if player.walking else None
             if single is not None:
-                rows.append((single[0] - px, single[1] - py))
-                fixed.append(False)
-                trail.append(True)
-                slots.append(True)
+                add(off(single), False, True, True)
         behind = player.behind(band.preferred) if player.walking else None
         if behind is not None:
-            rows.append((behind[0] - px, behind[1] - py))
-            fixed.append(False)
-            trail.append(True)
-            slots.append(False)
-        units = _unit_circle(SPOT_ANGLES)
+            add(off(behind), False, True, False)
         heading = player.heading
+        units = RING_UNITS
         if heading is not None:  # just clear of the path, on either side, ahead and behind
             hx, hy = heading
+            aside = []
             for lateral in ASIDE_LATERALS:
                 side = self.radius + player.radius + PATH_MARGIN + lateral
                 for radius in self._rings():
@@ -486,15 +526,24 @@ class Companion:
                             (-along, side),
                             (-along, -side),
                         ):
-                            units.append(((a * hx - b * hy) / radius, (a * hy + b * hx) / radius))
-        for radius in self._rings():
-            for ux, uy in units:
-                rows.append((ux * radius, uy * radius))
-                ahead = heading is not None and ux * heading[0] + uy * heading[1] > 0.0
-                fixed.append(player.walking and ahead)
-                trail.append(False)
-                slots.append(False)
-        return np.array(rows), np.array(fixed), np.array(trail), np.array(slots)
+                            aside.append(((a * hx - b * hy) / radius, (a * hy + b * hx) / radius))
+            if aside:
+                units = np.vstack([RING_UNITS, np.array(aside)])
+        rings = np.array(self._rings())
+        ring_rows = (rings[:, None, None] * units[None, :, :]).reshape(-1, 2)
+        if heading is not None and player.walking:
+            ahead = units[:, 0] * heading[0] + units[:, 1] * heading[1] > 0.0
+            ring_fixed = np.tile(ahead, len(rings))
+        else:
+            ring_fixed = np.zeros(len(ring_rows), dtype=bool)
+        head = np.array(rows, dtype=np.float64).reshape(-1, 2)
+        none = np.zeros(len(ring_rows), dtype=bool)
+        return (
+            np.vstack([head, ring_rows]),
+            np.concatenate([np.array(fixed, dtype=bool), ring_fixed]),
+            np.concatenate([np.array(trail, dtype=bool), none]),
+            np.concatenate([np.array(slots, dtype=bool), none]),
+        )
 
     def _rings(self) -> list[float]:
         """The radii (units) of the candidate rings in the band."""
@@ -521,10 +570,22 @@ class Companion:
         return point
 
 
+def _to_segment(x: float, y: float, a: Sequence[float], b: Sequence[float]) -> float:
+    """The distance (units) from point (x, y) to the segment from a to b."""
+    ax, ay = a[0], a[1]
+    dx, dy = b[0] - ax, b[1] - ay
+    length2 = dx * dx + dy * dy
+    u = 0.0 if length2 <= 1e-18 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
+    return math.hypot(x - (ax + u * dx), y - (ay + u * dy))
+
+
 def _unit_circle(n: int) -> list[tuple[float, float]]:
     """n unit vectors evenly round the circle, the first along +x."""
     angles = np.arange(n) * (2.0 * math.pi / n)
     return [(float(x), float(y)) for x, y in zip(np.cos(angles), np.sin(angles), strict=True)]
+
+
+RING_UNITS = np.array(_unit_circle(SPOT_ANGLES))  # (SPOT_ANGLES, 2): the rings' directions
 
 
 def _distance_to_path(points: np.ndarray, path: np.ndarray) -> np.ndarray:

@@ -30,6 +30,7 @@ import numpy as np
 
 from pathfollow.agents.arrival import arrive, keep_out
 from pathfollow.agents.companion import (
+    LOOK_EVERY_S,
     PREDICTION_TIMES,
     Band,
     Companion,
@@ -127,13 +128,14 @@ def _companions_for(scenario: Scenario) -> list[Companion | None]:
     if scenario.mode != "follow":
         return [None] * len(scenario.followers)
     out: list[Companion | None] = []
-    for f in scenario.followers:
+    n = len(scenario.followers)
+    for k, f in enumerate(scenario.followers):
         if not f.companion or f.offset is not None:
             out.append(None)
             continue
         near, far = f.band(scenario.player.radius)
         band = Band(near, far, min(max(f.keep_distance, near), far))
-        out.append(Companion(band, f.radius, f.max_speed))
+        out.append(Companion(band, f.radius, f.max_speed, phase=LOOK_EVERY_S * k / n))
     return out
 
 

@@ -119,10 +119,13 @@ def _p95(values: list[float]) -> float:
     return ordered[min(len(ordered) - 1, math.ceil(0.95 * len(ordered)) - 1)]
 
 
-def frame_cost(companions: int, frames: int) -> FrameCost:
-    """Time `frames` frames of the game with `companions` companions."""
+def frame_cost(companions: int, frames: int, companion: bool = True) -> FrameCost:
+    """Time `frames` frames of the game with `companions` companions (`companion`:
+    with the companion layer, or following the player's centre)."""
     game = build_game(companions)
-    squad = Squad(game.space, game.companions, target=game.player, follow_distance=2.5)
+    squad = Squad(
+        game.space, game.companions, target=game.player, follow_distance=2.5, companion=companion
+    )
     clock = time.perf_counter
     updates, steps = [], []
     for k in range(WARM_FRAMES + frames):
@@ -193,12 +196,14 @@ def game_lines(frames: int = 1200) -> list[str]:
         "| update / step | share of a 60 fps frame |",
         "|---|---|---|---|---|---|",
     ]
-    for n in COMPANIONS:
-        c = frame_cost(n, frames)
-        lines.append(
-            f"| {n} | {c.update_median:.0f} | {c.update_p95:.0f} | {c.step_median:.1f} "
-            f"| {c.ratio:.0f}x | {100 * c.frame_share:.1f} % |"
-        )
+    for companion in (True, False):
+        for n in COMPANIONS:
+            c = frame_cost(n, frames, companion)
+            label = f"{n}" if companion else f"{n}, companion=False"
+            lines.append(
+                f"| {label} | {c.update_median:.0f} | {c.update_p95:.0f} | {c.step_median:.1f} "
+                f"| {c.ratio:.0f}x | {100 * c.frame_share:.1f} % |"
+            )
     door = door_cost()
     lines += [
         "",

@@ -5,9 +5,10 @@ not do what its author probably meant, from the arrival rule of
 `Follower.arrival_distance` (docs/format.md, follow mode):
 - a `follow_distance` in a reach-mode file has no effect unless the episode runs in
   follow mode (`run --mode follow`);
-- in follow mode, a `follow_distance` beyond `reach_distance` moves the arrival out to
-  the follower's range (follow distance + FOLLOW_RANGE_SLACK): the reach distance is
-  then used only in reach mode;
+- in follow mode, a `follow_distance` beyond `reach_distance` moves the arrival of a
+  follower off the companion layer (`companion = false`, or on a formation slot) out
+  to its range (follow distance + FOLLOW_RANGE_SLACK): the reach distance is then used
+  only in reach mode (a companion always arrives in range, so it is not warned);
 - in follow mode, a `reach_distance` beyond that range counts the follower as arrived
   before it is in range, so its follow phase starts out of range.
 """
@@ -38,7 +39,8 @@ def distance_warnings(scenario: Scenario, follower_keys: Sequence[str]) -> list[
                     f'"{scenario.mode}"); it applies with --mode follow',
                 )
             )
-        elif follow > reach:
+        elif follow > reach and not (f.companion and f.offset is None):
+            # (a companion arrives in range whatever its reach distance: no surprise)
             found.append(
                 Problem(
                     file,

@@ -351,18 +351,14 @@ def _follow_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
     failures = []
     end = result.sim_time
     if expect.min_follow_in_range is not None:
-        share = result.follow_in_range
-        if share is None or share < expect.min_follow_in_range:
-            shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
-            failures.append(
-                Failure(
-                    "min_follow_in_range",
-                    f"in range for {shown} of the follow phase "
-                    f"(longest lag {result.follow_max_lag or 0.0:.2f} s), "
-                    f"expected >= {expect.min_follow_in_range:g}",
-                    end,
-                )
-            )
+        failures += _share_too_low(
+            "min_follow_in_range",
+            result.follow_in_range,
+            expect.min_follow_in_range,
+            f"in range for {{}} of the follow phase (longest lag "
+            f"{result.follow_max_lag or 0.0:.2f} s)",
+            end,
+        )
     if expect.max_heading_reversals_per_min is not None:
         rate = result.heading_reversals_per_min
         if rate is not None and rate > expect.max_heading_reversals_per_min:
@@ -377,23 +373,30 @@ def _follow_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
     return failures
 
 
+def _share_too_low(
+    key: str, share: float | None, bound: float, what: str, end: float
+) -> list[Failure]:
+    """A failure of `key` when a follow-phase share is below `bound` or missing (no
+    follow phase); `what` says it, with {} where the share goes."""
+    if share is not None and share >= bound:
+        return []
+    shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
+    return [Failure(key, f"{what.format(shown)}, expected >= {bound:g}", end)]
+
+
 def _companion_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
     """The companion expectations (v1.6): share of the follow phase in the band, share
     of the player's walking time in its way, contacts with the player."""
     failures = []
     end = result.sim_time
     if expect.min_band_share is not None:
-        share = result.band_share
-        if share is None or share < expect.min_band_share:
-            shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
-            failures.append(
-                Failure(
-                    "min_band_share",
-                    f"in the follow band for {shown} of the follow phase, "
-                    f"expected >= {expect.min_band_share:g}",
-                    end,
-                )
-            )
+        failures += _share_too_low(
+            "min_band_share",
+            result.band_share,
+            expect.min_band_share,
+            "in the follow band for {} of the follow phase",
+            end,
+        )
     if expect.max_blocking_share is not None:
         blocking = result.blocking_share
         if blocking is not None and blocking > expect.max_blocking_share:
