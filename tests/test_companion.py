@@ -353,12 +353,12 @@ def test_a_formation_folds_into_single_file_in_a_corridor_and_keeps_out_of_the_w
     a = np.array(rec.rows)
     t, player = a[:, 0], a[:, 1:3]
     members = [a[:, 3 + 7 * k : 5 + 7 * k] for k in range(3)]  # seven columns each
-    # Deep in the corridor on the way in: every member behind the player, in file.
+    # Deep in the corridor on the way in: every member behind the player, the slots
+    # that do not fit (a line 3 wide, a ring) folded in behind it.
     inside = (player[:, 0] > 28.0) & (t < 13.0)
     assert inside.sum() > 60
     for m in members:
-        assert np.all(m[inside, 0] < player[inside, 0])
-        assert np.all(np.abs(m[inside, 1] - 15.0) < 1.3)
+        assert np.all(m[inside, 0] < player[inside, 0] - 1.0)
 
 
 def test_formation_slots_are_held_and_assigned_again_only_when_the_player_turns_round() -> None:

@@ -56,13 +56,16 @@ def arrive(
     follow_distance: float,
     clearance: float | None = None,
     zone: float | None = None,
+    dt: float | None = None,
 ) -> Vec:
     """The command that walks with the target: `command` where navigation is needed,
     else the arrival law above (units/s, at most max_speed). With `clearance` (units:
     the follower's and the target's radii added), a follower in the walking target's
     way also steps out of it (`_make_way`). `zone` (units beyond the follow distance)
     widens the reach of the arrival law from the braking zone (a companion's follow
-    spot takes it at any distance in clear sight: agents/companion.py)."""
+    spot takes it at any distance in clear sight: agents/companion.py). With `dt` (s, the
+    step) the pull never closes more than the gap in one step, so a follower at its
+    spot does not dither across it."""
     fx, fy = float(obs.follower[0]), float(obs.follower[1])
     tx, ty = float(obs.player[0]), float(obs.player[1])
     vx, vy = float(obs.player_velocity[0]), float(obs.player_velocity[1])
@@ -81,6 +84,8 @@ def arrive(
     pull = 0.0  # units/s toward the target
     if gap > 0.0:
         pull = min(max_speed, max(CREEP_SPEED, math.sqrt(2.0 * decel * gap)))
+        if dt is not None:
+            pull = min(pull, gap / dt)
     elif gap < -BACK_SLACK and d > 1e-12:
         # Pushed up against the target (by an obstacle, or the player walked into it):
         # step back to the follow distance where the way back is clear.

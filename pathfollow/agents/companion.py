@@ -226,6 +226,7 @@ class Companion:
         self.phase = phase
         self.spot: Spot | None = None
         self._slot: Slot | None = None  # this step's formation slot
+        self._mates: Sequence[Vec] = ()  # where the squad mates stand this step
         self.fallback = False  # the last spot was the one of last resort
 
     def target(
@@ -236,12 +237,15 @@ class Companion:
         sensing: Sensing,
         taken: Sequence[Vec] = (),
         slot: Slot | None = None,
+        mates: Sequence[Vec] = (),
     ) -> tuple[Vec, Vec]:
         """The follow spot (units) and its velocity (units/s) at time t for the
         follower at `follower`, its mates' spots `taken` already; `slot`, its place in
-        a formation this step (agents/formation.py), comes first where it is allowed."""
+        a formation this step (agents/formation.py), comes first where it is allowed;
+        a new spot is never one where a mate (at `mates`) stands now."""
         spot = self.spot
         self._slot = slot
+        self._mates = mates
         if spot is not None and spot.slot:
             if slot is None:
                 spot = self.spot = None
@@ -412,6 +416,9 @@ class Companion:
             return Spot(follower, True, t)
         offsets, fixed, trail, slots = self._candidates(follower, player, current)
         ok = self._allowed(offsets, follower, player, taken)
+        points = offsets + np.array(player.position)
+        for mate in self._mates:  # no spot where a mate stands: it could not get there
+            ok &= np.hypot(points[:, 0] - mate[0], points[:, 1] - mate[1]) >= 2.0 * self.radius
         lengths = np.hypot(offsets[:, 0], offsets[:, 1])
         score = W_DISTANCE * np.abs(lengths - band.preferred) / (band.far - band.near)
         if player.heading is not None:

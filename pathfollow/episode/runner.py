@@ -364,7 +364,10 @@ class Episode:
                 spots.append((world.target_of(i), world.player_velocity))
                 continue
             here = world.follower_pose(i)[0]
-            spot = companion.target(world.t, here, track, world.sensing(i), taken, slots.get(i))
+            mates = [p for j, p in enumerate(world.follower_positions()) if j != i]
+            spot = companion.target(
+                world.t, here, track, world.sensing(i), taken, slots.get(i), mates
+            )
             taken.append(spot[0])
             spots.append(spot)
         self._spot_cache = (world.steps, spots)
@@ -451,7 +454,8 @@ class Episode:
                 limit = f.top_speed
                 k = limit / f.max_speed
                 command = (command[0] * k, command[1] * k)
-            command = arrive(obs, command, limit, 0.0, zone=math.inf)
+            step = world.dt if world.dt > 0.0 else None  # a game's first frame has none yet
+            command = arrive(obs, command, limit, 0.0, zone=math.inf, dt=step)
             return keep_out(command, here, world.player_position, companion.band.near)
         if self.scenario.mode == "follow":
             f = self.scenario.followers[obs.index]
@@ -491,7 +495,16 @@ class Episode:
             decisions.append(spent)
             if self._charged:
                 self._owed += spent
-        return keep_apart(decided, self.world) if len(decided) > 1 else decided
+        if len(decided) == 1:
+            return decided
+        spaced = keep_apart(decided, self.world)
+        if companions:  # a mate's push never carries a companion into the player's space
+            player = self.world.player_position
+            for i, companion in enumerate(self.companions):
+                if companion is not None and (fixed is None or i not in fixed):
+                    here = self.world.follower_pose(i)[0]
+                    spaced[i] = keep_out(spaced[i], here, player, companion.band.near)
+        return spaced
 
     def step(
         self, fixed: dict[int, Vec] | None = None, commands: list[Vec] | None = None
