@@ -77,6 +77,7 @@ TRAIL_STEP = 0.1  # units between the points kept of the player's trail
 TRAIL_POINTS = 100  # points of it kept (10 units of walk)
 TRAIL_JUMP = 1.0  # units: a step longer than this moved the player; its trail restarts
 ASIDE_LATERALS = (0.03, 0.3)  # units beyond the path's margin of the candidates beside it
+PASS_SLACK = 0.05  # units beyond the band's near edge of the farthest candidates aside
 
 W_AHEAD = 3.0  # score of a spot straight ahead of the heading (beside: half, behind: 0)
 W_SIGHT = 2.0  # score of a spot without a line of sight to the player
@@ -84,6 +85,7 @@ W_DETOUR = 1.0  # score of a spot the follower cannot walk to in a straight line
 W_TRAVEL = 0.5  # score per second of the way to the spot at max speed
 W_DISTANCE = 0.5  # score of leaving the preferred distance by the band's width
 W_ROOM = 0.5  # score of a spot with no room round the disc (linear to WANT_ROOM)
+W_PASS = 1.0  # score of a spot on the player's predicted walk (to 0 at the near edge)
 W_SLOT = 2.0  # score taken off a formation slot (twice: off its place in single file once)
 
 
@@ -432,6 +434,10 @@ class Companion:
         start = np.array([follower[0] - px, follower[1] - py])
         way = np.hypot(offsets[:, 0] - start[0], offsets[:, 1] - start[1])
         score += W_TRAVEL * way / self.max_speed
+        # Beside the player's predicted walk, the farther from it the less of the pass
+        # lies inside the band's near edge.
+        beside = _distance_to_path(offsets + np.array(player.position), player.path)
+        score += W_PASS * np.maximum(0.0, band.near - beside) / band.near
         if current is not None:
             score[0] -= SWITCH_GAIN  # the spot in use comes first (`_candidates`)
         best: tuple[float, int] | None = None
@@ -522,8 +528,11 @@ class Companion:
         if heading is not None:  # just clear of the path, on either side, ahead and behind
             hx, hy = heading
             aside = []
-            for lateral in ASIDE_LATERALS:
-                side = self.radius + player.radius + PATH_MARGIN + lateral
+            clear = self.radius + player.radius + PATH_MARGIN
+            sides = [clear + lateral for lateral in ASIDE_LATERALS]
+            if band.near + PASS_SLACK > sides[-1]:  # far enough aside to be passed in band
+                sides.append(band.near + PASS_SLACK)
+            for side in sides:
                 for radius in self._rings():
                     if side < radius:
                         along = math.sqrt(radius * radius - side * side)
