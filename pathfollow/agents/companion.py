@@ -6,27 +6,35 @@ near the player, and the follower's controller is asked to get there (the spot i
 target its observation shows), so it works the same with every controller. The choice
 follows the game anchors of a companion's follow behaviour:
 
-- **A band, not one distance** (Half-Life 2's follow behaviour keeps a range round the
-  player and moves only when the player has left it). A follower keeps its centre
-  between `near` and `far` of the player's (`Band`); while the player stands and the
-  follower is in the band, in sight and out of the player's way, its spot is where it
-  stands: it rests.
-- **Candidate spots scored** (The Last of Us: Ellie samples spots round the player,
-  ray-tests them and scores away any spot in the player's way; J. Dyckhoff and M.
-  McIntosh's companion talks). Candidates lie on rings in the band at SPOT_ANGLES
-  angles round the player. A candidate is refused when its disc does not fit there
-  (walls and obstacles, `Sensing.clearance`), when it lies in the player's predicted
-  path (within the radii added plus PATH_MARGIN of where the player walks in the next
-  PATH_HORIZON_S: its scripted walk where there is one, else its velocity), when the
-  straight way to it, seen from the walking player, passes nearer the player than the
-  radii added plus PASS_MARGIN (the follower would walk into it), when a moving
-  obstacle's bounding disc sweeps over it in the next SWEEP_S, or when a squad mate
-  has already taken a spot that near. The rest are scored: ahead of the player's
-  heading costs most, beside it less, behind it nothing (W_AHEAD); no line of sight
-  past the walls to the player costs W_SIGHT; a spot the follower cannot walk to in a
-  straight line costs W_DETOUR; the time to get there costs W_TRAVEL a second; leaving
-  the preferred distance costs W_DISTANCE over the band's width; less than WANT_ROOM of
-  room round the follower's disc costs W_ROOM over WANT_ROOM.
+- **A band, not one distance** (Half-Life 2's follow behaviour, source-sdk-2013
+  ai_behavior_follow.cpp, stops inside a range round the player and stays put until the
+  player is beyond it). A follower keeps its centre between `near` and `far` of the
+  player's (`Band`); while the player stands and the follower is in the band, in sight
+  and out of the player's way, its spot is where it stands: it rests.
+- **Candidate spots scored** (Ellie in The Last of Us: spots generated round the player,
+  filtered by rays and scored, "not in front of the player" among the terms; M.
+  Dyckhoff, "Ellie: Buddy AI in The Last of Us", GDC 2014, and Game AI Pro 2 ch. 35).
+  Candidates lie on rings in the band at SPOT_ANGLES angles round the player, just
+  beside the player's predicted path on either side (ASIDE_LATERALS beyond its margin,
+  and just beyond the band's near edge), at the player's own trail at the preferred
+  distance (the way it came: the natural spot, counted as behind), and, in a squad's
+  formation, at the member's slot and its place in single file (agents/formation.py). A
+  candidate is refused when its disc does not fit there (walls and obstacles,
+  `Sensing.clearance`), when it lies in the player's predicted path (within the radii
+  added plus PATH_MARGIN of where the player walks in the next PATH_HORIZON_S: its
+  scripted walk where there is one, else its velocity), when the straight way to it,
+  seen from the walking player, passes nearer the player than the radii added plus
+  PASS_MARGIN (the follower would walk into it), when a moving obstacle's bounding disc
+  sweeps over it in the next SWEEP_S, when a squad mate has already taken a spot that
+  near, or where a mate stands now. The rest are scored: ahead of the player's heading
+  costs most, beside it less, behind it nothing (W_AHEAD); no line of sight past the
+  walls to the player costs W_SIGHT; a spot the follower cannot walk to in a straight
+  line costs W_DETOUR; the time to get there costs W_TRAVEL a second; leaving the
+  preferred distance costs W_DISTANCE over the band's width; less than WANT_ROOM of room
+  round the follower's disc costs W_ROOM over WANT_ROOM; nearer the player's predicted
+  walk than the band's near edge costs up to W_PASS (the farther aside, the less of the
+  player's pass lies inside the band); a formation's slot is worth W_SLOT twice, its
+  place in single file once.
 - **Hysteresis**: the spot in use is kept unless it becomes refused or, at the next
   look (every LOOK_EVERY_S), another beats it by SWITCH_GAIN; so the follower neither
   creeps nor dithers between two spots.

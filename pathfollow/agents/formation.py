@@ -18,10 +18,12 @@ than the formation, a wall; in the player's way), the member falls back to its p
 in a column along the player's own trail (folding into single file), and where that
 is refused too, to the companion's own choice: each member makes way on its own.
 
-Assignment is stable (the game anchors' formations do not shuffle): members take
-slots greedily, nearest first in slot order, when the formation starts, and again only
-when the player's heading has turned by more than REASSIGN_TURN since the last
-assignment (a player who turns round: the back of the column is now its front).
+Assignment is stable, after gdx-ai's formations (libgdx/gdx-ai, fma: assign slots
+rarely, by cost, and reshuffle only on a change of pattern): members take slots
+greedily, nearest first in slot order, when the formation starts, and again only when
+the player's heading has turned by more than REASSIGN_TURN since the last assignment (a
+player who turns round: the back of the column is now its front). Half-Life 2's
+squads, by contrast, hand slots out by priority (source-sdk-2013 ai_behavior_follow).
 """
 
 from __future__ import annotations
