@@ -28,6 +28,7 @@ from pathfollow.base.geometry import (
     Vec,
     is_convex,
 )
+from pathfollow.model.crowds import spawn
 from pathfollow.model.legality import (
     Parts,
     check_controller,
@@ -38,6 +39,8 @@ from pathfollow.model.legality import (
 from pathfollow.model.reader import Reader
 from pathfollow.model.schema import (
     CIRCLE,
+    CROWD_REGION,
+    CROWDS,
     DOORS,
     EXPECT,
     FLOCK,
@@ -62,6 +65,8 @@ from pathfollow.model.types import (
     BoxShape,
     BoxWall,
     CircleShape,
+    Crowd,
+    CrowdRegion,
     Door,
     Expect,
     FlockParams,
@@ -239,14 +244,17 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     """Validate a raw TOML document (as from `tomllib`) and build the `Scenario`."""
     r = Reader(source)
     top = r.table(raw, "", TOP, TOP_REQUIRED)
-    one_follower_table = top is not None and ("follower" in top) != ("followers" in top)
+    has_crowds = top is not None and "crowds" in top
+    both = top is not None and "follower" in top and "followers" in top
+    one_follower_table = (
+        top is not None and not both and ("follower" in top or "followers" in top or has_crowds)
+    )
     if top is not None and not one_follower_table:
-        both = "follower" in top
         r.fail(
             "follower",
             "give [follower] or [[followers]], not both"
             if both
-            else "required key is missing (or give [[followers]])",
+            else "required key is missing (or give [[followers]] or [[crowds]])",
         )
     if top is None:
         raise ScenarioError(r.problems)
@@ -270,6 +278,8 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         pass  # reported above
     elif "follower" in top:
         squad.append(_read_follower(r, top["follower"], "follower", with_offset=False))
+    elif "followers" not in top:
+        pass  # crowds only
     elif not isinstance(top["followers"], list) or not top["followers"]:
         r.fail("followers", "expected a non-empty array of tables ([[followers]])")
     else:
@@ -277,6 +287,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
             _read_follower(r, f, f"followers[{i}]", with_offset=True)
             for i, f in enumerate(top["followers"])
         ]
+    crowds: list[Crowd | None] = _read_array(r, top, "crowds", _read_crowd) if has_crowds else []
 
     flock = _read_params(r, top.get("flock", {}), "flock", FLOCK, FlockParams)
     potential = _read_params(r, top.get("potential", {}), "potential", POTENTIAL, PotentialParams)
@@ -294,6 +305,10 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
 
     single = one_follower_table and "follower" in top
     keys = ["follower"] if single else [f"followers[{i}]" for i in range(len(squad))]
+    if not r.problems and crowds:
+        members = _crowd_members(r, meta, player.values, squad, crowds, walls, doors, obstacles)
+        squad += [f for _, f in members]
+        keys += [key for key, _ in members]
     if r.problems:
         # judge the world rules on whatever is valid, so they are reported in the same pass
         check_parts(
@@ -321,6 +336,7 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
         source=source,
         expect=expect,
         vary=vary,
+        crowds=tuple(c for c in crowds if c is not None),
     )
     check_world_geometry(r, scenario, keys)
     check_substeps(r, scenario, keys)
@@ -329,9 +345,72 @@ def parse_scenario(raw: Any, source: str = "<memory>") -> Scenario:
     return scenario
 
 
+def _read_crowd(r: Reader, raw: Any, key: str) -> Crowd | None:
+    """A `[[crowds]]` table: its keys, and a region that is a box or a disc."""
+    table = r.table(raw, key, CROWDS.names(), CROWDS.required())
+    if table is None:
+        return None
+    read = read_keys(r, table, CROWDS.values(), key)
+    if read.values["controller"] is not None:
+        check_controller(r, read.values["controller"], f"{key}.controller")
+    region = None
+    if "region" not in table:
+        r.fail(f"{key}.region", "required key is missing")
+    else:
+        region = _whole(r, table["region"], f"{key}.region", CROWD_REGION, CrowdRegion)
+        if region is not None and (region.size is None) == (region.radius is None):
+            r.fail(f"{key}.region", "give `size` (a box) or `radius` (a disc): exactly one")
+            region = None
+    if not read.ok or region is None:
+        return None
+    return Crowd(region=region, **read.values)
+
+
+def _crowd_members(
+    r: Reader,
+    meta: dict[str, Any],
+    player: dict[str, Any],
+    squad: list[Follower | None],
+    crowds: list[Crowd | None],
+    walls: list[Wall | None],
+    doors: list[Door | None],
+    obstacles: list[Obstacle | None],
+) -> list[tuple[str, Follower]]:
+    """Each crowd's members (model/crowds.py), keyed by their crowd, after the other
+    followers; a crowd whose members do not all fit is refused."""
+    pieces = [piece for w in walls if w is not None for piece in w.pieces()]
+    pieces += [p for d in doors if d is not None and d.shut_at(0.0) for p in d.pieces()]
+    pieces += [ob.shape.footprint(ob.start) for ob in obstacles if ob is not None]
+    taken = [(*player["position"], player["radius"])]
+    taken += [(*f.position, f.radius) for f in squad if f is not None]
+    members: list[tuple[str, Follower]] = []
+    for k, crowd in enumerate(crowds):
+        if crowd is None:
+            continue
+        key = f"crowds[{k}]"
+        starts = spawn(crowd, k, meta["seed"], meta["size"], pieces, taken)
+        if len(starts) < crowd.count:
+            r.fail(
+                f"{key}.count",
+                f"{crowd.count} followers of radius {crowd.radius:g} do not fit on the free "
+                f"ground of the region (room for {len(starts)} found)",
+            )
+            continue
+        members += [(key, crowd.member(p)) for p in starts]
+        taken += [(*p, crowd.radius) for p in starts]
+    return members
+
+
 def follower_keys(raw: dict[str, Any]) -> list[str]:
-    """The key of each follower of a file's tables: `follower`, or `followers[i]`."""
+    """The key of each follower of a file's tables: `follower`, or `followers[i]`, then
+    `crowds[k]` once for each member of crowd k (a loaded file's tables)."""
     if "follower" in raw:
-        return ["follower"]
-    followers = raw.get("followers")
-    return [f"followers[{i}]" for i in range(len(followers) if isinstance(followers, list) else 0)]
+        keys = ["follower"]
+    else:
+        followers = raw.get("followers")
+        keys = [
+            f"followers[{i}]" for i in range(len(followers) if isinstance(followers, list) else 0)
+        ]
+    for k, crowd in enumerate(raw.get("crowds") or ()):
+        keys += [f"crowds[{k}]"] * int(crowd["count"])
+    return keys

@@ -22,6 +22,8 @@ from pathfollow.model.types import (
     BoxShape,
     BoxWall,
     CircleShape,
+    Crowd,
+    CrowdRegion,
     Door,
     Expect,
     FlockParams,
@@ -164,6 +166,28 @@ OBSTACLES = Table(
         *fields_of(Obstacle),
     ),
 )
+CROWDS = Table(
+    "crowds[i]",
+    (
+        *fields_of(Crowd, "count"),
+        _shape_table(
+            "region",
+            CrowdRegion,
+            "where they start: `{{ center = [x, y], size = [w, h] }}` (a box, `angle` "
+            "optional) or `{{ center = [x, y], radius = r }}` (a disc); keys below",
+        ),
+        *fields_of(
+            Crowd,
+            "controller",
+            "radius",
+            "max_speed",
+            "reach_distance",
+            "follow_distance",
+            "companion",
+        ),
+    ),
+)
+CROWD_REGION = Table("crowds[i].region", fields_of(CrowdRegion))
 OBSTACLE_BOX = Table("obstacles[i].box", fields_of(BoxShape))
 CIRCLE = Table("obstacles[i].circle", fields_of(CircleShape))
 VARY = Table("vary", fields_of(Vary))
@@ -175,6 +199,8 @@ TABLES = {
         PLAYER,
         FOLLOWER,
         FOLLOWERS,
+        CROWDS,
+        CROWD_REGION,
         FLOCK,
         POTENTIAL,
         WALLS,
@@ -194,6 +220,7 @@ TOP = (
     "player",
     "follower",
     "followers",
+    "crowds",
     "flock",
     "potential",
     "walls",
@@ -202,7 +229,7 @@ TOP = (
     "expect",
     "vary",
 )
-TOP_REQUIRED = ("scenario", "player")  # and exactly one of follower, followers
+TOP_REQUIRED = ("scenario", "player")  # and follower, or followers and/or crowds
 
 # The fields of the format's dataclasses that no one key fills, and what fills them.
 ELSEWHERE: dict[tuple[type, str], str] = {
@@ -217,6 +244,8 @@ ELSEWHERE: dict[tuple[type, str], str] = {
     (Scenario, "vary"): "the [vary] table",
     (Scenario, "source"): "no key: the name the file was given by",
     (Obstacle, "shape"): "the obstacle's `box` or `circle` table",
+    (Crowd, "region"): "the crowd's `region` table",
+    (Scenario, "crowds"): "the [[crowds]] array (its members are in `followers` too)",
     (Door, "wall"): "the door's shape keys, a wall's: `polyline` (and `thickness`), `box` or "
     "`polygon`",
     (Level, "size"): "no key: a level is a scenario's (`Scenario.level`), a game's or code's",

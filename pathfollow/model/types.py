@@ -500,6 +500,106 @@ class Follower:
         return max(self.reach_distance, self.range_distance)
 
 
+MAX_CROWD = 10_000  # members of one [[crowds]] table
+
+
+@dataclass(frozen=True)
+class CrowdRegion:
+    """Where a crowd's members start: a box round `center` (`size`, `angle`) or a disc
+    (`radius`), one of the two."""
+
+    center: Vec = field(metadata=spec(POINT, "units", "the region's centre"))
+    size: Vec | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE_PAIR,
+            "units",
+            "a box: width, height before rotation (not with `radius`)",
+            absent="none",
+        ),
+    )
+    angle: float = field(  # radians, counter-clockwise
+        default=0.0,
+        metadata=spec(
+            NUMBER, DEGREES, "a box's turn, counter-clockwise about `center`", convert=math.radians
+        ),
+    )
+    radius: float | None = field(
+        default=None,
+        metadata=spec(POSITIVE, "units", "a disc: its radius (not with `size`)", absent="none"),
+    )
+
+    def sample(self, u: float, v: float) -> Vec:
+        """The point of the region at (u, v), two numbers in [0, 1): uniform over its
+        area when they are."""
+        cx, cy = self.center
+        if self.radius is not None:
+            r, a = self.radius * math.sqrt(u), 2.0 * math.pi * v
+            return (cx + r * math.cos(a), cy + r * math.sin(a))
+        w, h = self.size or (0.0, 0.0)
+        dx, dy = (u - 0.5) * w, (v - 0.5) * h
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        return (cx + dx * c - dy * s, cy + dx * s + dy * c)
+
+
+@dataclass(frozen=True)
+class Crowd:
+    """A `[[crowds]]` table (v1.7): `count` followers alike, started on free ground in
+    `region` (model/crowds.py), each a follower like any other."""
+
+    count: int = field(
+        metadata=spec(
+            Integer(1, MAX_CROWD, "MAX_CROWD"),
+            "followers",
+            "how many followers the crowd has",
+        )
+    )
+    region: CrowdRegion  # where they start (the `region` table: schema.CROWDS)
+    controller: str | None = field(
+        default=None,
+        metadata=spec(
+            TEXT,
+            "",
+            "a registered controller name, as a follower's",
+            absent="`{default_controller}`",
+        ),
+    )
+    radius: float = field(default=0.5, metadata=spec(POSITIVE, "units", "each member's disc"))
+    max_speed: float = field(
+        default=5.0, metadata=spec(POSITIVE, "units/s", "each member's, as a follower's")
+    )
+    reach_distance: float = field(
+        default=1.5, metadata=spec(POSITIVE, "units", "each member's, as a follower's")
+    )
+    follow_distance: float | None = field(
+        default=None,
+        metadata=spec(
+            POSITIVE, "units", "each member's, as a follower's", absent="`reach_distance`"
+        ),
+    )
+    companion: bool = field(
+        default=False,
+        metadata=spec(
+            BOOL,
+            "",
+            "true: the members are companions in follow mode, as a follower's `companion` "
+            "(meant for a few: every member chooses a spot every step)",
+        ),
+    )
+
+    def member(self, position: Vec) -> Follower:
+        """One member, starting at `position`."""
+        return Follower(
+            position,
+            radius=self.radius,
+            max_speed=self.max_speed,
+            reach_distance=self.reach_distance,
+            controller=self.controller,
+            follow_distance=self.follow_distance,
+            companion=self.companion,
+        )
+
+
 WEIGHT = "weight"  # the unit of a flock rule's weight: a multiplier of its steering force
 
 
@@ -854,6 +954,7 @@ class Scenario:
             absent="none: each companion chooses its own spot",
         ),
     )
+    crowds: tuple[Crowd, ...] = ()  # v1.7 [[crowds]]: their members end `followers`
 
     def __post_init__(self) -> None:
         if not self.followers:
