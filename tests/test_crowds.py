@@ -107,3 +107,18 @@ follow_distance = 3.0
     )
     assert main(["check", str(path)]) == 0
     assert capsys.readouterr().out.strip().endswith("ok")
+
+
+def test_bench_crowd_times_each_size_and_judges_the_target(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["bench", "crowd", "--sizes", "4", "16", "--controllers", "direct"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = [line.split("|")[1:-1] for line in lines if line.startswith("| ") and "direct" in line]
+    assert [int(r[0]) for r in rows] == [4, 16]
+    for r in rows:  # the ratio is the step over the bare step, as printed
+        step, bare, ratio = float(r[2]), float(r[4]), float(r[5].strip().rstrip("x"))
+        assert step > 0 and bare > 0 and ratio == pytest.approx(step / bare, rel=0.25)
+    assert any(line.startswith("scaling exponent, direct:") for line in lines)
+    assert lines[-1] == "target 1000 pf, a whole step at most 3x the bare space.step: not measured"
+    assert main(["bench", "crowd", "--controllers", "nosuch"]) == 2

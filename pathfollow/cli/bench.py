@@ -171,6 +171,16 @@ def cmd_companion(args: argparse.Namespace) -> int:
     return _print_lines(companion_lines(args.controllers, args.runs or RUNS, jobs))
 
 
+def cmd_crowd(args: argparse.Namespace) -> int:
+    """`bench crowd`: the crowd table, its scaling exponents and targets."""
+    from pathfollow.agents.controllers import make_controller
+    from pathfollow.experiments.bench.crowd_bench import CONTROLLERS, SIZES, crowd_lines
+
+    for name in args.controllers or ():
+        make_controller(name)  # unknown names are bad input, before anything runs
+    return _print_lines(crowd_lines(args.sizes or SIZES, args.controllers or CONTROLLERS))
+
+
 def cmd_engines(args: argparse.Namespace) -> int:
     """`bench engines`: the table printed, or written into --doc's engines region."""
     from pathfollow.experiments.bench import engine_table
@@ -220,6 +230,7 @@ COMMANDS: dict[str, Command] = {
     "ablation": cmd_ablation,
     "follow": cmd_follow,
     "companion": cmd_companion,
+    "crowd": cmd_crowd,
     "engines": cmd_engines,
     "soak": cmd_soak,
     "game": cmd_game,

@@ -44,6 +44,8 @@ SUBCOMMANDS = {
     "follow": "every controller in follow mode, measured from the trace alone",
     "companion": "the companion family with the companion layer on and off, every "
     "controller, paired over the same worlds",
+    "crowd": "a step's cost with a crowd of followers against the bare physics, per crowd "
+    "size and controller, and the crowd targets",
     "engines": "pf against astar and astar-orca world by world, from a bench directory",
     "soak": "a long stress run and one 10^6-step episode, resident memory sampled",
     "game": "Squad.update's cost in a game's frame (1, 3, 10 companions) and one door change",
@@ -342,6 +344,24 @@ def _companion_flags(companion: argparse.ArgumentParser) -> None:
     )
 
 
+def _crowd_flags(crowd: argparse.ArgumentParser) -> None:
+    crowd.add_argument(
+        "--sizes",
+        nargs="+",
+        type=count_positive,
+        default=None,
+        metavar="N",
+        help="crowd sizes (default: 10 100 1000)",
+    )
+    crowd.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="controllers, a row each per size (default: pf direct)",
+    )
+
+
 def _engines_flags(engines: argparse.ArgumentParser) -> None:
     engines.add_argument(
         "bench", type=Path, metavar="DIR", help="a bench directory (results.csv, paired.json)"
@@ -400,6 +420,7 @@ FLAGS: dict[str, Callable[[argparse.ArgumentParser], None]] = {
     "ablation": _ablation_flags,
     "follow": _follow_flags,
     "companion": _companion_flags,
+    "crowd": _crowd_flags,
     "engines": _engines_flags,
     "soak": _soak_flags,
     "game": _game_flags,
