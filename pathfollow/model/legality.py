@@ -122,10 +122,8 @@ def check_parts(r: Reader, parts: Parts) -> None:
     if parts.player is not None:
         _check_distances(r, parts.player, parts.followers)
 
-    for k, (who, first) in enumerate(parts.followers):
-        for other, second in parts.followers[:k]:
-            if math.dist(first.position, second.position) < first.radius + second.radius:
-                r.fail(f"{who}.position", f"starts overlapping {other}")
+    for who, other in _overlapping_pairs(parts.followers):
+        r.fail(f"{who}.position", f"starts overlapping {other}")
 
     player = parts.player
     if player is not None and player.path:
@@ -310,6 +308,32 @@ def _check_band(r: Reader, who: str, f: Follower, touching: float) -> None:
         )
     elif f.follow_distance is not None and not near <= f.follow_distance <= far:
         r.fail(key, f"follow_distance {f.follow_distance:g} lies outside [{near:g}, {far:g}]")
+
+
+def _overlapping_pairs(followers: Sequence[tuple[str, Follower]]) -> list[tuple[str, str]]:
+    """(key, earlier key) for each pair of followers whose discs start overlapping, in
+    the order of the later one and then the earlier (a spatial hash of cells two of the
+    largest radii wide: a crowd of thousands is checked in linear time)."""
+    if not followers:
+        return []
+    cell = 2.0 * max(f.radius for _, f in followers)
+    grid: dict[tuple[int, int], list[int]] = {}
+    out = []
+    for k, (who, first) in enumerate(followers):
+        x, y = first.position
+        ix, iy = int(x // cell), int(y // cell)
+        near = sorted(
+            j
+            for gx in (ix - 1, ix, ix + 1)
+            for gy in (iy - 1, iy, iy + 1)
+            for j in grid.get((gx, gy), ())
+        )
+        for j in near:
+            other, second = followers[j]
+            if math.dist(first.position, second.position) < first.radius + second.radius:
+                out.append((who, other))
+        grid.setdefault((ix, iy), []).append(k)
+    return out
 
 
 def check_controller(r: Reader, name: str | None, key: str = "follower.controller") -> None:
