@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pathfollow.agents.observation import Sensing
-from pathfollow.base.geometry import Vec
+from pathfollow.base.geometry import Vec, point_segment_distance
 
 PATH_HORIZON_S = 2.0  # s of the player's walk ahead that spots keep out of
 PATH_STEP_S = 0.2  # s between the predicted points of that walk
@@ -127,10 +127,9 @@ class PlayerTrack:
     movers: np.ndarray = field(default_factory=lambda: NO_MOVERS)
 
     @functools.cached_property
-    def path_points(self) -> list[list[float]]:
+    def path_points(self) -> list[Vec]:
         """`path` as plain floats, for the one-point tests."""
-        points: list[list[float]] = self.path.tolist()
-        return points
+        return [(x, y) for x, y in self.path.tolist()]
 
     @property
     def walking(self) -> bool:
@@ -305,13 +304,7 @@ class Companion:
         has none) that fits, lies out of the predicted path and of moving obstacles'
         sweeps, and is clear of the squad mates at `others`; None when none is."""
         px, py = player.position
-        offsets = np.array(
-            [
-                (ux * radius, uy * radius)
-                for radius in self._rings()
-                for ux, uy in _unit_circle(SPOT_ANGLES)
-            ]
-        )
+        offsets = self._ring_rows(RING_UNITS)
         lengths = np.hypot(offsets[:, 0], offsets[:, 1])
         band = self.band
         score = W_DISTANCE * np.abs(lengths - band.preferred) / (band.far - band.near)
@@ -363,17 +356,17 @@ class Companion:
         if len(path) == 1:
             near_path = math.dist(here, path[0])
         else:
-            near_path = min(_to_segment(hx, hy, a, b) for a, b in itertools.pairwise(path))
+            near_path = min(point_segment_distance(here, a, b) for a, b in itertools.pairwise(path))
         if near_path < touching + PATH_MARGIN:
             return False
         start = (follower[0] - px, follower[1] - py)
-        way = _to_segment(0.0, 0.0, start, (hx - px, hy - py))
+        way = point_segment_distance((0.0, 0.0), start, (hx - px, hy - py))
         if way < min(touching + PASS_MARGIN, math.hypot(*start) - 1e-9):
             return False
         if any(math.dist(here, mate) < 2.0 * self.radius + mate_gap for mate in taken):
             return False
         for x, y, vx, vy, reach in player.movers.tolist():
-            swept = _to_segment(hx, hy, (x, y), (x + vx * SWEEP_S, y + vy * SWEEP_S))
+            swept = point_segment_distance(here, (x, y), (x + vx * SWEEP_S, y + vy * SWEEP_S))
             if swept < reach + self.radius + WALL_GAP:
                 return False
         return True
@@ -386,14 +379,20 @@ class Companion:
         taken: Sequence[Vec],
         passing: bool = True,
         mate_gap: float = MATE_GAP,
+        standing: Sequence[Vec] = (),
+        near_path: np.ndarray | None = None,
     ) -> np.ndarray:
         """Which offsets (M, 2) from the player pass the geometric tests: out of the
-        predicted path, a way to them that keeps clear of the player (unless `passing`
-        is False), clear of moving obstacles' sweeps and of the mates' spots."""
+        predicted path (`near_path`, each one's distance to it, where already known), a
+        way to them that keeps clear of the player (unless `passing` is False), clear
+        of moving obstacles' sweeps, of the mates' spots `taken` and of where the mates
+        at `standing` stand."""
         px, py = player.position
         points = offsets + np.array([px, py])
         touching = self.radius + player.radius
-        ok = _distance_to_path(points, player.path) >= touching + PATH_MARGIN
+        if near_path is None:
+            near_path = _distance_to_path(points, player.path)
+        ok = near_path >= touching + PATH_MARGIN
         if passing:  # the way there, in the walking player's frame, from the follower
             start = np.array([follower[0] - px, follower[1] - py])
             now = float(np.hypot(*start))
@@ -401,6 +400,8 @@ class Companion:
         for mate in taken:
             gap = np.hypot(points[:, 0] - mate[0], points[:, 1] - mate[1])
             ok &= gap >= 2.0 * self.radius + mate_gap
+        for mate in standing:  # no spot where a mate stands: it could not get there
+            ok &= np.hypot(points[:, 0] - mate[0], points[:, 1] - mate[1]) >= 2.0 * self.radius
         for x, y, vx, vy, reach in player.movers.tolist():
             # Where the obstacle sweeps in the next SWEEP_S, by its bounding disc.
             swept = np.array([[x, y], [x + vx * SWEEP_S, y + vy * SWEEP_S]])
@@ -425,10 +426,8 @@ class Companion:
             self.fallback = False
             return Spot(follower, True, t)
         offsets, fixed, trail, slots = self._candidates(follower, player, current)
-        ok = self._allowed(offsets, follower, player, taken)
-        points = offsets + np.array(player.position)
-        for mate in self._mates:  # no spot where a mate stands: it could not get there
-            ok &= np.hypot(points[:, 0] - mate[0], points[:, 1] - mate[1]) >= 2.0 * self.radius
+        beside = _distance_to_path(offsets + np.array(player.position), player.path)
+        ok = self._allowed(offsets, follower, player, taken, standing=self._mates, near_path=beside)
         lengths = np.hypot(offsets[:, 0], offsets[:, 1])
         score = W_DISTANCE * np.abs(lengths - band.preferred) / (band.far - band.near)
         if player.heading is not None:
@@ -444,7 +443,6 @@ class Companion:
         score += W_TRAVEL * way / self.max_speed
         # Beside the player's predicted walk, the farther from it the less of the pass
         # lies inside the band's near edge.
-        beside = _distance_to_path(offsets + np.array(player.position), player.path)
         score += W_PASS * np.maximum(0.0, band.near - beside) / band.near
         if current is not None:
             score[0] -= SWITCH_GAIN  # the spot in use comes first (`_candidates`)
@@ -501,9 +499,8 @@ class Companion:
         is on the player's trail and whether it is the formation's: the spot in use
         first (if any), then the formation slot and its place in single file along the
         trail (in a formation), then the point of the trail at the preferred distance
-        (the way the player came), then the rings.
-        While the player walks, a ring spot ahead of
-        its heading stays put, the others move with the player."""
+        (the way the player came), then the rings. While the player walks, a ring spot
+        ahead of its heading stays put, the others move with the player."""
         band = self.band
         px, py = player.position
         rows: list[tuple[float, float]] = []
@@ -553,11 +550,10 @@ class Companion:
                             aside.append(((a * hx - b * hy) / radius, (a * hy + b * hx) / radius))
             if aside:
                 units = np.vstack([RING_UNITS, np.array(aside)])
-        rings = np.array(self._rings())
-        ring_rows = (rings[:, None, None] * units[None, :, :]).reshape(-1, 2)
+        ring_rows = self._ring_rows(units)
         if heading is not None and player.walking:
             ahead = units[:, 0] * heading[0] + units[:, 1] * heading[1] > 0.0
-            ring_fixed = np.tile(ahead, len(rings))
+            ring_fixed = np.tile(ahead, len(RING_SHARES))
         else:
             ring_fixed = np.zeros(len(ring_rows), dtype=bool)
         head = np.array(rows, dtype=np.float64).reshape(-1, 2)
@@ -573,6 +569,13 @@ class Companion:
         """The radii (units) of the candidate rings in the band."""
         band = self.band
         return [band.near + share * (band.far - band.near) for share in RING_SHARES]
+
+    def _ring_rows(self, units: np.ndarray) -> np.ndarray:
+        """The candidates of the rings (M, 2): every direction of `units` (K, 2) at each
+        ring's radius, ring by ring."""
+        rings = np.array(self._rings())
+        rows: np.ndarray = (rings[:, None, None] * units[None, :, :]).reshape(-1, 2)
+        return rows
 
     def _lead(self, player: PlayerTrack, sensing: Sensing) -> Vec:
         """The spot of last resort, on the player's heading: LEAD_AHEAD ahead, or nearer
@@ -592,15 +595,6 @@ class Companion:
             if sensing.clearance(point) >= self.radius + WALL_GAP:
                 return point
         return point
-
-
-def _to_segment(x: float, y: float, a: Sequence[float], b: Sequence[float]) -> float:
-    """The distance (units) from point (x, y) to the segment from a to b."""
-    ax, ay = a[0], a[1]
-    dx, dy = b[0] - ax, b[1] - ay
-    length2 = dx * dx + dy * dy
-    u = 0.0 if length2 <= 1e-18 else min(1.0, max(0.0, ((x - ax) * dx + (y - ay) * dy) / length2))
-    return math.hypot(x - (ax + u * dx), y - (ay + u * dy))
 
 
 def _unit_circle(n: int) -> list[tuple[float, float]]:

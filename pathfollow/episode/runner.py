@@ -359,12 +359,13 @@ class Episode:
         spots = []
         taken: list[Vec] = []
         slots = self._slots(track)
+        positions = world.follower_positions()
         for i, companion in enumerate(self.companions):
             if companion is None:
                 spots.append((world.target_of(i), world.player_velocity))
                 continue
-            here = world.follower_pose(i)[0]
-            mates = [p for j, p in enumerate(world.follower_positions()) if j != i]
+            here = positions[i]
+            mates = positions[:i] + positions[i + 1 :]
             spot = companion.target(
                 world.t, here, track, world.sensing(i), taken, slots.get(i), mates
             )
@@ -416,7 +417,12 @@ class Episode:
             self._spot_cache = (-1, [])
 
     def _movers(self) -> np.ndarray:
-        """The moving obstacles now moving: rows (x, y, vx, vy, bounding radius)."""
+        """The moving obstacles now moving: rows (x, y, vx, vy, bounding radius), made
+        once per world step."""
+        return self._per_step("movers", self._moving_rows)
+
+    def _moving_rows(self) -> np.ndarray:
+        """`_movers`, made afresh."""
         states = self._obstacle_view()
         if not len(states):
             return np.empty((0, 5))

@@ -359,17 +359,15 @@ def _follow_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
             f"{result.follow_max_lag or 0.0:.2f} s)",
             end,
         )
-    if expect.max_heading_reversals_per_min is not None:
-        rate = result.heading_reversals_per_min
-        if rate is not None and rate > expect.max_heading_reversals_per_min:
-            failures.append(
-                Failure(
-                    "max_heading_reversals_per_min",
-                    f"{rate:.1f} heading reversals a minute while moving, "
-                    f"expected <= {expect.max_heading_reversals_per_min:g}",
-                    end,
-                )
-            )
+    rate = result.heading_reversals_per_min
+    if expect.max_heading_reversals_per_min is not None and rate is not None:
+        failures += _too_high(
+            "max_heading_reversals_per_min",
+            rate,
+            expect.max_heading_reversals_per_min,
+            f"{rate:.1f} heading reversals a minute while moving",
+            end,
+        )
     return failures
 
 
@@ -382,6 +380,17 @@ def _share_too_low(
         return []
     shown = "no follow phase (never reached)" if share is None else f"{share:.3f}"
     return [Failure(key, f"{what.format(shown)}, expected >= {bound:g}", end)]
+
+
+def _too_high(
+    key: str, value: float, bound: float, said: str, end: float, bound_text: str | None = None
+) -> list[Failure]:
+    """A failure of `key` when a measured `value` is above `bound`; `said` says the
+    value, `bound_text` the bound (default: `bound` as `:g`)."""
+    if value <= bound:
+        return []
+    shown = f"{bound:g}" if bound_text is None else bound_text
+    return [Failure(key, f"{said}, expected <= {shown}", end)]
 
 
 def _companion_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
@@ -397,28 +406,24 @@ def _companion_failures(result: EpisodeResult, expect: Expect) -> list[Failure]:
             "in the follow band for {} of the follow phase",
             end,
         )
-    if expect.max_blocking_share is not None:
-        blocking = result.blocking_share
-        if blocking is not None and blocking > expect.max_blocking_share:
-            failures.append(
-                Failure(
-                    "max_blocking_share",
-                    f"in the player's way for {blocking:.3f} of its walking time "
-                    f"({result.blocking_time or 0.0:.2f} s), "
-                    f"expected <= {expect.max_blocking_share:g}",
-                    end,
-                )
-            )
-    if expect.max_player_contacts is not None and (
-        result.player_contacts > expect.max_player_contacts
-    ):
-        failures.append(
-            Failure(
-                "max_player_contacts",
-                f"{result.player_contacts} contacts with the player's body, "
-                f"expected <= {expect.max_player_contacts}",
-                end,
-            )
+    blocking = result.blocking_share
+    if expect.max_blocking_share is not None and blocking is not None:
+        failures += _too_high(
+            "max_blocking_share",
+            blocking,
+            expect.max_blocking_share,
+            f"in the player's way for {blocking:.3f} of its walking time "
+            f"({result.blocking_time or 0.0:.2f} s)",
+            end,
+        )
+    if expect.max_player_contacts is not None:
+        failures += _too_high(
+            "max_player_contacts",
+            result.player_contacts,
+            expect.max_player_contacts,
+            f"{result.player_contacts} contacts with the player's body",
+            end,
+            str(expect.max_player_contacts),
         )
     return failures
 
