@@ -110,6 +110,8 @@ class FollowerMeasures:
     last: Vec | None = None
 
 
+VECTOR_FROM = 16  # squad size from which members are measured with arrays
+
 SAMPLE_CAPACITY = 65536  # decision times kept at most (0.5 MB of float64)
 
 
@@ -168,15 +170,51 @@ class Recorder:
         self.first_tunnel_time: float | None = None  # s
         self.max_follower_overlap = 0.0  # units, deepest overlap between squad mates
         self.decisions = DecisionSample()
-        self.followers = [FollowerMeasures() for _ in range(squad_size)]
         self.all_within = False  # as of the last `record`
+        # A big squad is measured with arrays, one operation for all members per step.
+        self._vector = squad_size >= VECTOR_FROM
+        self._measures = [FollowerMeasures() for _ in range(0 if self._vector else squad_size)]
+        self._path = np.zeros(squad_size)  # units walked, per member
+        self._last: np.ndarray | None = None  # (n, 2): where each member was last step
+        self._deepest = np.zeros(squad_size)  # units, per member
+        self._tunnels = np.zeros(squad_size, dtype=np.int64)  # steps, per member
+        self._reached_at = np.full(squad_size, math.nan)  # s, NaN until it reaches
+
+    @property
+    def followers(self) -> list[FollowerMeasures]:
+        """Each member's measurements so far (made from the arrays in a big squad)."""
+        if not self._vector:
+            return self._measures
+        last = self._last.tolist() if self._last is not None else None
+        return [
+            FollowerMeasures(
+                path_length=float(self._path[i]),
+                max_penetration=float(self._deepest[i]),
+                tunnel_steps=int(self._tunnels[i]),
+                reached_at=None if math.isnan(r) else float(r),
+                last=None if last is None else (last[i][0], last[i][1]),
+            )
+            for i, r in enumerate(self._reached_at.tolist())
+        ]
+
+    def moved(self, i: int, point: Vec) -> None:
+        """Member i was moved to `point` between steps (a teleport): its path goes on
+        from there, with nothing added for the jump."""
+        if self._vector:
+            if self._last is not None:
+                self._last[i] = point
+        else:
+            self._measures[i].last = point
 
     def record(self, world: World, commands: list[Vec]) -> None:
         """Take the measurements of the step `world` just made under `commands`."""
+        if self._vector:
+            self._record_arrays(world, commands)
+            return
         t = world.t
         positions = world.follower_positions()
         all_within = True
-        for i, (m, p) in enumerate(zip(self.followers, positions, strict=True)):
+        for i, (m, p) in enumerate(zip(self._measures, positions, strict=True)):
             if m.last is not None:
                 m.path_length += math.dist(m.last, p)
             m.last = p
@@ -187,6 +225,44 @@ class Recorder:
             if m.reached_at is None and within:
                 m.reached_at = t
         self.all_within = all_within  # every follower within reach of its target now
+        self._record_squad(world, t)
+        if self.record_trace:
+            row: list[float] = [t, *world.player_position]
+            for i, command in enumerate(commands):
+                position, velocity = world.follower_pose(i)
+                row += (*position, *velocity, float(command[0]), float(command[1]))
+                row.append(world.step_penetrations[i])
+            if self._doors:
+                row += [1.0 if shut else 0.0 for shut in world.doors_shut]
+            self.rows.append(tuple(row))
+
+    def _record_arrays(self, world: World, commands: Any) -> None:
+        """`record` for a big squad: the same measurements, each taken for every member
+        in one array operation (the path as the sum of np.hypot of the moves)."""
+        t = world.t
+        positions = world.positions_array()
+        if self._last is not None:
+            moves = positions - self._last
+            self._path += np.hypot(moves[:, 0], moves[:, 1])
+        self._last = positions.copy()
+        penetrations = np.array(world.step_penetrations, dtype=np.float64)
+        np.maximum(self._deepest, penetrations, out=self._deepest)
+        tunnelled = np.array(world.step_tunnelled_each, dtype=bool)
+        self._tunnels += tunnelled
+        within = world.within_reach_all()
+        self._reached_at[within & np.isnan(self._reached_at)] = t
+        self.all_within = bool(within.all())
+        self._record_squad(world, t)
+        if self.record_trace:
+            cmd = np.array(commands, dtype=np.float64).reshape(-1, 2)
+            table = np.column_stack([positions, world.velocities_array(), cmd, penetrations])
+            row: list[float] = [t, *world.player_position, *table.ravel().tolist()]
+            if self._doors:
+                row += [1.0 if shut else 0.0 for shut in world.doors_shut]
+            self.rows.append(tuple(row))
+
+    def _record_squad(self, world: World, t: float) -> None:
+        """The squad's deepest penetration, tunnelling and overlap of the step."""
         penetration = world.step_penetration
         if penetration > self.max_penetration:
             self.max_penetration = penetration
@@ -197,15 +273,6 @@ class Recorder:
             if self.first_tunnel_time is None:
                 self.first_tunnel_time = t
         self.max_follower_overlap = max(self.max_follower_overlap, world.step_follower_overlap)
-        if self.record_trace:
-            row: list[float] = [t, *world.player_position]
-            for i, command in enumerate(commands):
-                position, velocity = world.follower_pose(i)
-                row += (*position, *velocity, float(command[0]), float(command[1]))
-                row.append(world.step_penetrations[i])
-            if self._doors:
-                row += [1.0 if shut else 0.0 for shut in world.doors_shut]
-            self.rows.append(tuple(row))
 
     def decision_ms(self) -> tuple[float, float]:
         return self.decisions.median_p95_ms()

@@ -412,7 +412,7 @@ class Episode:
             if spot is None:
                 continue  # nowhere to put it: it walks
             world.teleport(i, spot)
-            self.recorder.followers[i].last = spot
+            self.recorder.moved(i, spot)
             self.teleports[i] += 1
             self._spot_cache = (-1, [])
 

@@ -4,8 +4,9 @@ how deep each step's contacts went.
 Collision handling uses pymunk 7's `Space.on_collision`: a begin handler counts each
 new contact, and a pre-solve handler, run on every substep a contact lasts, measures
 its depth (the deepest `contact_point_set` distance, docs/physics.md "Measured contact
-depth") per follower, with the name of what the deepest one was pressed into. Contacts
-between a squad's followers are measured apart, and the player's are only counted.
+depth") per follower, with the name of what the deepest one was pressed into. The player's
+contacts are only counted. Overlaps between a squad's followers are not measured here
+but from their positions after each substep, for the whole squad at once (stepping.py).
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ class ContactLog:
         "obstacle_contacts",
         "player_contacts",
         "shape_labels",
-        "step_follower_overlap",
         "step_penetration",
         "step_penetration_label",
         "step_penetrations",
@@ -46,13 +46,11 @@ class ContactLog:
         self.step_penetration = 0.0  # units, deepest overlap during the last step
         self.step_penetration_label = ""
         self.step_penetrations = [0.0] * self._squad  # per follower, walls and obstacles
-        self.step_follower_overlap = 0.0  # units, deepest follower-follower overlap
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
         self.player_contacts = 0  # contact begin events with the player's body
         space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
         space.on_collision(FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact)
-        space.on_collision(FOLLOWER, FOLLOWER, pre_solve=self._on_squad_contact)
         space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
 
     def start_step(self) -> None:
@@ -60,7 +58,6 @@ class ContactLog:
         self.step_penetration = 0.0
         self.step_penetration_label = ""
         self.step_penetrations = [0.0] * self._squad
-        self.step_follower_overlap = 0.0
 
     def _split(self, arbiter: pymunk.Arbiter) -> tuple[int, pymunk.Shape]:
         """The follower's index in a follower-vs-something contact, and the something."""
@@ -89,9 +86,3 @@ class ContactLog:
 
     def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         self.player_contacts += 1
-
-    def _on_squad_contact(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        points = arbiter.contact_point_set.points
-        if points:
-            depth = -min(p.distance for p in points)
-            self.step_follower_overlap = max(self.step_follower_overlap, depth)

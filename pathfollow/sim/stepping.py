@@ -7,54 +7,100 @@ scripted bodies that turn within the step are set from their scripts (scripted.p
 each follower gets the force `m (v_cmd - v) / h`, which brings its velocity to the
 command during pymunk's velocity integration, before the contact solver removes any
 component into a wall (docs/physics.md, "One step"), and the space steps by h. The
-contact handlers (contacts.py) measure depths inside `space.step`; after the last
-substep each follower's path of substep hops is checked for tunnelling
-(tunnelling.py).
+contact handlers (contacts.py) measure depths with walls and obstacles inside
+`space.step`; after the last substep each follower's path of substep hops is checked
+for tunnelling (tunnelling.py) and the squad's deepest overlap is measured from the
+substep positions (nav/neighbours.py).
 
-Body state is read and written through chipmunk.py (the same Chipmunk calls as
-pymunk's properties, without their Python overhead: docs/performance.md). The
-substep loop reads only locals, besides its one `_physics_step` call.
+Body state is read and written for the whole squad at once through `pymunk.batch`:
+one call reads every body's velocity (or position) into an array and one writes every
+force, whatever the squad's size (docs/performance.md, "Crowds"). The values are the
+ones pymunk's per-body properties give, bit for bit (tests/test_world.py). The set of
+bodies in the space is fixed when the world is built (doors add and remove shapes of
+the static body, never bodies), so the bodies' order in the batch is found once.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
+import numpy as np
 import pymunk
+import pymunk.batch as batch
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import substeps_for
-from pathfollow.sim.chipmunk import (
-    SpaceQueries,
-    body_handle,
-    get_position,
-    get_velocity,
-    set_force,
-    set_position,
-    set_velocity,
-)
+from pathfollow.nav.neighbours import deepest_overlap
+from pathfollow.sim.chipmunk import SpaceQueries, set_position, set_velocity
 from pathfollow.sim.contacts import ContactLog
 from pathfollow.sim.scripted import ScriptedMotion
-from pathfollow.sim.tunnelling import tunnelled
+from pathfollow.sim.tunnelling import TunnelScreen, tunnelled
+
+_POSITION = batch.BodyFields.POSITION
+_VELOCITY = batch.BodyFields.VELOCITY
+_FORCE = batch.BodyFields.FORCE
+
+
+class BodyTable:
+    """Every body of one space read or written in one call (`pymunk.batch`), with the
+    squad's rows picked out: `read(field)` gives the followers' (n, 2) values in squad
+    order, `write_forces(forces)` sets every follower's force (and the other bodies'
+    to zero, which kinematic and static bodies ignore)."""
+
+    __slots__ = ("_buffer", "_forces", "_rows", "_space", "_updates")
+
+    def __init__(self, space: pymunk.Space, followers: list[pymunk.Body]) -> None:
+        self._space = space
+        self._buffer = batch.Buffer()
+        batch.get_space_bodies(space, batch.BodyFields.BODY_ID, self._buffer)
+        ids = np.frombuffer(self._buffer.int_buf(), dtype=np.uintp).tolist()
+        row_of = {body_id: row for row, body_id in enumerate(ids)}
+        self._rows = np.array([row_of[body.id] for body in followers], dtype=np.int64)
+        self._forces = np.zeros((len(ids), 2))
+        self._updates = batch.Buffer()
+        self._updates.set_float_buf(self._forces.reshape(-1))
+
+    def read(self, field: Any) -> np.ndarray:
+        """The followers' (n, 2) positions or velocities now (a fresh array)."""
+        buffer = self._buffer
+        buffer.clear()
+        batch.get_space_bodies(self._space, field, buffer)
+        values = np.frombuffer(buffer.float_buf(), dtype=np.float64).reshape(-1, 2)
+        picked: np.ndarray = values[self._rows]
+        return picked
+
+    def write_forces(self, forces: np.ndarray) -> None:
+        """Set follower i's force to forces[i] (mass units/s^2)."""
+        self._forces[self._rows] = forces
+        batch.set_space_bodies(self._space, _FORCE, self._updates)
 
 
 class Stepper:
     """Advances one world's space by whole steps of `scenario.dt`, and keeps what each
-    step leaves: the step count, the followers' poses and the tunnelling flags."""
+    step leaves: the step count, the followers' poses (as arrays, `positions` and
+    `velocities`, and as a list of tuples, `poses`), the tunnelling flags and the
+    squad's deepest overlap."""
 
     __slots__ = (
         "_contacts",
         "_gains",
-        "_handles",
         "_motion",
+        "_poses",
         "_queries",
+        "_radii",
+        "_screen",
         "_space",
+        "_table",
         "dt",
         "h",
-        "poses",
+        "positions",
+        "step_follower_overlap",
         "step_tunnelled",
         "step_tunnelled_each",
         "steps",
         "substeps",
+        "velocities",
     )
 
     def __init__(
@@ -74,20 +120,49 @@ class Stepper:
         self.substeps = substeps_for(scenario)
         self.h = scenario.dt / self.substeps  # s per substep
         self.steps = 0
-        self._handles = [body_handle(body) for body in followers]
+        self._table = BodyTable(space, followers)
         inv_h = 1.0 / self.h  # 1/s
-        self._gains = [body.mass * inv_h for body in followers]
+        # mass / h per follower, 1/s: the force per unit velocity error
+        self._gains = np.array([[body.mass * inv_h] for body in followers], dtype=np.float64)
+        self._radii = np.array([f.radius for f in scenario.followers], dtype=np.float64)
+        self._screen = TunnelScreen.for_squad(scenario)
         # Each follower's position (units) and velocity (units/s) at the last step's end.
-        self.poses: list[tuple[Vec, Vec]] = [(f.position, (0.0, 0.0)) for f in scenario.followers]
+        self.positions = np.array([f.position for f in scenario.followers], dtype=np.float64)
+        self.velocities = np.zeros_like(self.positions)
+        self.positions = self.positions.reshape(-1, 2)
+        self.velocities = self.velocities.reshape(-1, 2)
+        self._poses: list[tuple[Vec, Vec]] | None = None
         self.step_tunnelled = False
         self.step_tunnelled_each = [False] * len(followers)
+        self.step_follower_overlap = 0.0  # units, deepest squad overlap in the last step
 
-    def step(self, velocities: list[tuple[float, float]]) -> None:
-        """Advance by one dt with follower i commanded to velocities[i] (units/s,
-        finite and within its max_speed: `World.step_squad` checks them)."""
-        handles = self._handles
+    @property
+    def poses(self) -> list[tuple[Vec, Vec]]:
+        """Each follower's (position, velocity) at the last step's end, as tuples (made
+        from the arrays once per step, on the first ask)."""
+        poses = self._poses
+        if poses is None:
+            ps = [(x, y) for x, y in self.positions.tolist()]
+            vs = [(x, y) for x, y in self.velocities.tolist()]
+            poses = self._poses = list(zip(ps, vs, strict=True))
+        return poses
+
+    @poses.setter
+    def poses(self, poses: list[tuple[Vec, Vec]]) -> None:
+        self.positions = np.array([p for p, _ in poses], dtype=np.float64).reshape(-1, 2)
+        self.velocities = np.array([v for _, v in poses], dtype=np.float64).reshape(-1, 2)
+        self._poses = None
+
+    def place(self, i: int, point: Vec) -> None:
+        """Follower i's pose is now `point` (units), at rest (a teleport's)."""
+        self.positions[i] = point
+        self.velocities[i] = (0.0, 0.0)
+        self._poses = None
+
+    def step(self, velocities: np.ndarray) -> None:
+        """Advance by one dt with follower i commanded to velocities[i] (units/s, an
+        (n, 2) array, finite and within its max_speed: `World.step_squad` checks them)."""
         self._contacts.start_step()
-        self.step_tunnelled = False
         dt = self.dt
         t0 = self.steps * dt
         t1 = (self.steps + 1) * dt
@@ -95,15 +170,15 @@ class Stepper:
         motion = self._motion
         kinematic_v = motion.kinematic_velocity
         turning, samples, player_next = motion.begin_step(t1)
+        table = self._table
+        commands = velocities
+        gains = self._gains
         # Every follower's position after each substep: tunnelling is judged on these
         # short hops, not on the step's chord (which cuts corners a fast follower slid
         # round within the step).
-        hops: list[list[tuple[float, float]]] = []
-        for handle in handles:
-            p = get_position(handle)
-            hops.append([(p.x, p.y)])
-        gains = self._gains  # mass / h per follower, 1/s: force per unit velocity error
-        driven = list(zip(handles, velocities, gains, hops, strict=True))
+        hops = np.empty((self.substeps + 1, len(commands), 2))
+        hops[0] = self.positions
+        overlap = 0.0
         for k in range(self.substeps):
             for script, ob_handle, slot in turning:
                 ts = t0 + k * h
@@ -118,24 +193,33 @@ class Stepper:
             # solver then removes any component into a wall. Setting body.velocity
             # directly would be applied before collision detection and push the body
             # into walls every substep.
-            for handle, (vx, vy), gain, _ in driven:
-                v = get_velocity(handle)
-                set_force(handle, ((vx - v.x) * gain, (vy - v.y) * gain))
+            table.write_forces((commands - table.read(_VELOCITY)) * gains)
             self._physics_step(h)
-            for handle, _, _, trail in driven:
-                p = get_position(handle)
-                trail.append((p.x, p.y))
-        poses = []
-        tunnelled_each = self.step_tunnelled_each
-        queries = self._queries
-        for i, (handle, trail) in enumerate(zip(handles, hops, strict=True)):
-            v = get_velocity(handle)
-            poses.append((trail[-1], (v.x, v.y)))
-            tunnelled_each[i] = tunnelled(queries, trail)
-        self.poses = poses
-        self.step_tunnelled = any(tunnelled_each)
+            hops[k + 1] = table.read(_POSITION)
+            overlap = max(overlap, deepest_overlap(hops[k + 1], self._radii))
+        self.positions = hops[-1].copy()
+        self.velocities = table.read(_VELOCITY)
+        self._poses = None
+        self.step_follower_overlap = overlap
+        self._judge_tunnelling(hops)
         self.steps += 1
         motion.end_step(samples, player_next)
+
+    def _judge_tunnelling(self, hops: np.ndarray) -> None:
+        """Each follower's tunnelling flag for the step whose substep positions are
+        `hops` (substeps + 1, n, 2): the exact test (tunnelling.py) for every follower
+        the screen cannot clear."""
+        each = self.step_tunnelled_each
+        suspects = range(len(each)) if self._screen is None else None
+        if suspects is None:
+            assert self._screen is not None
+            for i in range(len(each)):
+                each[i] = False
+            suspects = self._screen.suspects(hops, self._motion.obstacle_samples).tolist()
+        queries = self._queries
+        for i in suspects:
+            each[i] = tunnelled(queries, [(x, y) for x, y in hops[:, i].tolist()])
+        self.step_tunnelled = any(each)
 
     def bare_substep(self) -> None:
         """One substep of the physics alone: no commands, no scripts, no bookkeeping

@@ -102,6 +102,10 @@ class World:
         self.dt = scenario.dt
         # units: within this of its target a follower has reached it (`within_reach`)
         self._arrival = [f.arrival_distance(scenario.mode) for f in scenario.followers]
+        self._arrival_array = np.array(self._arrival, dtype=np.float64)
+        self._offsets = np.array(
+            [f.offset or (0.0, 0.0) for f in scenario.followers], dtype=np.float64
+        ).reshape(-1, 2)
         bodies = build(scenario)
         self.space = bodies.space
         self.shape_labels = bodies.shape_labels
@@ -114,6 +118,7 @@ class World:
         self.player_script = bodies.player_script
         self.player_body = bodies.player_body
         self.max_speeds = [f.top_speed for f in scenario.followers]
+        self._limits = np.array(self.max_speeds, dtype=np.float64)  # units/s
         # The doors' shapes, in the space while shut (doors.py), after every other body.
         self._doors = DoorShapes(self.space, scenario, self.shape_labels, self.clearance_sets)
         filters = QueryFilters(scenario, self.clearance_sets)
@@ -176,8 +181,31 @@ class World:
         n = len(self.max_speeds)
         if len(commands) != n:
             raise CommandError(f"expected {n} commands, got {len(commands)}")
-        velocities = [self.checked_command(i, c) for i, c in enumerate(commands)]
-        self._stepper.step(velocities)
+        self._stepper.step(self.checked_commands(commands))
+
+    def checked_commands(self, commands: Any) -> np.ndarray:
+        """Every follower's command as an (n, 2) float array, each clipped to its
+        follower's max_speed as `checked_command` clips it (the same arithmetic, done
+        for the whole squad at once); CommandError names the first bad one."""
+        try:
+            array = np.array(commands, dtype=np.float64)
+        except (TypeError, ValueError):
+            array = None
+        if array is None or array.shape != (len(self.max_speeds), 2):
+            return np.array(
+                [self.checked_command(i, c) for i, c in enumerate(commands)], dtype=np.float64
+            ).reshape(-1, 2)
+        bad = ~np.isfinite(array).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            self.checked_command(i, commands[i])  # raises, with the command in its words
+        # numpy picks out the commands that may be too fast; each of those is clipped
+        # by `checked_command` itself (math.hypot's speed, not np.hypot's, which may
+        # differ in the last bit).
+        speed = np.hypot(array[:, 0], array[:, 1])
+        for i in np.flatnonzero(speed > self._limits * (1.0 - 1e-9)).tolist():
+            array[i] = self.checked_command(i, commands[i])
+        return array
 
     def checked_command(self, i: int, command: Any) -> tuple[float, float]:
         """Follower i's command as two finite floats clipped to its max_speed (units/s);
@@ -191,7 +219,7 @@ class World:
         body.position = point
         body.velocity = (0.0, 0.0)
         self.space.reindex_shapes_for_body(body)
-        self._stepper.poses[i] = ((float(point[0]), float(point[1])), (0.0, 0.0))
+        self._stepper.place(i, (float(point[0]), float(point[1])))
 
     def drive_player(self, velocity: Vec | None) -> None:
         """Drive the player by hand (units/s, capped at its speed) from the next step on,
@@ -266,7 +294,7 @@ class World:
     @property
     def step_follower_overlap(self) -> float:
         """Units: the deepest overlap between squad mates during the last step."""
-        return self._contacts.step_follower_overlap
+        return self._stepper.step_follower_overlap
 
     @property
     def obstacle_contacts(self) -> int:
@@ -290,6 +318,27 @@ class World:
         order (cached: pymunk reads cost)."""
         return [pose[0] for pose in self._stepper.poses]
 
+    def positions_array(self) -> np.ndarray:
+        """Every follower's position (units) at the end of the last step, (n, 2) in squad
+        order (the stepper's own array: read it, do not change it)."""
+        return self._stepper.positions
+
+    def velocities_array(self) -> np.ndarray:
+        """Every follower's velocity (units/s) at the end of the last step, (n, 2)."""
+        return self._stepper.velocities
+
+    def targets_array(self) -> np.ndarray:
+        """Every follower's target now (`target_of`), (n, 2) units."""
+        px, py, _, _, _ = self._motion.player_sample
+        targets: np.ndarray = self._offsets + np.array([px, py])
+        return targets
+
+    def within_reach_all(self) -> np.ndarray:
+        """`within_reach` for every follower at once, (n,) bool (np.hypot's distance)."""
+        gap = self.positions_array() - self.targets_array()
+        within: np.ndarray = np.hypot(gap[:, 0], gap[:, 1]) <= self._arrival_array
+        return within
+
     def target_of(self, i: int) -> Vec:
         """Follower i's target: the player, or its formation slot beside the player."""
         px, py, _, _, _ = self._motion.player_sample
@@ -300,6 +349,7 @@ class World:
         """Follower i arrives within `distance` (units) of its target from now on, where
         that is farther than its own arrival distance (a formation's deeper slots)."""
         self._arrival[i] = max(self._arrival[i], distance)
+        self._arrival_array[i] = self._arrival[i]
 
     def within_reach(self, i: int) -> bool:
         """Follower i is within its arrival distance of its target (player or slot):
