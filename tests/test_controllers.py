@@ -191,5 +191,6 @@ def test_the_registry_is_the_table_of_controllers(monkeypatch: pytest.MonkeyPatc
 
 
 def test_registry_rejects_unknown_names() -> None:
-    with pytest.raises(InputError, match=r"valid: astar, (astar-orca, )?direct, dpc, pf, pf-paper"):
+    valid = r"valid: astar, (astar-orca, )?direct, dpc, flowfield, pf, pf-paper"
+    with pytest.raises(InputError, match=valid):
         make_controller("nope")

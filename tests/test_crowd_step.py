@@ -137,3 +137,16 @@ def test_a_big_squad_is_measured_as_member_by_member(monkeypatch: Any) -> None:
         assert a["max_penetration"] == b["max_penetration"] and a["tunnelled"] == b["tunnelled"]
         assert math.isclose(a["path_length"], b["path_length"], rel_tol=1e-12)
     assert vector.reached == scalar.reached and vector.max_penetration == scalar.max_penetration
+
+
+def test_the_sight_screen_and_its_margins_agree_with_the_physics_query() -> None:
+    """Every follower's line of sight to the player as the world screens it, step after
+    step of a crowd that walks past walls and a door, is the physics query's."""
+    scenario = parse_scenario(CROWD, "pressed.toml")
+    world = World(scenario)
+    player = world.player_position
+    for step in range(200):
+        world.step_squad([(4.0, 1.5 if step % 40 < 20 else -1.5)] * len(scenario.followers))
+        seen = world.sight_of_player()
+        exact = [world.line_of_sight(p, player, 0.0, False) for p in world.follower_positions()]
+        assert seen.tolist() == exact

@@ -47,7 +47,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from pathfollow.base.geometry import Vec
+from pathfollow.episode.metrics import VECTOR_FROM
 from pathfollow.model.types import FOLLOW_RANGE_SLACK
 from pathfollow.sim.world import World
 
@@ -136,8 +139,144 @@ class _Member:
     blocking_steps: int = 0  # steps in the walking player's way
 
 
+class _Phases:
+    """`_Phase` for every member of a big squad at once: one array per running sum."""
+
+    def __init__(self, n: int) -> None:
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.in_range = np.zeros(n, dtype=np.int64)
+        self.distance_sum = np.zeros(n)
+        self.lag_start = np.full(n, math.nan)  # s, NaN: in range
+        self.max_lag = np.zeros(n)
+        self.reversals = np.zeros(n, dtype=np.int64)
+        self.sharp = np.zeros(n, dtype=np.int64)
+        self.rest_speed_sum = np.zeros(n)
+        self.rest_steps = np.zeros(n, dtype=np.int64)
+        self.sight = np.zeros(n, dtype=np.int64)
+        self.in_band = np.zeros(n, dtype=np.int64)
+
+    def add(self, who: np.ndarray, t: float, step: dict[str, np.ndarray]) -> None:
+        """`_Phase.add` for the members `who` (bool mask) at time t: `step` holds every
+        member's d, in_range, turn (NaN: none), rest (NaN: none), sight, in_band."""
+        self.steps += who
+        self.sight += who & step["sight"]
+        self.in_band += who & step["in_band"]
+        self.distance_sum[who] += step["d"][who]
+        back = who & step["in_range"]
+        self.in_range += back
+        ended = back & ~np.isnan(self.lag_start)
+        self.max_lag[ended] = np.maximum(self.max_lag[ended], t - self.lag_start[ended])
+        self.lag_start[back] = math.nan
+        self.lag_start[who & ~step["in_range"] & np.isnan(self.lag_start)] = t
+        turning = who & ~np.isnan(step["turn"])
+        with np.errstate(invalid="ignore"):
+            self.reversals += turning & (step["turn"] < REVERSAL_COS)
+            self.sharp += turning & (step["turn"] < SHARP_COS)
+        resting = who & ~np.isnan(step["rest"])
+        self.rest_speed_sum[resting] += step["rest"][resting]
+        self.rest_steps += resting
+
+    def phase(self, i: int) -> _Phase:
+        """Member i's sums as a `_Phase`."""
+        lag_start = float(self.lag_start[i])
+        return _Phase(
+            steps=int(self.steps[i]),
+            in_range=int(self.in_range[i]),
+            distance_sum=float(self.distance_sum[i]),
+            lag_start=None if math.isnan(lag_start) else lag_start,
+            max_lag=float(self.max_lag[i]),
+            reversals=int(self.reversals[i]),
+            sharp=int(self.sharp[i]),
+            rest_speed_sum=float(self.rest_speed_sum[i]),
+            rest_steps=int(self.rest_steps[i]),
+            sight=int(self.sight[i]),
+            in_band=int(self.in_band[i]),
+        )
+
+
+class _SquadArrays:
+    """The per-member bookkeeping of `FollowWatch` for a big squad, in arrays: each
+    step one array operation per measure for all members (the distances np.hypot's)."""
+
+    def __init__(self, world: World, bands: Sequence[tuple[float, float]]) -> None:
+        followers = world.scenario.followers
+        n = len(followers)
+        self.radius = np.array([f.radius for f in followers])
+        self.near = np.array([b[0] for b in bands])
+        self.far = np.array([b[1] for b in bands])
+        self.min_gap = np.full(n, math.inf)
+        self.blocking_steps = np.zeros(n, dtype=np.int64)
+        self.started = np.full(n, math.nan)  # s, NaN: not yet arrived
+        self.last_velocity = np.zeros((n, 2))
+        self.has_last = np.zeros(n, dtype=bool)
+        self.follow = _Phases(n)
+        self.whole = _Phases(n)
+
+    def record(self, world: World, ctx: dict[str, Any]) -> None:
+        """One step's measures of every member (`FollowWatch.record`'s loop)."""
+        player = np.array(world.player_position)
+        positions, velocities = world.positions_array(), world.velocities_array()
+        rel = positions - player
+        gap = np.hypot(rel[:, 0], rel[:, 1]) - self.radius - ctx["body"]
+        np.minimum(self.min_gap, gap, out=self.min_gap)
+        if ctx["walking"]:
+            hx, hy = ctx["heading"]
+            ahead = rel[:, 0] * hx + rel[:, 1] * hy
+            across = np.abs(rel[:, 0] * hy - rel[:, 1] * hx)
+            self.blocking_steps += (
+                (ahead > 0.0)
+                & (ahead <= BLOCK_AHEAD)
+                & (across < self.radius + ctx["body"] + BLOCK_SLACK)
+            )
+        if not ctx["following"]:
+            return
+        t = ctx["t"]
+        to_target = positions - world.targets_array()
+        d = np.hypot(to_target[:, 0], to_target[:, 1])
+        self.started[np.isnan(self.started) & world.within_reach_all()] = t
+        speed = np.hypot(velocities[:, 0], velocities[:, 1])
+        last = self.last_velocity
+        last_speed = np.hypot(last[:, 0], last[:, 1])
+        judged = self.has_last & (speed > MOVING_SPEED) & (last_speed > MOVING_SPEED)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cosine = (last[:, 0] * velocities[:, 0] + last[:, 1] * velocities[:, 1]) / (
+                last_speed * speed
+            )
+        step = {
+            "d": d,
+            "in_range": d <= self.far,
+            "in_band": (self.near <= d) & (d <= self.far),
+            "turn": np.where(judged, cosine, math.nan),
+            "rest": speed if ctx["resting"] else np.full(len(d), math.nan),
+            "sight": world.sight_of_player(),
+        }
+        self.whole.add(np.ones(len(d), dtype=bool), t, step)
+        self.follow.add(~np.isnan(self.started), t, step)
+        self.last_velocity = velocities.copy()
+        self.has_last[:] = True
+
+    def members(self) -> list[_Member]:
+        """Each member's bookkeeping as a `_Member`."""
+        out = []
+        for i in range(len(self.radius)):
+            started = float(self.started[i])
+            vx, vy = self.last_velocity[i].tolist()
+            out.append(
+                _Member(
+                    started=None if math.isnan(started) else started,
+                    follow=self.follow.phase(i),
+                    whole=self.whole.phase(i),
+                    min_gap=float(self.min_gap[i]),
+                    last_velocity=(vx, vy) if self.has_last[i] else None,
+                    blocking_steps=int(self.blocking_steps[i]),
+                )
+            )
+        return out
+
+
 class FollowWatch:
-    """Per-step bookkeeping of the follow metrics of one episode (see the module doc)."""
+    """Per-step bookkeeping of the follow metrics of one episode (see the module doc);
+    a squad of VECTOR_FROM or more is kept in arrays (`_SquadArrays`)."""
 
     def __init__(
         self, world: World, bands: Sequence[tuple[float, float] | None] | None = None
@@ -157,6 +296,8 @@ class FollowWatch:
             band if band is not None else (0.0, f.range_distance) if f.offset else f.band(body)
             for f, band in zip(world.scenario.followers, given, strict=True)
         ]
+        big = len(self.bands) >= VECTOR_FROM
+        self._arrays = _SquadArrays(world, self.bands) if big else None
         self.record(world, first=True)
 
     def record(self, world: World, first: bool = False) -> None:
@@ -179,6 +320,12 @@ class FollowWatch:
         walking = not first and speed > MOVING_SPEED
         bands = self.bands
         self.walking_steps += walking
+        if self._arrays is not None:
+            heading = (pv[0] / speed, pv[1] / speed) if walking else (0.0, 0.0)
+            context = {"t": t, "body": body, "walking": walking, "heading": heading,
+                       "following": following, "resting": resting}  # fmt: skip
+            self._arrays.record(world, context)
+            return
         for i, (m, f) in enumerate(zip(self.members, self.scenario.followers, strict=True)):
             position, velocity = world.follower_pose(i)
             m.min_gap = min(m.min_gap, math.dist(position, player) - f.radius - body)
@@ -210,7 +357,8 @@ class FollowWatch:
         t_end = world.t
         each = []
         following = self.scenario.mode == "follow"
-        for m, path in zip(self.members, path_lengths, strict=True):
+        members = self._arrays.members() if self._arrays is not None else self.members
+        for m, path in zip(members, path_lengths, strict=True):
             if following:
                 phase = m.follow if m.started is not None else m.whole
                 figures = phase.figures(t_end, world.dt)

@@ -39,6 +39,7 @@ from pathfollow.agents.companion import (
     Slot,
 )
 from pathfollow.agents.controllers import Controller, make_controller
+from pathfollow.agents.crowd import BATCHED, CrowdBrain, CrowdView, crowd_members
 from pathfollow.agents.flock import Flock, obstacle_rows
 from pathfollow.agents.formation import Formation
 from pathfollow.agents.observation import NO_POINTS, Observation
@@ -86,10 +87,11 @@ def episode_generators(seed: int, followers: int) -> list[np.random.Generator]:
     return children
 
 
-def _controllers_for(
+def _choices_for(
     scenario: Scenario, controller: ControllerChoice | Sequence[ControllerChoice]
-) -> list[Controller]:
-    """One controller per follower from the caller's choice (see `Episode.start`)."""
+) -> list[Controller | str]:
+    """Each follower's controller from the caller's choice (see `Episode.start`): an
+    instance, or the name of one to make."""
     squad = scenario.followers
     choices: list[ControllerChoice]
     if isinstance(controller, str | None) or not isinstance(controller, Sequence):
@@ -101,10 +103,50 @@ def _controllers_for(
         if len(choices) != len(squad):
             raise ValueError(f"{len(choices)} controllers given for {len(squad)} followers")
     own = controller_names_for(scenario)
-    return [
-        make_controller(c or name) if isinstance(c, str | None) else c
-        for c, name in zip(choices, own, strict=True)
-    ]
+    return [c or name for c, name in zip(choices, own, strict=True)]
+
+
+def _crowd_brains(scenario: Scenario, choices: Sequence[Controller | str]) -> list[CrowdBrain]:
+    """The batched brains of the crowds (agents/crowd.py): for each `[[crowds]]` table,
+    one per batched controller name among its members, over the members that are
+    neither companions in follow mode nor on a formation slot."""
+    brains = []
+    for members in crowd_members(scenario):
+        by_name: dict[str, list[int]] = {}
+        for i in members.tolist():
+            name, f = choices[i], scenario.followers[i]
+            companion = scenario.mode == "follow" and f.companion
+            if isinstance(name, str) and name in BATCHED and not companion and f.offset is None:
+                by_name.setdefault(name, []).append(i)
+        for name, picked in by_name.items():
+            brains.append(CrowdBrain(name, scenario, np.array(picked, dtype=np.int64)))
+    return brains
+
+
+class CrowdMember:
+    """A crowd member's entry among the episode's controllers: its crowd's brain
+    decides for it, with every other member, in one batched call a step; `act` gives
+    the command that decision made for it."""
+
+    def __init__(self, brain: CrowdBrain, slot: int) -> None:
+        self.name = brain.name
+        self.brain = brain
+        self.slot = slot  # its row in the brain's arrays
+
+    def reset(self, scenario: Scenario, follower: int, rng: np.random.Generator) -> None:
+        """Nothing of its own: the brain holds the crowd's state."""
+
+    def act(self, obs: Observation) -> Vec:
+        """The command the brain's last decision gave this member (units/s)."""
+        vx, vy = self.brain.last[self.slot].tolist()
+        return (vx, vy)
+
+    def debug(self) -> dict[str, Vec | None]:
+        """No drawing hints."""
+        return {}
+
+    def level_changed(self, change: object) -> None:
+        """Nothing: the brain is told (`Episode.change_level`)."""
 
 
 FORMATION_GAP = 0.5  # units between neighbours' discs in a formation (squad spacing's)
@@ -160,6 +202,7 @@ class Episode:
         trail_every: int | None = None,
         trail_limit: int | None = None,
         time_limit: bool = True,
+        brains: Sequence[CrowdBrain] = (),
     ) -> None:
         if latency not in LATENCY_MODES:
             raise ValueError(f"latency must be one of {', '.join(LATENCY_MODES)}, got {latency!r}")
@@ -167,6 +210,11 @@ class Episode:
         self.world = world
         self.flock = flock
         self.controllers = controllers  # one per follower, in squad order
+        # The crowds' batched brains, and which followers they decide for.
+        self.brains = list(brains)
+        self._batched = np.zeros(len(controllers), dtype=bool)
+        for brain in self.brains:
+            self._batched[brain.members] = True
         self.seed = seed
         self.redraws = redraws  # illegal [vary] draws thrown away before this world
         self.obstacle_rows = obstacle_rows(scenario, world.obstacle_positions())
@@ -264,7 +312,12 @@ class Episode:
         drawn = draw(scenario, seed)  # the world of this seed, when the file has [vary]
         scenario = drawn.scenario
         flock_rng, *controller_rngs = episode_generators(seed, len(scenario.followers))
-        controllers = _controllers_for(scenario, controller)
+        choices = _choices_for(scenario, controller)
+        brains = _crowd_brains(scenario, choices)
+        for brain in brains:
+            for slot, i in enumerate(brain.members.tolist()):
+                choices[i] = CrowdMember(brain, slot)
+        controllers = [make_controller(c) if isinstance(c, str) else c for c in choices]
         world = World(scenario) if world is None else world
         flock = Flock(scenario, flock_rng)
         for i, (ctrl, child) in enumerate(zip(controllers, controller_rngs, strict=True)):
@@ -282,6 +335,7 @@ class Episode:
             trail_every=trail_every,
             trail_limit=trail_limit,
             time_limit=time_limit,
+            brains=brains,
         )
         episode._wall_start = wall_start
         return episode
@@ -481,7 +535,8 @@ class Episode:
         decision's wall time goes to the episode's decision-time sample."""
         clock = time.perf_counter
         decisions = self.recorder.decisions
-        decided = []
+        crowd = self._crowd_commands(fixed)
+        decided: list[Vec] = []
         # The companions' choice of spots (made once for the squad) is part of deciding:
         # its time is shared out among the companions' decisions.
         choosing = 0.0  # s per companion
@@ -490,9 +545,13 @@ class Episode:
             t0 = clock()
             self._spots()
             choosing = (clock() - t0) / companions
+        batched = self._batched
         for i, ctrl in enumerate(self.controllers):
             if fixed is not None and i in fixed:  # commanded from outside (a policy)
                 decided.append(fixed[i])
+                continue
+            if batched[i]:  # its crowd's brain has decided
+                decided.append(crowd[i])
                 continue
             obs = self.observe(i)
             t0 = clock()
@@ -503,7 +562,7 @@ class Episode:
                 self._owed += spent
         if len(decided) == 1:
             return decided
-        spaced = keep_apart(decided, self.world)
+        spaced = keep_apart(decided, self.world, batched if self.brains else None)
         if companions:  # a mate's push never carries a companion into the player's space
             player = self.world.player_position
             for i, companion in enumerate(self.companions):
@@ -511,6 +570,43 @@ class Episode:
                     here = self.world.follower_pose(i)[0]
                     spaced[i] = keep_out(spaced[i], here, player, companion.band.near)
         return spaced
+
+    def _crowd_commands(self, fixed: dict[int, Vec] | None) -> list[Vec]:
+        """Each batched crowd member's command this step, by follower index (the other
+        entries are zero): one call of its crowd's brain over the arrays the members
+        observe (`CrowdView`). Each brain's wall time goes to the decision-time sample
+        once, as the time per member it decided for."""
+        out: list[Vec] = []
+        if not self.brains:
+            return out
+        world = self.world
+        commands = np.zeros((len(self.controllers), 2))
+        positions, velocities = world.positions_array(), world.velocities_array()
+        boids = self.flock.positions()
+        obstacles = self._obstacle_view()
+        clock = time.perf_counter
+        for brain in self.brains:
+            t0 = clock()
+            members = brain.members
+            view = CrowdView(
+                t=world.t,
+                dt=world.dt,
+                positions=positions[members],
+                velocities=velocities[members],
+                target=np.array(world.player_position),
+                target_velocity=np.array(world.player_velocity),
+                boids=boids,
+                obstacles=obstacles,
+            )
+            brain.last = brain.decide(view)
+            commands[members] = brain.last
+            spent = clock() - t0
+            self.recorder.decisions.append(spent / len(members))
+            if self._charged:
+                self._owed += spent
+        if fixed:
+            commands[list(fixed)] = [fixed[i] for i in fixed]
+        return [(x, y) for x, y in commands.tolist()]
 
     def step(
         self, fixed: dict[int, Vec] | None = None, commands: list[Vec] | None = None
@@ -565,6 +661,8 @@ class Episode:
         self.level = level
         self.level_changes += 1
         self.flock.level_changed(change)
+        for brain in self.brains:
+            brain.level_changed(change)
         changed = dataclasses.replace(self.scenario, walls=level.walls, doors=())
         for i, ctrl in enumerate(self.controllers):
             hook = getattr(ctrl, "level_changed", None)

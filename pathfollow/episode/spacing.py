@@ -15,21 +15,30 @@ from typing import Any
 import numpy as np
 
 from pathfollow.base.geometry import Vec
+from pathfollow.nav.neighbours import NO_NEIGHBOUR, nearest_neighbours
 from pathfollow.sim.world import World
 
 SPACING = 0.5  # units of gap squad mates keep by steering (beyond touching)
 NEAR_PAIRS_FROM = 9  # squad size from which pairs are screened with numpy
+GRID_PAIRS_FROM = 64  # squad size from which they are screened through a spatial grid
+PAIR_BUDGET = 32  # neighbours the grid lists per follower (a fuller list: numpy screens)
 
 
-def keep_apart(commands: list[Vec], world: World) -> list[Vec]:
+def keep_apart(commands: list[Vec], world: World, batched: np.ndarray | None = None) -> list[Vec]:
     """The squad's commands with the separation pushes added (module docstring).
 
-    Pairs are taken i by i, j < i; in a big squad numpy first picks out the pairs
-    near enough to matter (the others add nothing), so the Python loop is over those."""
+    Pairs are taken i by i, j < i; in a big squad a screen first picks out the pairs
+    near enough to matter (the others add nothing), so the Python loop is over those.
+    A pair with a member of a batched crowd (`batched[i]` True) is left out: the
+    crowd's own steering keeps its members apart (agents/crowd.py)."""
+    if batched is not None and batched.all():
+        return list(commands)
     out = [list(c) for c in commands]
     positions = world.follower_positions()
     squad = world.scenario.followers
     for i, j in _near_pairs(positions, squad):
+        if batched is not None and (batched[i] or batched[j]):
+            continue
         (xi, yi), (xj, yj) = positions[i], positions[j]
         d = math.hypot(xi - xj, yi - yj)
         touch = squad[i].radius + squad[j].radius
@@ -57,6 +66,13 @@ def _near_pairs(positions: list[Vec], squad: Sequence[Any]) -> list[tuple[int, i
         return [(i, j) for i in range(n) for j in range(i)]
     p = np.array(positions)
     radii = np.array([f.radius for f in squad])
+    if n >= GRID_PAIRS_FROM:
+        reach = 2.0 * float(radii.max()) + SPACING + 1e-6  # units
+        ids, _ = nearest_neighbours(p, reach, PAIR_BUDGET)
+        if (ids[:, -1] == NO_NEIGHBOUR).all():  # no list was full: these are all the pairs
+            i, slot = np.nonzero((ids != NO_NEIGHBOUR) & (ids < np.arange(n)[:, None]))
+            pairs = sorted(zip(i.tolist(), ids[i, slot].tolist(), strict=True))
+            return [(a, b) for a, b in pairs]
     d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
     reach = radii[:, None] + radii[None, :] + SPACING + 1e-6  # units
     near = np.tril(d < reach, k=-1)

@@ -41,6 +41,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
     "astar-orca": ControllerEntry("orca", "OrcaController", extra="orca", needs="pyrvo"),
     "direct": ControllerEntry("direct", "DirectController"),
     "dpc": ControllerEntry("dpc", "DpcController"),
+    "flowfield": ControllerEntry("flowfield", "FlowFieldController"),
     "pf": ControllerEntry("potential", "PotentialFieldController"),
     "pf-paper": ControllerEntry("potential", "PotentialFieldController", preset="PAPER"),
 }

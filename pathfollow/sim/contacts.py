@@ -4,7 +4,9 @@ how deep each step's contacts went.
 Collision handling uses pymunk 7's `Space.on_collision`: a begin handler counts each
 new contact, and a pre-solve handler, run on every substep a contact lasts, measures
 its depth (the deepest `contact_point_set` distance, docs/physics.md "Measured contact
-depth") per follower, with the name of what the deepest one was pressed into. The player's
+depth") per follower, with the name of what the deepest one was pressed into. In a big
+squad the stepper measures the depths instead, from each substep's positions
+(`deepen`: the centre's distance to the nearest solid less its radius, the same depth). The player's
 contacts are only counted. Overlaps between a squad's followers are not measured here
 but from their positions after each substep, for the whole squad at once (stepping.py).
 """
@@ -39,6 +41,7 @@ class ContactLog:
         space: pymunk.Space,
         follower_index: dict[pymunk.Shape, int],
         shape_labels: dict[pymunk.Shape, str],
+        depths: bool = True,
     ) -> None:
         self.follower_index = follower_index
         self._squad = len(follower_index)  # followers
@@ -49,8 +52,12 @@ class ContactLog:
         self.obstacle_contacts = 0  # contact begin events with moving obstacles
         self.wall_contacts = 0  # contact begin events with walls and the boundary
         self.player_contacts = 0  # contact begin events with the player's body
-        space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=self._on_contact)
-        space.on_collision(FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=self._on_contact)
+        # A big squad's depths are measured by the stepper from positions (`depths`
+        # False): a Python call for every contact of every substep is what a crowd
+        # pressed into a wall cannot afford.
+        depth = self._on_contact if depths else None
+        space.on_collision(FOLLOWER, WALL, begin=self._on_begin, pre_solve=depth)
+        space.on_collision(FOLLOWER, OBSTACLE, begin=self._on_begin, pre_solve=depth)
         space.on_collision(FOLLOWER, PLAYER, begin=self._on_player_begin)
 
     def start_step(self) -> None:
@@ -83,6 +90,15 @@ class ContactLog:
         if depth > self.step_penetration:
             self.step_penetration = depth
             self.step_penetration_label = self.shape_labels.get(other, "?")
+
+    def deepen(self, i: int, depth: float, label: str | None) -> None:
+        """Follower i was `depth` (units) into a wall or obstacle in this step (measured
+        from its position); `label` names what, needed only when it is the deepest."""
+        if depth > self.step_penetrations[i]:
+            self.step_penetrations[i] = depth
+        if depth > self.step_penetration:
+            self.step_penetration = depth
+            self.step_penetration_label = label or "?"
 
     def _on_player_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         self.player_contacts += 1

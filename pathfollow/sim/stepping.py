@@ -22,6 +22,7 @@ the static body, never bodies), so the bodies' order in the batch is found once.
 
 from __future__ import annotations
 
+from time import perf_counter
 from typing import Any
 
 import numpy as np
@@ -32,6 +33,7 @@ from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import substeps_for
 from pathfollow.nav.neighbours import deepest_overlap
+from pathfollow.sim.categories import SOLID_FILTER, SOLID_STRUCT
 from pathfollow.sim.chipmunk import SpaceQueries, set_position, set_velocity
 from pathfollow.sim.contacts import ContactLog
 from pathfollow.sim.scripted import ScriptedMotion
@@ -84,6 +86,7 @@ class Stepper:
 
     __slots__ = (
         "_contacts",
+        "_fastest_obstacle",
         "_gains",
         "_motion",
         "_poses",
@@ -94,6 +97,7 @@ class Stepper:
         "_table",
         "dt",
         "h",
+        "physics_s",
         "positions",
         "step_follower_overlap",
         "step_tunnelled",
@@ -120,12 +124,15 @@ class Stepper:
         self.substeps = substeps_for(scenario)
         self.h = scenario.dt / self.substeps  # s per substep
         self.steps = 0
+        self.physics_s = 0.0  # s of wall time spent in space.step so far (the bench's)
         self._table = BodyTable(space, followers)
         inv_h = 1.0 / self.h  # 1/s
         # mass / h per follower, 1/s: the force per unit velocity error
         self._gains = np.array([[body.mass * inv_h] for body in followers], dtype=np.float64)
         self._radii = np.array([f.radius for f in scenario.followers], dtype=np.float64)
         self._screen = TunnelScreen.for_squad(scenario)
+        # units/s: the fastest moving obstacle's speed (the depth screen's slack)
+        self._fastest_obstacle = max((ob.speed for ob in scenario.level.obstacles), default=0.0)
         # Each follower's position (units) and velocity (units/s) at the last step's end.
         self.positions = np.array([f.position for f in scenario.followers], dtype=np.float64)
         self.velocities = np.zeros_like(self.positions)
@@ -197,6 +204,8 @@ class Stepper:
             self._physics_step(h)
             hops[k + 1] = table.read(_POSITION)
             overlap = max(overlap, deepest_overlap(hops[k + 1], self._radii))
+            if self._screen is not None:
+                self._measure_depths(hops[k + 1])
         self.positions = hops[-1].copy()
         self.velocities = table.read(_VELOCITY)
         self._poses = None
@@ -204,6 +213,37 @@ class Stepper:
         self._judge_tunnelling(hops)
         self.steps += 1
         motion.end_step(samples, player_next)
+
+    def _measure_depths(self, points: np.ndarray) -> None:
+        """A big squad's contact depths after a substep, from the positions `points`:
+        for each follower the screen finds near a solid, its radius less its centre's
+        distance to the nearest wall or obstacle surface (a point query), the depth of
+        its deepest contact (contacts.py's `deepen`)."""
+        slack = self._fastest_obstacle * self.dt  # units an obstacle moves in a step
+        assert self._screen is not None
+        obstacles = self._motion.obstacle_samples
+        near = self._screen.near_solids(points, self._radii, obstacles, slack)
+        if not len(near):
+            return
+        queries, contacts = self._queries, self._contacts
+        radii = self._radii
+        for i in near.tolist():
+            x, y = points[i].tolist()
+            r = float(radii[i])
+            distance = queries.nearest_distance((x, y), r, SOLID_STRUCT)
+            if distance is not None and distance < r:
+                depth = r - distance
+                label = None
+                if depth > contacts.step_penetration:  # the deepest yet: name it
+                    label = self._label_at((x, y), r)
+                contacts.deepen(i, depth, label)
+
+    def _label_at(self, point: Vec, radius: float) -> str | None:
+        """The label of the solid nearest `point` within `radius` (units)."""
+        info = self._space.point_query_nearest(point, radius, SOLID_FILTER)
+        if info is None or info.shape is None:
+            return None
+        return self._contacts.shape_labels.get(info.shape)
 
     def _judge_tunnelling(self, hops: np.ndarray) -> None:
         """Each follower's tunnelling flag for the step whose substep positions are
@@ -228,4 +268,6 @@ class Stepper:
         self._physics_step(self.h)
 
     def _physics_step(self, h: float) -> None:
+        t0 = perf_counter()
         self._space.step(h)  # the only call of space.step in the project
+        self.physics_s += perf_counter() - t0

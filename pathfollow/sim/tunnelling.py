@@ -22,6 +22,7 @@ import numpy as np
 from pathfollow.model.level import Level
 from pathfollow.model.scenario import Scenario
 from pathfollow.nav.distance_field import wall_distance_field
+from pathfollow.nav.wall_bounds import maybe_within, stayed_clear
 from pathfollow.sim.categories import SOLID_STRUCT, WALL_STRUCT
 from pathfollow.sim.chipmunk import SpaceQueries
 
@@ -78,23 +79,40 @@ class TunnelScreen:
         radii = [ob.shape.bounding_radius for ob in scenario.level.obstacles]
         return cls(scenario.level, radii)
 
+    def near_solids(
+        self,
+        points: np.ndarray,
+        radii: np.ndarray,
+        obstacles: Sequence[Sequence[float]],
+        slack: float,
+    ) -> np.ndarray:
+        """The indices of the discs (centres `points`, `radii`) that may touch a wall or
+        an obstacle: the wall bound is below the radius, or the centre is within an
+        obstacle's bounding disc plus the radius plus `slack` (units: how far an obstacle
+        may have moved since its sample)."""
+        near = maybe_within(self._values, self._cell, points, radii + SCREEN_MARGIN)
+        if len(self._obstacle_radii):
+            near |= self._by_obstacles(points, obstacles, radii + slack + SCREEN_MARGIN)
+        found: np.ndarray = np.flatnonzero(near)
+        return found
+
+    def _by_obstacles(
+        self, points: np.ndarray, obstacles: Sequence[Sequence[float]], reach: np.ndarray
+    ) -> np.ndarray:
+        """(n,) bool: the points within an obstacle's bounding disc plus reach[k]."""
+        at = np.array([row[:2] for row in obstacles], dtype=np.float64)
+        gap = np.hypot(points[:, None, 0] - at[None, :, 0], points[:, None, 1] - at[None, :, 1])
+        near: np.ndarray = (gap < self._obstacle_radii[None, :] + reach[:, None]).any(axis=1)
+        return near
+
     def suspects(self, hops: np.ndarray, obstacles: Sequence[Sequence[float]]) -> np.ndarray:
         """The indices of the followers whose step (`hops`, (substeps + 1, n, 2) substep
         positions) the screen cannot clear; `obstacles` are the obstacles' samples at
         the step's end, (x, y, ...) rows."""
-        start, end = hops[0], hops[-1]
-        walked = np.hypot(*np.moveaxis(np.diff(hops, axis=0), -1, 0)).sum(axis=0)
-        ny, nx = self._values.shape
-        cell = self._cell
-        with np.errstate(invalid="ignore"):
-            i = np.clip(np.rint(np.nan_to_num(start[:, 0] / cell)), 0, nx - 1).astype(np.int64)
-            j = np.clip(np.rint(np.nan_to_num(start[:, 1] / cell)), 0, ny - 1).astype(np.int64)
-            bound = self._values[j, i] - np.hypot(start[:, 0] - i * cell, start[:, 1] - j * cell)
-            cleared = walked + SCREEN_MARGIN < bound
-            cleared &= np.isfinite(end).all(axis=1)
-            if len(self._obstacle_radii):
-                at = np.array([row[:2] for row in obstacles], dtype=np.float64)
-                gap = np.hypot(end[:, None, 0] - at[None, :, 0], end[:, None, 1] - at[None, :, 1])
-                cleared &= (gap > self._obstacle_radii[None, :] + SCREEN_MARGIN).all(axis=1)
+        cleared = stayed_clear(self._values, self._cell, hops, SCREEN_MARGIN)
+        if len(self._obstacle_radii):
+            cleared &= ~self._by_obstacles(
+                hops[-1], obstacles, np.full(hops.shape[1], SCREEN_MARGIN)
+            )
         suspects: np.ndarray = np.flatnonzero(~cleared)
         return suspects

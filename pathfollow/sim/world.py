@@ -37,6 +37,8 @@ import numpy as np
 
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
+from pathfollow.nav.distance_field import DistanceField, wall_distance_field
+from pathfollow.nav.segment_screen import CLEAR, UNDECIDED, screen_segments
 from pathfollow.sim.build import COLLISION_SLOP, build
 from pathfollow.sim.categories import (
     CAT_FOLLOWER,
@@ -64,7 +66,7 @@ from pathfollow.sim.doors import DoorShapes
 from pathfollow.sim.queries import FollowerSensing, SolidQueries
 from pathfollow.sim.scripted import ScriptedMotion
 from pathfollow.sim.stepping import Stepper
-from pathfollow.sim.tunnelling import tunnelled
+from pathfollow.sim.tunnelling import SCREEN_FROM, tunnelled
 
 __all__ = [
     "CAT_FOLLOWER",
@@ -87,6 +89,9 @@ __all__ = [
     "FollowerSensing",
     "World",
 ]
+
+
+POSE_ROWS_FROM = 64  # squad size from which one pose is read from the arrays alone
 
 
 class CommandError(RuntimeError):
@@ -126,13 +131,19 @@ class World:
         self._queries = SpaceQueries(self.space)
         self._solids = SolidQueries(self.space, self._queries, scenario, filters)
         self._sensing = [FollowerSensing(self._solids, i) for i in range(len(self.follower_bodies))]
-        self._contacts = ContactLog(self.space, self.follower_index, self.shape_labels)
+        big = len(self.follower_bodies) >= SCREEN_FROM  # the stepper measures depths
+        self._contacts = ContactLog(
+            self.space, self.follower_index, self.shape_labels, depths=not big
+        )
         self._motion = ScriptedMotion(scenario, bodies)
         self._stepper = Stepper(
             scenario, self.space, self.follower_bodies, self._motion, self._contacts, self._queries
         )
         self.substeps = self._stepper.substeps
         self.h = self._stepper.h  # s per substep
+        # The wall fields `sight_of_player` screens with (made on its first call).
+        self._sight_fields: tuple[DistanceField, DistanceField] | None = None
+        self._sight_cache: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ stepping
 
@@ -166,6 +177,12 @@ class World:
         """Advance by one dt with the (first) follower commanded to velocity `command`
         (units/s); other followers of a squad hold still. See `step_squad`."""
         self.step_squad([command] + [(0.0, 0.0)] * (len(self.follower_bodies) - 1))
+
+    @property
+    def physics_s(self) -> float:
+        """Wall time (s) spent inside `space.step` so far: pymunk's own share of the
+        steps (`pathfollow bench crowd` sets the whole step against it)."""
+        return self._stepper.physics_s
 
     def bare_substep(self) -> None:
         """One substep of pymunk alone (`Stepper.bare_substep`): for timing only."""
@@ -203,7 +220,7 @@ class World:
         # by `checked_command` itself (math.hypot's speed, not np.hypot's, which may
         # differ in the last bit).
         speed = np.hypot(array[:, 0], array[:, 1])
-        for i in np.flatnonzero(speed > self._limits * (1.0 - 1e-9)).tolist():
+        for i in np.flatnonzero(speed > self._limits * (1.0 - 1e-14)).tolist():
             array[i] = self.checked_command(i, commands[i])
         return array
 
@@ -377,7 +394,11 @@ class World:
 
     def follower_pose(self, i: int) -> tuple[Vec, Vec]:
         """Follower i's position (units) and velocity (units/s) at the end of the last step."""
-        return self._stepper.poses[i]
+        stepper = self._stepper
+        if len(stepper.positions) >= POSE_ROWS_FROM:  # one row, not the whole list
+            (x, y), (vx, vy) = stepper.positions[i].tolist(), stepper.velocities[i].tolist()
+            return (x, y), (vx, vy)
+        return stepper.poses[i]
 
     @property
     def player_velocity(self) -> Vec:
@@ -400,6 +421,40 @@ class World:
         """The read-only queries follower i's controller may make (one view per
         follower, made once: it holds no state of its own)."""
         return self._sensing[i]
+
+    def sight_of_player(self) -> np.ndarray:
+        """For every follower at once, (n,) bool: `line_of_sight(position, player, 0.0,
+        False)`, its centre's clear line to the player's past the walls. The wall
+        distance field decides most lines (nav/segment_screen.py: clear is proved with
+        every door shut, blocked with every door open); the physics' query decides the
+        rest, so the answers are the query's."""
+        if self._sight_fields is None:
+            level = self.scenario.level
+            shut = level.with_shut([True] * len(level.doors))
+            opened = level.with_shut([False] * len(level.doors))
+            self._sight_fields = (wall_distance_field(shut), wall_distance_field(opened))
+        player = self.player_position
+        starts = self.positions_array()
+        end = np.array(player)
+        n = len(starts)
+        sight = self._sight_cache
+        if sight is None:  # verdicts, margins (units), and the ends they were proved for
+            sight = (np.full(n, UNDECIDED, dtype=np.int8), np.zeros(n), starts, starts)
+        verdicts, margins, proved_from, proved_to = sight
+        moved = np.maximum(np.hypot(*(starts - proved_from).T), np.hypot(*(end - proved_to).T))
+        stale = ~(moved < margins)
+        if stale.any():  # march again only the lines whose ends moved past their margin
+            again, wide = screen_segments(*self._sight_fields, starts[stale], end)
+            verdicts, margins = verdicts.copy(), margins.copy()
+            verdicts[stale], margins[stale] = again, wide
+            proved_from = np.where(stale[:, None], starts, proved_from)
+            proved_to = np.where(stale[:, None], end, proved_to)
+        self._sight_cache = (verdicts, margins, proved_from, proved_to)
+        seen: np.ndarray = verdicts == CLEAR
+        for i in np.flatnonzero(verdicts == UNDECIDED).tolist():
+            x, y = starts[i].tolist()
+            seen[i] = self.line_of_sight((x, y), player, 0.0, False)
+        return seen
 
     def line_of_sight(self, a: Vec, b: Vec, radius: float = 0.0, obstacles: bool = True) -> bool:
         """True when a disc of `radius` swept from a to b touches no wall (nor obstacle):
