@@ -150,3 +150,38 @@ def test_the_sight_screen_and_its_margins_agree_with_the_physics_query() -> None
         seen = world.sight_of_player()
         exact = [world.line_of_sight(p, player, 0.0, False) for p in world.follower_positions()]
         assert seen.tolist() == exact
+
+
+def test_the_crowd_figures_count_arrivals_their_flow_and_jams() -> None:
+    from pathfollow.episode.metrics import FollowerMeasures, crowd_figures
+
+    times = [1.0, 1.2, 1.9, 2.5, 4.0, None, None, None]
+    measures = [FollowerMeasures(reached_at=t, jammed_steps=k) for k, t in enumerate(times)]
+    figures = crowd_figures(measures, 0.5)
+    assert figures["arrived_share"] == 5 / 8
+    assert figures["arrival_p50"] == 1.9
+    assert math.isclose(figures["arrival_p90"], 2.5 + 0.6 * (4.0 - 2.5))
+    assert figures["arrival_flow_peak"] == 3.0  # 1.0, 1.2 and 1.9 within one second
+    assert figures["jammed_time_mean"] == sum(range(8)) / 8 * 0.5
+    none = crowd_figures([FollowerMeasures()], 0.5)
+    assert none["arrival_p50"] is None and none["arrival_flow_peak"] == 0.0
+
+
+def test_a_big_squads_follow_figures_are_the_member_by_member_ones(monkeypatch: Any) -> None:
+    """The follow watch's arrays give each member the figures the member-by-member
+    loop gives (sight looked at every few steps, so its share only near)."""
+    from pathfollow.episode import follow
+
+    scenario = parse_scenario(CROWD, "pressed.toml")
+    vector, _ = run_episode(scenario)
+    monkeypatch.setattr(follow, "VECTOR_FROM", 10**9)
+    scalar, _ = run_episode(scenario)
+    exact = ("follow_in_range", "band_share", "follow_mean_distance", "follow_max_lag",
+             "heading_reversals_per_min", "sharp_turns_per_min", "rest_speed_mean",
+             "min_player_gap", "blocking_time", "path_efficiency")  # fmt: skip
+    for a, b in zip(vector.followers, scalar.followers, strict=True):
+        for key in exact:
+            assert (a[key] is None) == (b[key] is None)
+            if a[key] is not None:
+                assert math.isclose(a[key], b[key], rel_tol=1e-9, abs_tol=1e-12), key
+        assert abs(a["sight_share"] - b["sight_share"]) <= 0.05

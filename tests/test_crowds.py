@@ -109,16 +109,52 @@ follow_distance = 3.0
     assert capsys.readouterr().out.strip().endswith("ok")
 
 
-def test_bench_crowd_times_each_size_and_judges_the_target(
-    capsys: pytest.CaptureFixture[str],
+def test_bench_crowd_times_each_size_and_judges_the_targets(
+    capsys: pytest.CaptureFixture[str], tmp_path: Any
 ) -> None:
-    assert main(["bench", "crowd", "--sizes", "4", "16", "--controllers", "direct"]) == 0
+    args = ["bench", "crowd", "--sizes", "4", "16", "--controllers", "direct", "flowfield"]
+    assert main([*args, "--steps", "6", "--out", str(tmp_path)]) == 0
     lines = capsys.readouterr().out.splitlines()
-    rows = [line.split("|")[1:-1] for line in lines if line.startswith("| ") and "direct" in line]
-    assert [int(r[0]) for r in rows] == [4, 16]
-    for r in rows:  # the ratio is the step over the bare step, as printed
+    rows = [line.split("|")[1:-1] for line in lines if line.startswith("| ") and "x |" in line]
+    assert [(int(r[0]), r[1].strip()) for r in rows] == [
+        (4, "direct"),
+        (16, "direct"),
+        (4, "flowfield"),
+        (16, "flowfield"),
+    ]
+    for r in rows:  # the ratio is the step over the space.step inside it, as printed
         step, bare, ratio = float(r[2]), float(r[4]), float(r[5].strip().rstrip("x"))
-        assert step > 0 and bare > 0 and ratio == pytest.approx(step / bare, rel=0.25)
-    assert any(line.startswith("scaling exponent, direct:") for line in lines)
-    assert lines[-1] == "target 1000 pf, a whole step at most 3x the bare space.step: not measured"
+        assert step > bare > 0 and ratio == pytest.approx(step / bare, rel=0.1)
+    assert any(line.startswith("scaling exponent, flowfield:") for line in lines)
+    assert "target 1000 pf, a whole step at most 3x the bare space.step: not measured" in lines
+    boid = [line for line in lines if line.startswith("target one follower with 90 boids")]
+    assert len(boid) == 1 and ("met (" in boid[0] or "not met (" in boid[0])
+    assert (tmp_path / "crowd.md").read_text().splitlines()[2:] == [
+        line for line in lines if line.startswith("| ") and "x |" in line
+    ]
+    assert (tmp_path / "crowd.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["bench", "crowd", "--controllers", "nosuch"]) == 2
+
+
+def test_a_crowd_trace_is_written_as_a_numpy_archive_with_the_csv_values(
+    tmp_path: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import csv
+
+    import numpy as np
+
+    path = tmp_path / "crowd.toml"
+    path.write_text(
+        '[scenario]\nname = "c"\nsize = [20.0, 20.0]\ntime_limit = 1.0\nmode = "follow"\n'
+        "[player]\nposition = [17.0, 10.0]\n"
+        "[[crowds]]\ncount = 20\nregion = { center = [5.0, 10.0], radius = 3.5 }\n"
+    )
+    npz, text = tmp_path / "t.npz", tmp_path / "t.csv"
+    assert main(["run", str(path), "--trace", str(npz)]) == 0
+    assert main(["run", str(path), "--trace", str(text)]) == 0
+    archive = np.load(npz)
+    with text.open() as fh:
+        rows = list(csv.reader(fh))
+    assert archive["columns"].tolist() == rows[0]
+    assert archive["trace"].tolist() == [[float(v) for v in row] for row in rows[1:]]
+    assert npz.stat().st_size < text.stat().st_size

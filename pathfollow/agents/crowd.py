@@ -11,30 +11,37 @@ systems do (Detour's crowd, RVO2, flow-field tiles):
 - each member's neighbours, found through a spatial grid with a fixed budget of
   NEIGHBOURS (DetourCrowd keeps six per agent; RVO2 calls it `maxNeighbors`):
   nav/neighbours.py;
+- one gathering field round the target, made every REVIEW_S (`_basin`): over the free
+  cells of a window round the target that no member at rest stands on, the least of
+  GATHER_WEIGHT times a cell's own distance from the target and the way to a cell of
+  less (a multi-source Dijkstra: Brian Walker's "Dijkstra maps", RogueBasin, 2010). Its
+  downhill way takes a member round the members already standing to the free ground
+  nearest the target, so the crowd packs round the target from the inside out, on
+  every side, instead of piling up on the side it came from;
 - its own steering, in one compiled pass over all members (`_steer`):
-  1. where to go: straight at the target where the member's line to it crosses only
-     free cells (the line-of-sight pass of Emerson's flow-field tiles, "Crowd
-     Pathfinding and Steering Using Flow Field Tiles", Game AI Pro, 2013, chapter 23),
-     else at the point LOOK_AHEAD cells down the flow from its cell; a `pf` crowd
-     first takes the paper's boid waypoints (below);
+  1. where to go: inside the gathering field, down it (a member whose cell is taken
+     moves to a free cell near it that is MOVE_GAIN nearer the target, else stands;
+     one on a cell where walking on does not pay has arrived and stands); outside,
+     straight at the target where the member's line to it crosses only free cells
+     (the line-of-sight pass of Emerson's flow-field tiles, "Crowd Pathfinding and
+     Steering Using Flow Field Tiles", Game AI Pro, 2013, chapter 23), else at the
+     point LOOK_AHEAD cells down the flow from its cell; a `pf` crowd first takes the
+     paper's boid waypoints (below);
   2. arrival: a member within its stopping distance of the target stands; within
-     SLOW_ZONE_S of travel of that distance it slows (Reynolds' arrival). The others
-     keep heading in, and step 4 stops them pressing into the ones ahead: what is left
-     of their velocity slides them round those, so the crowd fills the room round its
-     target as a fluid fills a basin, densely, and sets off again when it moves on;
+     SLOW_ZONE_S of travel of that distance it slows (Reynolds' arrival);
   3. separation from neighbours nearer than touching plus SPACING (Reynolds 1999);
   4. no shoving: the part of a member's velocity towards a neighbour is cut to half
      of what closes their gap, less GAP_KEPT, in one step (each of the two closes
      half), towards the player's disc or a moving obstacle's bounding disc to all of
      it (they do not give way); two passes over the neighbours. This keeps the
      physics' contacts shallow in a crowd that presses into a door;
-  5. the speed limit.
+  5. the speed limit (a hair under it, UNDER_LIMIT, so the world's clip never acts).
 
 `pf` in a crowd is the paper's method made many (Harsadi et al. 2021, sections 2.6
 and 3.1, as `pf` improves it: docs/pf.md): a member out of the target's sight takes a
 boid of the shared flock as its waypoint, the one with the least |member - boid| +
-cost-to-go(boid) among those it can see (tested in that order, at most
-VISIBILITY_CHECKS of them), when that beats the flow's own point LOOK_AHEAD cells
+cost-to-go(boid) among those within BOID_RANGE it can see (tested in that order, at
+most VISIBILITY_CHECKS of them), when that beats the flow's own point LOOK_AHEAD cells
 down; it holds it until it is reached, lost from sight, or reviewed (every REVIEW_S,
 the members' reviews spread over the interval); the attraction pulls it at full
 speed. `flowfield` is the same crowd without boids: the flow alone.
@@ -67,6 +74,7 @@ FIELD_CELL = 0.5  # units: the shared field's cells
 FIELD_SLACK = 0.05  # units of clearance beyond the members' radius the field keeps
 REVIEW_S = 0.25  # s between reviews of a `pf` member's waypoint
 VISIBILITY_CHECKS = 6  # boids tested for sight per review, best first
+BOID_RANGE = 15.0  # units: the farthest boid a member considers (pf's field is 30 across)
 REACHED_WAYPOINT = 0.5  # units beyond its radius: a waypoint this near is reached
 GATHER_WEIGHT = 8.0  # units walked worth a unit nearer the target, in the gathering field
 MOVE_GAIN = 0.5  # units nearer the target a standing member moves for
@@ -144,7 +152,7 @@ def _flow_point(
     return (u % nx + 0.5) * cell, (u // nx + 0.5) * cell, dist[u]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _review(
     members: np.ndarray,
     pos: np.ndarray,
@@ -156,20 +164,29 @@ def _review(
     nx: int,
     ny: int,
     cell: float,
+    sight: np.ndarray,
+    basin: np.ndarray,
     waypoint: np.ndarray,
     held: np.ndarray,
 ) -> None:
     """The boid waypoint of each member in `members` (module docstring): the boid of
-    least way-plus-cost-to-go it can see, if that beats the flow's own point."""
+    least way-plus-cost-to-go it can see, if that beats the flow's own point; none for
+    a member whose cell sees the target or lies in the gathering field."""
     k = boids.shape[0]
-    ways = np.empty(k)
-    for i in members:
+    for m in numba.prange(len(members)):
+        i = members[m]
+        ways = np.empty(k)
         x, y = pos[i, 0], pos[i, 1]
+        u = _cell(x, y, cell, nx, ny)
+        if sight[u] == 1 or np.isfinite(basin[u]):
+            held[i] = False
+            continue  # it sees the target, or gathers: no waypoint to look for
         fx, fy, fcost = _flow_point(dist, nxt, nx, ny, cell, x, y)
         best = math.hypot(fx - x, fy - y) + fcost
         held[i] = False
         for b in range(k):
-            ways[b] = math.hypot(boids[b, 0] - x, boids[b, 1] - y) + boid_cost[b]
+            way = math.hypot(boids[b, 0] - x, boids[b, 1] - y)
+            ways[b] = way + boid_cost[b] if way <= BOID_RANGE else math.inf
         order = np.argsort(ways, kind="mergesort")
         for r in range(min(k, VISIBILITY_CHECKS)):
             b = order[r]
@@ -316,7 +333,7 @@ def _gathering_step(
     return 0, x, y
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _steer(
     pos: np.ndarray,
     radius: np.ndarray,
@@ -349,7 +366,7 @@ def _steer(
     distances."""
     n = pos.shape[0]
     tx, ty = target[0], target[1]
-    for i in range(n):
+    for i in numba.prange(n):  # each member's row alone: the two cores share them
         x, y = pos[i, 0], pos[i, 1]
         d = math.hypot(tx - x, ty - y)
         here = d <= stop[i]
@@ -508,7 +525,7 @@ class CrowdBrain:
             boids = np.ascontiguousarray(view.boids, dtype=np.float64)
             cost = field.cost(boids)
             _review(due, pos, boids, cost, free, field.dist, field.next, nx, ny, cell,
-                    self.waypoint, self.held)  # fmt: skip
+                    self._sight, self.basin, self.waypoint, self.held)  # fmt: skip
         out = np.empty_like(pos)
         arrived = np.empty_like(self.arrived)
         obstacles = np.ascontiguousarray(view.obstacles, dtype=np.float64).reshape(-1, 4)

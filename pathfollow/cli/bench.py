@@ -173,12 +173,15 @@ def cmd_companion(args: argparse.Namespace) -> int:
 
 def cmd_crowd(args: argparse.Namespace) -> int:
     """`bench crowd`: the crowd table, its scaling exponents and targets."""
-    from pathfollow.agents.controllers import make_controller
-    from pathfollow.experiments.bench.crowd_bench import CONTROLLERS, SIZES, crowd_lines
+    from pathfollow.agents.controllers import controller_names, make_controller
+    from pathfollow.experiments.bench.crowd_bench import CONTROLLERS, SIZES, STEPS, crowd_lines
 
     for name in args.controllers or ():
         make_controller(name)  # unknown names are bad input, before anything runs
-    return _print_lines(crowd_lines(args.sizes or SIZES, args.controllers or CONTROLLERS))
+    controllers = args.controllers or [c for c in CONTROLLERS if c in controller_names()]
+    return _print_lines(
+        crowd_lines(args.sizes or SIZES, controllers, args.steps or STEPS, args.out)
+    )
 
 
 def cmd_engines(args: argparse.Namespace) -> int:

@@ -351,14 +351,29 @@ def _crowd_flags(crowd: argparse.ArgumentParser) -> None:
         type=count_positive,
         default=None,
         metavar="N",
-        help="crowd sizes (default: 10 100 1000)",
+        help="crowd sizes (default: 10 100 1000 10000)",
     )
     crowd.add_argument(
         "--controllers",
         nargs="+",
         default=None,
         metavar="NAME",
-        help="controllers, a row each per size (default: pf direct)",
+        help="controllers, a row each per size (default: pf flowfield astar astar-orca, "
+        "those installed; member-by-member ones up to 1000 followers)",
+    )
+    crowd.add_argument(
+        "--steps",
+        type=count_positive,
+        default=None,
+        metavar="N",
+        help="timed steps per row (default: 120)",
+    )
+    crowd.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="also write the table to DIR/crowd.md and the plot to DIR/crowd.png",
     )
 
 

@@ -22,7 +22,7 @@ from pathfollow.cli.common import (
 )
 from pathfollow.cli.parser import OVERLAYS
 from pathfollow.cli.summary import result_lines
-from pathfollow.io.atomic import atomic_write_text
+from pathfollow.io.atomic import atomic_write, atomic_write_text
 from pathfollow.io.outputs import Outputs
 from pathfollow.model.controller_names import controller_names_for
 
@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from pathfollow.episode.frame import Frame
-    from pathfollow.episode.metrics import EpisodeResult
+    from pathfollow.episode.metrics import EpisodeResult, Recorder
     from pathfollow.episode.runner import FrameOptions
     from pathfollow.model.scenario import Scenario
     from pathfollow.viz.frames import FrameDirWriter, GifWriter
@@ -97,9 +97,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.frames is not None and "frames" not in outputs.failed:
         outputs.written.append(("frames", args.frames))
     if args.trace is not None:
-        outputs.write(
-            "trace", args.trace, lambda: atomic_write_text(args.trace, recorder.trace_csv())
-        )
+        outputs.write("trace", args.trace, lambda: _write_trace(args.trace, recorder))
     if replay is not None:
         from pathfollow.viz.replay import write_replay
 
@@ -225,3 +223,12 @@ def _check_controllers(scenario: Scenario, override: str | None) -> None:
 
     for name in dict.fromkeys(controller_names_for(scenario, override)):
         make_controller(name)
+
+
+def _write_trace(path: Path, recorder: Recorder) -> None:
+    """The trace to `path`: a compressed NumPy archive for a name ending in .npz
+    (`Recorder.write_trace_npz`), else CSV."""
+    if str(path).endswith(".npz"):
+        atomic_write(path, recorder.write_trace_npz, sync=False)
+    else:
+        atomic_write_text(path, recorder.trace_csv())

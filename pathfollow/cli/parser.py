@@ -158,7 +158,9 @@ def _add_run(sub: _Subcommands) -> None:
         "--html", type=Path, help="write an interactive replay of the episode (one HTML file)"
     )
     run.add_argument("--frames", type=Path, help="write frame_00000.png ... into this directory")
-    run.add_argument("--trace", type=Path, help="write the per-step trace as CSV")
+    run.add_argument(
+        "--trace", type=Path, help="write the per-step trace as CSV (.npz: a NumPy archive)"
+    )
     run.add_argument("--json", action="store_true", help="print the result as one JSON object")
     run.add_argument(
         "--fps",

@@ -30,7 +30,9 @@ so every member of a squad has every figure (its `reached` stays false):
   than the two radii plus BLOCK_SLACK (the player would walk into it);
 - `sight_share`: share of the follow phase with a clear line of sight from the
   follower's centre to the player's (walls only: a moving obstacle passing between
-  does not hide the player for long).
+  does not hide the player for long). In a squad of VECTOR_FROM or more (a crowd) the
+  lines are looked at every SIGHT_EVERY steps, each look standing for the steps up
+  to the next; every other figure is measured on every step.
 In a reach episode (which ends at the first reach) only `min_player_gap`,
 `player_contacts` and the blocking figures are measured; the rest are None. A squad's
 top-level figure is the aggregate over all its members: the worst member's (lowest
@@ -47,6 +49,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numba
 import numpy as np
 
 from pathfollow.base.geometry import Vec
@@ -61,6 +64,7 @@ REVERSAL_COS = 0.0  # cos 90 degrees, exactly: a right-angle turn is not a rever
 SHARP_COS = 0.5  # cos 60 degrees, exactly
 BLOCK_AHEAD = 3.0  # units ahead of the walking player a follower is in its way within
 BLOCK_SLACK = 0.1  # units beyond the two radii, across the player's line, still in its way
+SIGHT_EVERY = 6  # steps between looks at a big squad's sight of the player (0.1 s at 60 Hz)
 
 
 @dataclass
@@ -139,6 +143,51 @@ class _Member:
     blocking_steps: int = 0  # steps in the walking player's way
 
 
+@numba.njit(cache=True)
+def _add_phases(
+    who: np.ndarray,
+    t: float,
+    d: np.ndarray,
+    in_range: np.ndarray,
+    turn: np.ndarray,
+    rest: np.ndarray,
+    sight: np.ndarray,
+    in_band: np.ndarray,
+    steps: np.ndarray,
+    ranged: np.ndarray,
+    distance_sum: np.ndarray,
+    lag_start: np.ndarray,
+    max_lag: np.ndarray,
+    reversals: np.ndarray,
+    sharp: np.ndarray,
+    rest_speed_sum: np.ndarray,
+    rest_steps: np.ndarray,
+    seen: np.ndarray,
+    banded: np.ndarray,
+) -> None:
+    """`_Phase.add` member by member, for the members `who`, in one compiled pass."""
+    for i in range(len(who)):
+        if not who[i]:
+            continue
+        steps[i] += 1
+        seen[i] += sight[i]
+        banded[i] += in_band[i]
+        distance_sum[i] += d[i]
+        if in_range[i]:
+            ranged[i] += 1
+            if not math.isnan(lag_start[i]):
+                max_lag[i] = max(max_lag[i], t - lag_start[i])
+                lag_start[i] = math.nan
+        elif math.isnan(lag_start[i]):
+            lag_start[i] = t
+        if not math.isnan(turn[i]):
+            reversals[i] += turn[i] < REVERSAL_COS
+            sharp[i] += turn[i] < SHARP_COS
+        if not math.isnan(rest[i]):
+            rest_speed_sum[i] += rest[i]
+            rest_steps[i] += 1
+
+
 class _Phases:
     """`_Phase` for every member of a big squad at once: one array per running sum."""
 
@@ -157,24 +206,14 @@ class _Phases:
 
     def add(self, who: np.ndarray, t: float, step: dict[str, np.ndarray]) -> None:
         """`_Phase.add` for the members `who` (bool mask) at time t: `step` holds every
-        member's d, in_range, turn (NaN: none), rest (NaN: none), sight, in_band."""
-        self.steps += who
-        self.sight += who & step["sight"]
-        self.in_band += who & step["in_band"]
-        self.distance_sum[who] += step["d"][who]
-        back = who & step["in_range"]
-        self.in_range += back
-        ended = back & ~np.isnan(self.lag_start)
-        self.max_lag[ended] = np.maximum(self.max_lag[ended], t - self.lag_start[ended])
-        self.lag_start[back] = math.nan
-        self.lag_start[who & ~step["in_range"] & np.isnan(self.lag_start)] = t
-        turning = who & ~np.isnan(step["turn"])
-        with np.errstate(invalid="ignore"):
-            self.reversals += turning & (step["turn"] < REVERSAL_COS)
-            self.sharp += turning & (step["turn"] < SHARP_COS)
-        resting = who & ~np.isnan(step["rest"])
-        self.rest_speed_sum[resting] += step["rest"][resting]
-        self.rest_steps += resting
+        member's d, in_range, turn (NaN: none), rest (NaN: none), sight, in_band (one
+        compiled pass, `_add_phases`)."""
+        _add_phases(
+            who, t, step["d"], step["in_range"], step["turn"], step["rest"], step["sight"],
+            step["in_band"], self.steps, self.in_range, self.distance_sum, self.lag_start,
+            self.max_lag, self.reversals, self.sharp, self.rest_speed_sum, self.rest_steps,
+            self.sight, self.in_band,
+        )  # fmt: skip
 
     def phase(self, i: int) -> _Phase:
         """Member i's sums as a `_Phase`."""
@@ -211,6 +250,8 @@ class _SquadArrays:
         self.has_last = np.zeros(n, dtype=bool)
         self.follow = _Phases(n)
         self.whole = _Phases(n)
+        self._seen: np.ndarray | None = None  # the last look's sight of the player
+        self._looks = 0  # steps measured
 
     def record(self, world: World, ctx: dict[str, Any]) -> None:
         """One step's measures of every member (`FollowWatch.record`'s loop)."""
@@ -248,12 +289,20 @@ class _SquadArrays:
             "in_band": (self.near <= d) & (d <= self.far),
             "turn": np.where(judged, cosine, math.nan),
             "rest": speed if ctx["resting"] else np.full(len(d), math.nan),
-            "sight": world.sight_of_player(),
+            "sight": self._sight(world),
         }
         self.whole.add(np.ones(len(d), dtype=bool), t, step)
         self.follow.add(~np.isnan(self.started), t, step)
         self.last_velocity = velocities.copy()
         self.has_last[:] = True
+
+    def _sight(self, world: World) -> np.ndarray:
+        """Each member's line of sight to the player (`World.sight_of_player`), looked
+        at every SIGHT_EVERY steps and standing for the steps up to the next look."""
+        if self._seen is None or self._looks % SIGHT_EVERY == 0:
+            self._seen = world.sight_of_player()
+        self._looks += 1
+        return self._seen
 
     def members(self) -> list[_Member]:
         """Each member's bookkeeping as a `_Member`."""

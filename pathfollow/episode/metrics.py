@@ -12,7 +12,7 @@ import csv
 import io
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -94,6 +94,12 @@ class EpisodeResult:
     sight_share: float | None = None  # of the follow phase, seeing the player
     band_share: float | None = None  # of the follow phase, within the follow band
     teleports: int = 0  # times a companion was moved out of the player's sight
+    # Crowd figures (any squad): arrivals and jams.
+    arrived_share: float = 0.0  # of the followers, that came within arrival distance
+    arrival_p50: float | None = None  # s: the median first arrival of those that did
+    arrival_p90: float | None = None  # s: its 90th percentile
+    arrival_flow_peak: float = 0.0  # followers a second first arriving, the busiest second
+    jammed_time_mean: float = 0.0  # s a follower stood still short of its target, mean
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -108,9 +114,11 @@ class FollowerMeasures:
     tunnel_steps: int = 0
     reached_at: float | None = None  # s: first time within reach of its target
     last: Vec | None = None
+    jammed_steps: int = 0  # steps slower than JAM_SPEED while out of its arrival distance
 
 
 VECTOR_FROM = 16  # squad size from which members are measured with arrays
+JAM_SPEED = 0.2  # units/s: slower than this, out of its arrival distance, a follower is jammed
 
 SAMPLE_CAPACITY = 65536  # decision times kept at most (0.5 MB of float64)
 
@@ -179,6 +187,7 @@ class Recorder:
         self._deepest = np.zeros(squad_size)  # units, per member
         self._tunnels = np.zeros(squad_size, dtype=np.int64)  # steps, per member
         self._reached_at = np.full(squad_size, math.nan)  # s, NaN until it reaches
+        self._jammed = np.zeros(squad_size, dtype=np.int64)  # steps, per member
 
     @property
     def followers(self) -> list[FollowerMeasures]:
@@ -193,6 +202,7 @@ class Recorder:
                 tunnel_steps=int(self._tunnels[i]),
                 reached_at=None if math.isnan(r) else float(r),
                 last=None if last is None else (last[i][0], last[i][1]),
+                jammed_steps=int(self._jammed[i]),
             )
             for i, r in enumerate(self._reached_at.tolist())
         ]
@@ -224,6 +234,8 @@ class Recorder:
             all_within = all_within and within
             if m.reached_at is None and within:
                 m.reached_at = t
+            if not within and math.hypot(*world.follower_pose(i)[1]) < JAM_SPEED:
+                m.jammed_steps += 1
         self.all_within = all_within  # every follower within reach of its target now
         self._record_squad(world, t)
         if self.record_trace:
@@ -251,6 +263,8 @@ class Recorder:
         self._tunnels += tunnelled
         within = world.within_reach_all()
         self._reached_at[within & np.isnan(self._reached_at)] = t
+        velocities = world.velocities_array()
+        self._jammed += ~within & (np.hypot(velocities[:, 0], velocities[:, 1]) < JAM_SPEED)
         self.all_within = bool(within.all())
         self._record_squad(world, t)
         if self.record_trace:
@@ -277,6 +291,16 @@ class Recorder:
     def decision_ms(self) -> tuple[float, float]:
         return self.decisions.median_p95_ms()
 
+    def trace_array(self) -> np.ndarray:
+        """The trace as one (rows, columns) float64 array, the `columns` in order."""
+        return np.array(self.rows, dtype=np.float64).reshape(-1, len(self.columns))
+
+    def write_trace_npz(self, fh: IO[bytes]) -> None:
+        """The trace as a compressed NumPy archive (`numpy.load`: `trace`, the array of
+        `trace_array`, and `columns`, their names): the same float64 values as the CSV,
+        a crowd's trace in a fraction of its size and time."""
+        np.savez_compressed(fh, trace=self.trace_array(), columns=np.array(self.columns))
+
     def trace_csv(self) -> str:
         """The trace as CSV text; floats are written with repr so they round-trip exactly."""
         out = io.StringIO()
@@ -285,3 +309,23 @@ class Recorder:
         for row in self.rows:
             writer.writerow([repr(v) for v in row])
         return out.getvalue()
+
+
+def crowd_figures(measures: list[FollowerMeasures], dt: float) -> dict[str, Any]:
+    """The crowd figures of `EpisodeResult` from each follower's measures (`dt`, s, the
+    step): the share that arrived, their arrival times' median and 90th percentile, the
+    most first arrivals within one second (followers a second: the flow through the
+    crowd's bottleneck) and the mean time jammed."""
+    times = np.array([m.reached_at for m in measures if m.reached_at is not None])
+    peak = 0.0
+    if len(times):
+        times.sort()
+        ends = np.searchsorted(times, times + 1.0 - 1e-9, side="right")
+        peak = float((ends - np.arange(len(times))).max())
+    return {
+        "arrived_share": len(times) / len(measures) if measures else 0.0,
+        "arrival_p50": float(np.percentile(times, 50)) if len(times) else None,
+        "arrival_p90": float(np.percentile(times, 90)) if len(times) else None,
+        "arrival_flow_peak": peak,
+        "jammed_time_mean": float(np.mean([m.jammed_steps for m in measures])) * dt,
+    }

@@ -47,7 +47,7 @@ from pathfollow.base import interrupt
 from pathfollow.base.geometry import Vec
 from pathfollow.episode.follow import FollowWatch
 from pathfollow.episode.frame import Frame
-from pathfollow.episode.metrics import EpisodeResult, Recorder
+from pathfollow.episode.metrics import EpisodeResult, Recorder, crowd_figures
 from pathfollow.episode.spacing import keep_apart
 from pathfollow.model.controller_names import controller_names_for, squad_label
 from pathfollow.model.level import Level
@@ -215,6 +215,7 @@ class Episode:
         self._batched = np.zeros(len(controllers), dtype=bool)
         for brain in self.brains:
             self._batched[brain.members] = True
+        self._all_batched = bool(self.brains) and bool(self._batched.all())
         self.seed = seed
         self.redraws = redraws  # illegal [vary] draws thrown away before this world
         self.obstacle_rows = obstacle_rows(scenario, world.obstacle_positions())
@@ -572,13 +573,16 @@ class Episode:
         return spaced
 
     def _crowd_commands(self, fixed: dict[int, Vec] | None) -> list[Vec]:
-        """Each batched crowd member's command this step, by follower index (the other
-        entries are zero): one call of its crowd's brain over the arrays the members
-        observe (`CrowdView`). Each brain's wall time goes to the decision-time sample
-        once, as the time per member it decided for."""
-        out: list[Vec] = []
+        """`_crowd_array` as a list of pairs (none without a crowd brain)."""
         if not self.brains:
-            return out
+            return []
+        return [(x, y) for x, y in self._crowd_array(fixed).tolist()]
+
+    def _crowd_array(self, fixed: dict[int, Vec] | None) -> np.ndarray:
+        """Each batched crowd member's command this step, (n, 2) by follower index (the
+        other rows zero, or `fixed`'s): one call of its crowd's brain over the arrays the
+        members observe (`CrowdView`). Each brain's wall time goes to the decision-time
+        sample once, as the time per member it decided for."""
         world = self.world
         commands = np.zeros((len(self.controllers), 2))
         positions, velocities = world.positions_array(), world.velocities_array()
@@ -606,7 +610,7 @@ class Episode:
                 self._owed += spent
         if fixed:
             commands[list(fixed)] = [fixed[i] for i in fixed]
-        return [(x, y) for x, y in commands.tolist()]
+        return commands
 
     def step(
         self, fixed: dict[int, Vec] | None = None, commands: list[Vec] | None = None
@@ -624,6 +628,12 @@ class Episode:
             if self._charged and self._owed >= world.dt:
                 self._owed -= world.dt  # still thinking: the previous commands run on
                 commands = self.commands
+            elif not fixed and self._all_batched:  # a crowd alone: its arrays go through
+                decided = self._crowd_array(None)
+                world.step_squad(decided)
+                commands = [(x, y) for x, y in decided.tolist()]
+                self.after_physics(commands)
+                return commands
             else:
                 commands = self.decide(fixed)
         world.step_squad(commands)
@@ -713,7 +723,8 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
     world = ep.world
     rec = ep.recorder
     median_ms, p95_ms = rec.decision_ms()
-    follow = ep.watch.results(world, [m.path_length for m in rec.followers])
+    measures = rec.followers
+    follow = ep.watch.results(world, [m.path_length for m in measures])
     members = follow.pop("members")
     return EpisodeResult(
         scenario=scenario.name,
@@ -723,7 +734,7 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
         reached=ep.reached,
         time_to_target=ep.time_to_target,
         steps=world.steps,
-        path_length=sum(m.path_length for m in rec.followers),
+        path_length=sum(m.path_length for m in measures),
         max_penetration=rec.max_penetration,
         tunnelled=rec.tunnel_steps > 0,
         decision_ms_median=median_ms,
@@ -754,7 +765,7 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
                 **member,
             }
             for i, (ctrl, m, p, member) in enumerate(
-                zip(ep.controllers, rec.followers, world.follower_positions(), members, strict=True)
+                zip(ep.controllers, measures, world.follower_positions(), members, strict=True)
             )
         ],
         max_follower_overlap=rec.max_follower_overlap,
@@ -762,6 +773,7 @@ def _result_of(ep: Episode, wall_s: float) -> EpisodeResult:
         mode=ep.scenario.mode,
         **follow,
         teleports=sum(ep.teleports),
+        **crowd_figures(measures, scenario.dt),
     )
 
 

@@ -87,13 +87,65 @@ def deepest_overlap(points: np.ndarray, radii: np.ndarray) -> float:
     return float(_deepest_overlap(np.ascontiguousarray(points), radii, cell))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
+def _deepest_over_steps(hops: np.ndarray, radii: np.ndarray) -> float:
+    steps, n = hops.shape[0], hops.shape[1]
+    walked = np.zeros(n)
+    for k in range(n):
+        for s in range(1, steps):
+            walked[k] += math.hypot(
+                hops[s, k, 0] - hops[s - 1, k, 0], hops[s, k, 1] - hops[s - 1, k, 1]
+            )
+    reach = 2.0 * (radii.max() + walked.max()) + 1e-9
+    end = hops[steps - 1]
+    order, starts, x0, y0, nx, ny = _grid(end, reach)
+    each = np.zeros(n)  # each disc's deepest overlap with a later one
+    for i in numba.prange(n):  # each disc's pairs alone: the cores share them
+        deepest = 0.0
+        ci = int((end[i, 0] - x0) / reach)
+        cj = int((end[i, 1] - y0) / reach)
+        for gj in range(max(cj - 1, 0), min(cj + 2, ny)):
+            for gi in range(max(ci - 1, 0), min(ci + 2, nx)):
+                c = gi + nx * gj
+                for q in range(starts[c], starts[c + 1]):
+                    j = order[q]
+                    if j <= i:
+                        continue
+                    # A pair that overlapped after some substep is this near at the end.
+                    dx, dy = end[j, 0] - end[i, 0], end[j, 1] - end[i, 1]
+                    if math.sqrt(dx * dx + dy * dy) >= radii[i] + radii[j] + walked[i] + walked[j]:
+                        continue
+                    for s in range(1, steps):
+                        dx = hops[s, j, 0] - hops[s, i, 0]
+                        dy = hops[s, j, 1] - hops[s, i, 1]
+                        depth = radii[i] + radii[j] - math.sqrt(dx * dx + dy * dy)
+                        if depth > deepest:
+                            deepest = depth
+        each[i] = deepest
+    worst: float = each.max()
+    return worst
+
+
+def deepest_overlap_in_step(hops: np.ndarray, radii: np.ndarray) -> float:
+    """Units: the most any two discs overlapped after any substep of a step whose
+    substep positions are `hops` ((substeps + 1, n, 2), the step's start first, which is
+    left out): `deepest_overlap` of each substep's positions, in one grid pass (a pair
+    that overlapped after some substep is within the two radii and the two paths walked
+    of each other at the end)."""
+    if hops.shape[1] < 2 or hops.shape[0] < 2:
+        return 0.0
+    if not np.isfinite(hops).all():
+        return math.inf
+    return float(_deepest_over_steps(np.ascontiguousarray(hops, dtype=np.float64), radii))
+
+
+@numba.njit(cache=True, parallel=True)
 def _nearest(
     points: np.ndarray, reach: float, budget: int, out: np.ndarray, distances: np.ndarray
 ) -> None:
     n = points.shape[0]
     order, starts, x0, y0, nx, ny = _grid(points, reach)
-    for i in range(n):
+    for i in numba.prange(n):  # each point's list alone: the cores share them
         count = 0
         xi, yi = points[i, 0], points[i, 1]
         ci = int((xi - x0) / reach)

@@ -38,7 +38,7 @@ def _bounds(values: np.ndarray, cell: float, x: float, y: float) -> tuple[float,
     return values[j, i] - off, values[j, i] + off
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _screen(
     clear_values: np.ndarray,
     blocked_values: np.ndarray,
@@ -49,7 +49,7 @@ def _screen(
     out: np.ndarray,
     margins: np.ndarray,
 ) -> None:
-    for k in range(starts.shape[0]):
+    for k in numba.prange(starts.shape[0]):  # each segment alone: the cores share them
         ax, ay = starts[k, 0], starts[k, 1]
         dx, dy = ex - ax, ey - ay
         length = math.hypot(dx, dy)
@@ -82,8 +82,15 @@ def _screen(
                 x, y = ax + t * ux, ay + t * uy
                 _, high = _bounds(blocked_values, cell, x, y)
                 if high < 0.0:
+                    # Blocked; walk on through the wall for its deepest point, whose
+                    # depth is the verdict's margin.
                     verdict = BLOCKED
-                    margins[k] = -high
+                    deepest = -high
+                    while t < length and high < 0.0:
+                        deepest = max(deepest, -high)
+                        t += 0.5 * cell
+                        _, high = _bounds(blocked_values, cell, ax + t * ux, ay + t * uy)
+                    margins[k] = deepest
                     break
                 low, _ = _bounds(clear_values, cell, x, y)
                 if low > cell:

@@ -22,6 +22,7 @@ the static body, never bodies), so the bodies' order in the batch is found once.
 
 from __future__ import annotations
 
+import functools
 from time import perf_counter
 from typing import Any
 
@@ -32,7 +33,7 @@ import pymunk.batch as batch
 from pathfollow.base.geometry import Vec
 from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import substeps_for
-from pathfollow.nav.neighbours import deepest_overlap
+from pathfollow.nav.neighbours import deepest_overlap_in_step
 from pathfollow.sim.categories import SOLID_FILTER, SOLID_STRUCT
 from pathfollow.sim.chipmunk import SpaceQueries, set_position, set_velocity
 from pathfollow.sim.contacts import ContactLog
@@ -42,6 +43,7 @@ from pathfollow.sim.tunnelling import TunnelScreen, tunnelled
 _POSITION = batch.BodyFields.POSITION
 _VELOCITY = batch.BodyFields.VELOCITY
 _FORCE = batch.BodyFields.FORCE
+_STATE = _POSITION | _VELOCITY
 
 
 class BodyTable:
@@ -58,19 +60,37 @@ class BodyTable:
         batch.get_space_bodies(space, batch.BodyFields.BODY_ID, self._buffer)
         ids = np.frombuffer(self._buffer.int_buf(), dtype=np.uintp).tolist()
         row_of = {body_id: row for row, body_id in enumerate(ids)}
-        self._rows = np.array([row_of[body.id] for body in followers], dtype=np.int64)
+        rows = np.array([row_of[body.id] for body in followers], dtype=np.int64)
+        # The squad's rows, as a slice where they are consecutive (the usual case: the
+        # followers are added one after another), which numpy reads without a gather.
+        self._rows: np.ndarray | slice = rows
+        if len(rows) and np.array_equal(rows, np.arange(rows[0], rows[0] + len(rows))):
+            self._rows = slice(int(rows[0]), int(rows[0]) + len(rows))
         self._forces = np.zeros((len(ids), 2))
         self._updates = batch.Buffer()
         self._updates.set_float_buf(self._forces.reshape(-1))
 
-    def read(self, field: Any) -> np.ndarray:
-        """The followers' (n, 2) positions or velocities now (a fresh array)."""
+    def read(self, fields: Any) -> np.ndarray:
+        """The followers' positions or velocities now, (n, 2), or with both fields
+        asked for, (n, 4): x, y, vx, vy (a fresh array)."""
         buffer = self._buffer
         buffer.clear()
-        batch.get_space_bodies(self._space, field, buffer)
-        values = np.frombuffer(buffer.float_buf(), dtype=np.float64).reshape(-1, 2)
-        picked: np.ndarray = values[self._rows]
-        return picked
+        batch.get_space_bodies(self._space, fields, buffer)
+        stride, columns = self._layout(fields)
+        values = np.frombuffer(buffer.float_buf(), dtype=np.float64).reshape(-1, stride)
+        picked: np.ndarray = values[self._rows][:, columns]
+        return picked if picked.base is None else picked.copy()
+
+    @staticmethod
+    @functools.cache
+    def _layout(fields: Any) -> tuple[int, list[int]]:
+        """A record's floats for `fields`, and the columns of x, y (then vx, vy) in it."""
+        layout = batch.get_body_layout(fields)
+        columns = []
+        for f in (_POSITION, _VELOCITY):
+            if f in fields:
+                columns += [layout[f][0], layout[f][0] + 1]
+        return layout.float_stride, columns
 
     def write_forces(self, forces: np.ndarray) -> None:
         """Set follower i's force to forces[i] (mass units/s^2)."""
@@ -185,31 +205,34 @@ class Stepper:
         # round within the step).
         hops = np.empty((self.substeps + 1, len(commands), 2))
         hops[0] = self.positions
-        overlap = 0.0
+        velocity = self.velocities  # the followers', (n, 2) units/s, as the last step left them
         for k in range(self.substeps):
             for script, ob_handle, slot in turning:
                 ts = t0 + k * h
                 xa, ya, _, _, _ = script.sample(ts)
                 xb, yb, _, _, _ = script.sample(ts + h)
                 set_position(ob_handle, (xa, ya))
-                velocity = ((xb - xa) / h, (yb - ya) / h)
-                set_velocity(ob_handle, velocity)
-                kinematic_v[slot] = velocity
+                scripted = ((xb - xa) / h, (yb - ya) / h)
+                set_velocity(ob_handle, scripted)
+                kinematic_v[slot] = scripted
             # A force that brings the velocity to the command during this substep's
             # velocity integration, which pymunk runs before the contact solver: the
             # solver then removes any component into a wall. Setting body.velocity
             # directly would be applied before collision detection and push the body
             # into walls every substep.
-            table.write_forces((commands - table.read(_VELOCITY)) * gains)
+            table.write_forces((commands - velocity) * gains)
             self._physics_step(h)
-            hops[k + 1] = table.read(_POSITION)
-            overlap = max(overlap, deepest_overlap(hops[k + 1], self._radii))
-            if self._screen is not None:
+            state = table.read(_STATE)  # positions and velocities, in one read
+            hops[k + 1] = state[:, 0:2]
+            velocity = state[:, 2:4]
+            if self._screen is not None and self._fastest_obstacle > 0.0:
                 self._measure_depths(hops[k + 1])
         self.positions = hops[-1].copy()
-        self.velocities = table.read(_VELOCITY)
+        self.velocities = np.ascontiguousarray(velocity)
         self._poses = None
-        self.step_follower_overlap = overlap
+        if self._screen is not None and self._fastest_obstacle == 0.0:
+            self._measure_wall_depths(hops)
+        self.step_follower_overlap = deepest_overlap_in_step(hops, self._radii)
         self._judge_tunnelling(hops)
         self.steps += 1
         motion.end_step(samples, player_next)
@@ -223,12 +246,29 @@ class Stepper:
         assert self._screen is not None
         obstacles = self._motion.obstacle_samples
         near = self._screen.near_solids(points, self._radii, obstacles, slack)
+        self._query_depths(points, near)
+
+    def _measure_wall_depths(self, hops: np.ndarray) -> None:
+        """`_measure_depths` of every substep of a step at once, after it (`hops`, the
+        substep positions): for a world without moving obstacles, whose solids stand
+        still within a step, so a query after the step is the query at the substep."""
+        assert self._screen is not None
+        points = hops[1:].reshape(-1, 2)
+        radii = np.tile(self._radii, len(hops) - 1)
+        near = self._screen.near_solids(points, radii, (), 0.0)
+        if len(near):
+            self._query_depths(points, near, len(self._radii))
+
+    def _query_depths(self, points: np.ndarray, near: np.ndarray, squad: int = 0) -> None:
+        """The point queries of `_measure_depths` for the rows `near` of `points` (row r
+        is follower r % squad, or r itself when `squad` is 0)."""
         if not len(near):
             return
         queries, contacts = self._queries, self._contacts
         radii = self._radii
-        for i in near.tolist():
-            x, y = points[i].tolist()
+        for row in near.tolist():
+            i = row % squad if squad else row
+            x, y = points[row].tolist()
             r = float(radii[i])
             distance = queries.nearest_distance((x, y), r, SOLID_STRUCT)
             if distance is not None and distance < r:

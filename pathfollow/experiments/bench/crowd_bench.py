@@ -1,16 +1,23 @@
-"""`bench crowd`: what a step costs with a crowd of followers, against the bare physics
-of the same world, per crowd size and controller, and the crowd targets judged.
+"""`bench crowd`: what a step costs with a crowd of followers, against pymunk's own
+`space.step` in the same steps, per crowd size and controller, and the crowd targets
+judged.
 
 The world (`crowd_world`): a square hall split by a wall with a door 4 units wide,
 the player standing beyond it, and one `[[crowds]]` table of n followers (radius 0.5,
 5 units/s) in a disc on the other side, packed at about half the disc's area, in
 follow mode with a follow distance of 2. The hall grows with n so every crowd fits.
 For each size and controller the episode is started (its set-up timed), stepped
-WARM_STEPS times, then STEPS steps are timed one by one; the bare physics of the same
-world (`World.bare_substep`, the substeps of a step) is timed over the same number of
-steps. A row: the median step (ms), steps a second, the median bare step, their ratio,
-and the set-up. The scaling exponent of a controller is the least-squares slope of log
-step time over log n.
+WARM_STEPS times, then `steps` steps are timed one by one, and within each the wall
+time spent inside `space.step` (`World.physics_s`: the bare physics of the same walls
+and bodies, in the same state, doing the same contacts). A row: the median step (ms),
+steps a second, the median `space.step` share, their ratio, and the set-up. The
+1,000-member target is judged over a whole gathering (`gathering_row`): from the
+start until 95 % of the crowd is packed round the player, every step timed. A
+controller that decides member by member (every one but the batched crowd
+controllers, agents/crowd.py) is run up to PER_MEMBER_UP_TO followers: beyond, a step
+takes seconds. The scaling exponent of a controller is the least-squares slope of log
+step time over log n. The boid target is one follower with BOIDS boids in the same
+world's hall.
 """
 
 from __future__ import annotations
@@ -19,24 +26,38 @@ import math
 import statistics
 import time
 from collections.abc import Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from pathfollow.agents.crowd import BATCHED
 from pathfollow.episode.runner import Episode
 from pathfollow.model.scenario import Scenario, parse_scenario
-from pathfollow.sim.world import World
 
-SIZES = (10, 100, 1000)
-CONTROLLERS = ("pf", "direct")
+SIZES = (10, 100, 1000, 10000)
+CONTROLLERS = ("pf", "flowfield", "astar", "astar-orca")
+PER_MEMBER_UP_TO = 1000  # followers: the largest crowd a member-by-member controller runs
 WARM_STEPS = 3
-STEPS = 20
+STEPS = 120  # timed steps (2 s of simulated time at 60 Hz)
 PACKING = 0.5  # share of the crowd's disc its members' discs cover
 RADIUS = 0.5  # units: a member's
-# The crowd targets: (followers, controller, the figure, its bound, what it says).
-TARGETS = ((1000, "pf", "ratio", 3.0, "a whole step at most 3x the bare space.step"),)
+BOIDS = 90  # the boid target's flock
+FOLLOW_DISTANCE = 2.0  # units: the members'
+GATHERED = 0.95  # share of the crowd within the packing radius that ends a gathering
+GATHER_LIMIT_S = 150.0  # s of simulated time a gathering may take at most
+GATHER_CHECK_EVERY = 30  # steps between looks at whether the crowd has gathered
+# The ratio targets: (followers, controller, the bound, what it says).
+RATIO_TARGET = (1000, "pf", 3.0, "a whole step at most 3x the bare space.step")
+RATE_TARGET = (10000, 30.0, "at least 30 steps a second including physics")
+BOID_TARGET = (
+    10.0,
+    f"one follower with {BOIDS} boids, a whole step at most 10x the bare space.step",
+)
 
 
-def crowd_world(n: int) -> Scenario:
-    """The bench's world for a crowd of n (module docstring)."""
+def crowd_world(n: int, boids: int | None = None) -> Scenario:
+    """The bench's world for a crowd of n (module docstring); `boids` sets the flock."""
     spread = math.sqrt(n * RADIUS * RADIUS / PACKING)  # units: the crowd's disc
     side = max(40.0, 4.0 * spread + 20.0)
     half = side / 2.0
@@ -49,7 +70,7 @@ def crowd_world(n: int) -> Scenario:
                 "count": n,
                 "region": {"center": [spread + 2.0, half], "radius": spread},
                 "radius": RADIUS,
-                "follow_distance": 2.0,
+                "follow_distance": FOLLOW_DISTANCE,
             }
         ],
         "walls": [
@@ -57,6 +78,8 @@ def crowd_world(n: int) -> Scenario:
             _wall(half, side - (half - door / 2.0) / 2.0, half - door / 2.0),
         ],
     }
+    if boids is not None:
+        raw["flock"] = {"count": boids}
     return parse_scenario(raw, f"crowd-{n}")
 
 
@@ -65,30 +88,25 @@ def _wall(x: float, y: float, height: float) -> dict[str, Any]:
     return {"box": {"center": [x, y], "size": [1.0, height]}}
 
 
-def crowd_row(n: int, controller: str, steps: int = STEPS) -> dict[str, Any]:
-    """One size and controller's figures (module docstring)."""
-    scenario = crowd_world(n)
+def timed_row(scenario: Scenario, controller: str, steps: int = STEPS) -> dict[str, Any]:
+    """One world and controller's figures (module docstring)."""
     t0 = time.perf_counter()
     episode = Episode.start(scenario, controller)
     setup = time.perf_counter() - t0
     for _ in range(WARM_STEPS):
         episode.step()
+    world = episode.world
     clock = time.perf_counter
-    times = []
+    times, physics = [], []
     for _ in range(steps):
+        inside = world.physics_s
         t0 = clock()
         episode.step()
         times.append(clock() - t0)
-    world = World(scenario)
-    bare = []
-    for _ in range(steps):
-        t0 = clock()
-        for _ in range(world.substeps):
-            world.bare_substep()
-        bare.append(clock() - t0)
-    step, base = statistics.median(times), statistics.median(bare)
+        physics.append(world.physics_s - inside)
+    step, base = statistics.median(times), statistics.median(physics)
     return {
-        "followers": n,
+        "followers": len(scenario.followers),
         "controller": controller,
         "step_ms": step * 1e3,
         "steps_per_second": 1.0 / step,
@@ -96,6 +114,49 @@ def crowd_row(n: int, controller: str, steps: int = STEPS) -> dict[str, Any]:
         "ratio": step / base,
         "setup_s": setup,
     }
+
+
+def gathering_row(n: int, controller: str, limit_s: float = GATHER_LIMIT_S) -> dict[str, Any]:
+    """A whole gathering of the crowd world of n: stepped until GATHERED of the crowd is
+    within the packing radius of the player (RADIUS * sqrt(n / PACKING), plus the
+    follow distance) or `limit_s` simulated seconds have passed, every step timed with
+    the `space.step` inside it. Its figures: the time gathered (None if not), the
+    median step and `space.step`, their ratio, and the whole run's time over its
+    `space.step` time."""
+    scenario = crowd_world(n)
+    episode = Episode.start(scenario, controller)
+    world = episode.world
+    packing = RADIUS * math.sqrt(n / PACKING) + FOLLOW_DISTANCE  # units
+    clock = time.perf_counter
+    times, physics = [], []
+    gathered = None
+    while world.t < limit_s:
+        inside = world.physics_s
+        t0 = clock()
+        episode.step()
+        times.append(clock() - t0)
+        physics.append(world.physics_s - inside)
+        if world.steps % GATHER_CHECK_EVERY == 0:
+            gap = world.positions_array() - np.array(world.player_position)
+            if float(np.mean(np.hypot(gap[:, 0], gap[:, 1]) <= packing)) >= GATHERED:
+                gathered = world.t
+                break
+    step, base = statistics.median(times), statistics.median(physics)
+    return {
+        "followers": n,
+        "controller": controller,
+        "gathered_s": gathered,
+        "steps": len(times),
+        "step_ms": step * 1e3,
+        "bare_step_ms": base * 1e3,
+        "ratio": step / base,
+        "whole_ratio": sum(times) / sum(physics),
+    }
+
+
+def crowd_row(n: int, controller: str, steps: int = STEPS) -> dict[str, Any]:
+    """`timed_row` of the crowd world of n."""
+    return timed_row(crowd_world(n), controller, steps)
 
 
 def exponent(rows: Sequence[dict[str, Any]]) -> float | None:
@@ -111,31 +172,113 @@ def exponent(rows: Sequence[dict[str, Any]]) -> float | None:
     )
 
 
+def runs(n: int, controller: str) -> bool:
+    """Whether the bench runs `controller` at n followers (PER_MEMBER_UP_TO)."""
+    return controller in BATCHED or n <= PER_MEMBER_UP_TO
+
+
 def crowd_lines(
-    sizes: Sequence[int] = SIZES, controllers: Sequence[str] = CONTROLLERS
+    sizes: Sequence[int] = SIZES,
+    controllers: Sequence[str] = CONTROLLERS,
+    steps: int = STEPS,
+    out: Path | None = None,
 ) -> Iterator[str]:
-    """The table, each controller's scaling exponent and the targets, line by line."""
-    rows = [crowd_row(n, c) for c in controllers for n in sizes]
-    yield (
-        "| followers | controller | step median (ms) | steps a second | bare step median (ms) "
-        "| step / bare | set-up (s) |"
-    )
-    yield "|---" * 7 + "|"
+    """The table, each controller's scaling exponent and the targets, line by line;
+    with `out`, the table is written to out/crowd.md and the plot to out/crowd.png."""
+    rows = [crowd_row(n, c, steps) for c in controllers for n in sizes if runs(n, c)]
+    lines = [
+        "| followers | controller | step median (ms) | steps a second "
+        "| space.step median (ms) | step / space.step | set-up (s) |",
+        "|---" * 7 + "|",
+    ]
     for r in rows:
-        yield (
+        lines.append(
             f"| {r['followers']} | {r['controller']} | {r['step_ms']:.2f} "
             f"| {r['steps_per_second']:.0f} | {r['bare_step_ms']:.3f} | {r['ratio']:.1f}x "
             f"| {r['setup_s']:.2f} |"
         )
+    yield from lines
     yield ""
+    skipped = [f"{c} at {n}" for c in controllers for n in sizes if not runs(n, c)]
+    if skipped:
+        yield (
+            f"not run (member-by-member controllers beyond {PER_MEMBER_UP_TO} followers): "
+            + ", ".join(skipped)
+        )
     for c in controllers:
         slope = exponent([r for r in rows if r["controller"] == c])
         if slope is not None:
             yield f"scaling exponent, {c}: {slope:.2f} (step time ~ followers^{slope:.2f})"
-    for n, controller, figure, bound, what in TARGETS:
-        row = next((r for r in rows if r["followers"] == n and r["controller"] == controller), None)
-        if row is None:
-            yield f"target {n} {controller}, {what}: not measured"
-            continue
-        verdict = "met" if row[figure] <= bound else "not met"
-        yield f"target {n} {controller}, {what}: {verdict} ({row[figure]:.1f}x)"
+    yield from _targets(rows, steps)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "crowd.md").write_text("\n".join(lines) + "\n")
+        _plot(rows, out / "crowd.png")
+        yield f"wrote {out / 'crowd.md'} and {out / 'crowd.png'}"
+
+
+def _targets(rows: Sequence[dict[str, Any]], steps: int) -> Iterator[str]:
+    """Each target, met or not, with its figure."""
+    n, controller, bound, what = RATIO_TARGET
+    row = next((r for r in rows if r["followers"] == n and r["controller"] == controller), None)
+    if row is None:
+        yield f"target {n} {controller}, {what}: not measured"
+    else:
+        whole = gathering_row(n, controller)
+        verdict = "met" if whole["ratio"] <= bound else "not met"
+        when = (
+            f"gathered at {whole['gathered_s']:.1f} s"
+            if whole["gathered_s"] is not None
+            else f"not gathered in {GATHER_LIMIT_S:.0f} s"
+        )
+        yield (
+            f"target {n} {controller}, {what}, over a whole gathering ({when}, "
+            f"{whole['steps']} steps): {verdict} (median step {whole['step_ms']:.2f} ms, "
+            f"space.step {whole['bare_step_ms']:.2f} ms: {whole['ratio']:.1f}x; the whole "
+            f"run's time over its space.step time {whole['whole_ratio']:.1f}x; the table's "
+            f"first {steps} steps {row['ratio']:.1f}x)"
+        )
+    n, rate, what = RATE_TARGET
+    big = [r for r in rows if r["followers"] == n]
+    if not big:
+        yield f"target {n} followers, {what}: not measured"
+    for r in big:
+        verdict = "met" if r["steps_per_second"] >= rate else "not met"
+        share = r["bare_step_ms"] / r["step_ms"]
+        yield (
+            f"target {n} {r['controller']}, {what}: {verdict} ({r['steps_per_second']:.1f} "
+            f"steps a second; space.step {share:.0%} of the step, "
+            f"the rest {r['step_ms'] - r['bare_step_ms']:.1f} ms)"
+        )
+    bound, what = BOID_TARGET
+    boid = timed_row(crowd_world(1, boids=BOIDS), "pf", steps)
+    verdict = "met" if boid["ratio"] <= bound else "not met"
+    yield f"target {what}: {verdict} ({boid['ratio']:.1f}x; {boid['step_ms']:.3f} ms a step)"
+
+
+def _plot(rows: Sequence[dict[str, Any]], path: Path) -> None:
+    """Step time and space.step time over crowd size, log-log, a line per controller."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100)
+    for controller in dict.fromkeys(r["controller"] for r in rows):
+        mine = [r for r in rows if r["controller"] == controller]
+        ax.plot(
+            [r["followers"] for r in mine], [r["step_ms"] for r in mine], "o-", label=controller
+        )
+    bare = {r["followers"]: r["bare_step_ms"] for r in rows if r["controller"] in BATCHED}
+    if bare:
+        sizes = sorted(bare)
+        ax.plot(sizes, [bare[n] for n in sizes], "k--", label="space.step")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("followers")
+    ax.set_ylabel("ms a step (median)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
