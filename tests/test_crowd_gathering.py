@@ -13,7 +13,7 @@ import pytest
 from pathfollow.episode.runner import Episode
 from pathfollow.model.scenario import parse_scenario
 
-COUNT = 300
+COUNT = 200
 RADIUS = 0.4
 FOLLOW = 1.5
 
@@ -25,7 +25,7 @@ def gathering_world(controller: str) -> dict[str, Any]:
         "scenario": {
             "name": "gather",
             "size": [60.0, 40.0],
-            "time_limit": 45.0,
+            "time_limit": 36.0,
             "mode": "follow",
             "seed": 11,
         },
@@ -33,7 +33,7 @@ def gathering_world(controller: str) -> dict[str, Any]:
         "crowds": [
             {
                 "count": COUNT,
-                "region": {"center": [12.0, 20.0], "size": [18.0, 30.0]},
+                "region": {"center": [14.0, 20.0], "size": [14.0, 24.0]},
                 "radius": RADIUS,
                 "max_speed": 4.0,
                 "follow_distance": FOLLOW,

@@ -185,3 +185,25 @@ def test_a_big_squads_follow_figures_are_the_member_by_member_ones(monkeypatch: 
             if a[key] is not None:
                 assert math.isclose(a[key], b[key], rel_tol=1e-9, abs_tol=1e-12), key
         assert abs(a["sight_share"] - b["sight_share"]) <= 0.05
+
+
+def test_the_batched_step_moves_a_squad_as_the_body_by_body_step(monkeypatch: Any) -> None:
+    """A squad stepped through `pymunk.batch` and the same squad stepped body by body
+    give the same positions, velocities and commands, bit for bit (their contact
+    depths are measured two ways, so those only agree closely)."""
+    from pathfollow.sim import stepping, tunnelling
+
+    scenario = parse_scenario(CROWD, "pressed.toml")
+    _, batched = run_episode(scenario, record_trace=True)
+    monkeypatch.setattr(tunnelling, "SCREEN_FROM", 10**9)
+    monkeypatch.setattr(stepping, "SCREEN_FROM", 10**9)
+    from pathfollow.sim import world as world_module
+
+    monkeypatch.setattr(world_module, "SCREEN_FROM", 10**9)
+    _, each = run_episode(scenario, record_trace=True)
+    depth = [k for k, name in enumerate(batched.columns) if name.startswith("penetration")]
+    for a, b in zip(batched.rows, each.rows, strict=True):
+        assert [v for k, v in enumerate(a) if k not in depth] == [
+            v for k, v in enumerate(b) if k not in depth
+        ]
+        assert all(abs(a[k] - b[k]) < 1e-9 for k in depth)

@@ -25,7 +25,7 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent.parent  # pathfollow/
 # Every package directory with a module that defines a `cache=True` kernel (a test
 # holds this list to the sources).
-KERNEL_DIRS = ("nav", "agents", "agents/controllers")
+KERNEL_DIRS = ("nav", "agents", "agents/controllers", "episode")
 
 
 @dataclass(frozen=True)

@@ -35,15 +35,24 @@ from pathfollow.model.scenario import Scenario
 from pathfollow.model.substeps import substeps_for
 from pathfollow.nav.neighbours import deepest_overlap_in_step
 from pathfollow.sim.categories import SOLID_FILTER, SOLID_STRUCT
-from pathfollow.sim.chipmunk import SpaceQueries, set_position, set_velocity
+from pathfollow.sim.chipmunk import (
+    SpaceQueries,
+    body_handle,
+    get_position,
+    get_velocity,
+    set_force,
+    set_position,
+    set_velocity,
+)
 from pathfollow.sim.contacts import ContactLog
 from pathfollow.sim.scripted import ScriptedMotion
-from pathfollow.sim.tunnelling import TunnelScreen, tunnelled
+from pathfollow.sim.tunnelling import SCREEN_FROM, TunnelScreen, tunnelled
 
 _POSITION = batch.BodyFields.POSITION
 _VELOCITY = batch.BodyFields.VELOCITY
 _FORCE = batch.BodyFields.FORCE
 _STATE = _POSITION | _VELOCITY
+BATCH_FROM = SCREEN_FROM  # squad size from which bodies are read and written in batches
 
 
 class BodyTable:
@@ -107,7 +116,9 @@ class Stepper:
     __slots__ = (
         "_contacts",
         "_fastest_obstacle",
+        "_gain_list",
         "_gains",
+        "_handles",
         "_motion",
         "_poses",
         "_queries",
@@ -149,8 +160,11 @@ class Stepper:
         inv_h = 1.0 / self.h  # 1/s
         # mass / h per follower, 1/s: the force per unit velocity error
         self._gains = np.array([[body.mass * inv_h] for body in followers], dtype=np.float64)
+        self._gain_list = [body.mass * inv_h for body in followers]
         self._radii = np.array([f.radius for f in scenario.followers], dtype=np.float64)
         self._screen = TunnelScreen.for_squad(scenario)
+        # A small squad's bodies, stepped one by one (`_step_each`); None: batched.
+        self._handles = [body_handle(body) for body in followers] if self._screen is None else None
         # units/s: the fastest moving obstacle's speed (the depth screen's slack)
         self._fastest_obstacle = max((ob.speed for ob in scenario.level.obstacles), default=0.0)
         # Each follower's position (units) and velocity (units/s) at the last step's end.
@@ -188,7 +202,12 @@ class Stepper:
 
     def step(self, velocities: np.ndarray) -> None:
         """Advance by one dt with follower i commanded to velocities[i] (units/s, an
-        (n, 2) array, finite and within its max_speed: `World.step_squad` checks them)."""
+        (n, 2) array, finite and within its max_speed: `World.step_squad` checks them).
+        A squad below BATCH_FROM is stepped body by body (`_step_each`), a bigger one
+        through `BodyTable`: the same arithmetic, the same bits."""
+        if self._handles is not None:
+            self._step_each(velocities)
+            return
         self._contacts.start_step()
         dt = self.dt
         t0 = self.steps * dt
@@ -234,6 +253,55 @@ class Stepper:
             self._measure_wall_depths(hops)
         self.step_follower_overlap = deepest_overlap_in_step(hops, self._radii)
         self._judge_tunnelling(hops)
+        self.steps += 1
+        motion.end_step(samples, player_next)
+
+    def _step_each(self, velocities: np.ndarray) -> None:
+        """`step` for a small squad: each body's state read and its force set by a
+        direct Chipmunk call (chipmunk.py), which for a few bodies costs less than the
+        batch's arrays."""
+        handles = self._handles
+        assert handles is not None
+        self._contacts.start_step()
+        dt, h = self.dt, self.h
+        t0 = self.steps * dt
+        motion = self._motion
+        kinematic_v = motion.kinematic_velocity
+        turning, samples, player_next = motion.begin_step((self.steps + 1) * dt)
+        hops: list[list[tuple[float, float]]] = [[(x, y)] for x, y in self.positions.tolist()]
+        driven = list(zip(handles, velocities.tolist(), self._gain_list, hops, strict=True))
+        for k in range(self.substeps):
+            for script, ob_handle, slot in turning:
+                ts = t0 + k * h
+                xa, ya, _, _, _ = script.sample(ts)
+                xb, yb, _, _, _ = script.sample(ts + h)
+                set_position(ob_handle, (xa, ya))
+                scripted = ((xb - xa) / h, (yb - ya) / h)
+                set_velocity(ob_handle, scripted)
+                kinematic_v[slot] = scripted
+            for handle, (vx, vy), gain, _ in driven:  # the force of `step`, body by body
+                v = get_velocity(handle)
+                set_force(handle, ((vx - v.x) * gain, (vy - v.y) * gain))
+            self._physics_step(h)
+            for handle, _, _, trail in driven:
+                p = get_position(handle)
+                trail.append((p.x, p.y))
+        ends, speeds = [], []
+        each = self.step_tunnelled_each
+        for i, (handle, trail) in enumerate(zip(handles, hops, strict=True)):
+            v = get_velocity(handle)
+            ends.append(trail[-1])
+            speeds.append((v.x, v.y))
+            each[i] = tunnelled(self._queries, trail)
+        self.positions = np.array(ends, dtype=np.float64).reshape(-1, 2)
+        self.velocities = np.array(speeds, dtype=np.float64).reshape(-1, 2)
+        self._poses = None
+        self.step_follower_overlap = (
+            deepest_overlap_in_step(np.array(hops).transpose(1, 0, 2), self._radii)
+            if len(hops) > 1
+            else 0.0
+        )
+        self.step_tunnelled = any(each)
         self.steps += 1
         motion.end_step(samples, player_next)
 

@@ -204,6 +204,10 @@ class World:
         """Every follower's command as an (n, 2) float array, each clipped to its
         follower's max_speed as `checked_command` clips it (the same arithmetic, done
         for the whole squad at once); CommandError names the first bad one."""
+        if len(self.max_speeds) < SCREEN_FROM:  # a few: one by one costs less
+            return np.array(
+                [self.checked_command(i, c) for i, c in enumerate(commands)], dtype=np.float64
+            ).reshape(-1, 2)
         try:
             array = np.array(commands, dtype=np.float64)
         except (TypeError, ValueError):
