@@ -50,41 +50,10 @@ def _grid(points: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray, floa
     return order, starts, x0, y0, nx, ny
 
 
-@numba.njit(cache=True)
-def _deepest_overlap(points: np.ndarray, radii: np.ndarray, cell: float) -> float:
-    n = points.shape[0]
-    if n < 2:
-        return 0.0
-    order, starts, x0, y0, nx, ny = _grid(points, cell)
-    deepest = 0.0
-    for i in range(n):
-        xi, yi = points[i, 0], points[i, 1]
-        ci = int((xi - x0) / cell)
-        cj = int((yi - y0) / cell)
-        for gj in range(max(cj - 1, 0), min(cj + 2, ny)):
-            for gi in range(max(ci - 1, 0), min(ci + 2, nx)):
-                c = gi + nx * gj
-                for k in range(starts[c], starts[c + 1]):
-                    j = order[k]
-                    if j <= i:
-                        continue
-                    dx = points[j, 0] - xi
-                    dy = points[j, 1] - yi
-                    depth = radii[i] + radii[j] - math.sqrt(dx * dx + dy * dy)
-                    if depth > deepest:
-                        deepest = depth
-    return deepest
-
-
 def deepest_overlap(points: np.ndarray, radii: np.ndarray) -> float:
     """Units: the most any two discs (centres `points` (n, 2), `radii` (n,)) overlap,
     0.0 when none do: the sum of their radii less their centres' distance."""
-    if len(points) < 2:
-        return 0.0
-    if not np.isfinite(points).all():
-        return math.inf  # a body lost to the physics overlaps beyond measure
-    cell = max(2.0 * float(radii.max()), 1e-9)
-    return float(_deepest_overlap(np.ascontiguousarray(points), radii, cell))
+    return deepest_overlap_in_step(np.stack([points, points]), radii)
 
 
 @numba.njit(cache=True, parallel=True)

@@ -226,14 +226,7 @@ class Stepper:
         hops[0] = self.positions
         velocity = self.velocities  # the followers', (n, 2) units/s, as the last step left them
         for k in range(self.substeps):
-            for script, ob_handle, slot in turning:
-                ts = t0 + k * h
-                xa, ya, _, _, _ = script.sample(ts)
-                xb, yb, _, _, _ = script.sample(ts + h)
-                set_position(ob_handle, (xa, ya))
-                scripted = ((xb - xa) / h, (yb - ya) / h)
-                set_velocity(ob_handle, scripted)
-                kinematic_v[slot] = scripted
+            _drive_turning(turning, kinematic_v, t0 + k * h, h)
             # A force that brings the velocity to the command during this substep's
             # velocity integration, which pymunk runs before the contact solver: the
             # solver then removes any component into a wall. Setting body.velocity
@@ -271,14 +264,7 @@ class Stepper:
         hops: list[list[tuple[float, float]]] = [[(x, y)] for x, y in self.positions.tolist()]
         driven = list(zip(handles, velocities.tolist(), self._gain_list, hops, strict=True))
         for k in range(self.substeps):
-            for script, ob_handle, slot in turning:
-                ts = t0 + k * h
-                xa, ya, _, _, _ = script.sample(ts)
-                xb, yb, _, _, _ = script.sample(ts + h)
-                set_position(ob_handle, (xa, ya))
-                scripted = ((xb - xa) / h, (yb - ya) / h)
-                set_velocity(ob_handle, scripted)
-                kinematic_v[slot] = scripted
+            _drive_turning(turning, kinematic_v, t0 + k * h, h)
             for handle, (vx, vy), gain, _ in driven:  # the force of `step`, body by body
                 v = get_velocity(handle)
                 set_force(handle, ((vx - v.x) * gain, (vy - v.y) * gain))
@@ -379,3 +365,16 @@ class Stepper:
         t0 = perf_counter()
         self._space.step(h)  # the only call of space.step in the project
         self.physics_s += perf_counter() - t0
+
+
+def _drive_turning(turning: Any, kinematic_v: Any, ts: float, h: float) -> None:
+    """Set each obstacle that turns within the step (`turning`: script, body handle,
+    slot) to its script's position at `ts` and the velocity that takes it to the
+    script's position at `ts + h` (s) in the substep."""
+    for script, ob_handle, slot in turning:
+        xa, ya, _, _, _ = script.sample(ts)
+        xb, yb, _, _, _ = script.sample(ts + h)
+        set_position(ob_handle, (xa, ya))
+        scripted = ((xb - xa) / h, (yb - ya) / h)
+        set_velocity(ob_handle, scripted)
+        kinematic_v[slot] = scripted
