@@ -60,6 +60,7 @@ import numba
 import numpy as np
 
 from pathfollow.model.scenario import Scenario
+from pathfollow.model.types import Follower
 from pathfollow.nav.level_change import LevelChange
 from pathfollow.nav.navfield import NavigationField
 from pathfollow.nav.neighbours import nearest_neighbours
@@ -490,10 +491,6 @@ class CrowdBrain:
         taken, and `_basin` runs over the rest of the window round the target."""
         field = self.field
         nx, ny, cell = field.nx, field.ny, field.cell
-        if len(self.basin) != nx * ny:
-            self.basin = np.full(nx * ny, math.inf)
-            self.basin_next = np.arange(nx * ny, dtype=np.int64)
-            self._taken = np.zeros(nx * ny, dtype=np.bool_)
         velocities = np.asarray(view.velocities, dtype=np.float64)
         settled = np.hypot(velocities[:, 0], velocities[:, 1]) < REST_SPEED
         _occupied(pos, self.radius, settled, nx, ny, cell, self._taken)
@@ -519,7 +516,7 @@ class CrowdBrain:
         due = np.flatnonzero(self.review_at <= view.t)
         if len(due):
             self.review_at[due] += REVIEW_S
-        if view.t >= self._basin_at + REVIEW_S or len(self.basin) != nx * ny:
+        if view.t >= self._basin_at + REVIEW_S:
             self._gathering_field(pos, view, target)
         if self.boids and len(view.boids) and len(due):
             boids = np.ascontiguousarray(view.boids, dtype=np.float64)
@@ -540,12 +537,9 @@ class CrowdBrain:
         return out
 
 
-def _stopping_distance(scenario: Scenario, follower: object) -> float:
+def _stopping_distance(scenario: Scenario, follower: Follower) -> float:
     """Units from the target's centre at which a member stops: its follow distance in
     follow mode (`keep_distance`), else touching the target's disc."""
-    from pathfollow.model.types import Follower
-
-    assert isinstance(follower, Follower)
     touching = follower.radius + scenario.player.radius + GAP_KEPT
     if scenario.mode == "follow":
         return max(follower.keep_distance, touching)

@@ -23,19 +23,11 @@ import numba
 import numpy as np
 
 from pathfollow.nav.distance_field import DistanceField
+from pathfollow.nav.wall_bounds import distance_bounds
 
 CLEAR, BLOCKED, UNDECIDED = 1, 0, -1
 EPSILON = 1e-6  # units: a lower bound this small is no step
 MAX_MARCHES = 256  # steps along one segment before it is left undecided
-
-
-@numba.njit(cache=True, inline="always")
-def _bounds(values: np.ndarray, cell: float, x: float, y: float) -> tuple[float, float]:
-    ny, nx = values.shape
-    i = min(max(math.floor(x / cell + 0.5), 0), nx - 1)
-    j = min(max(math.floor(y / cell + 0.5), 0), ny - 1)
-    off = math.hypot(x - i * cell, y - j * cell)
-    return values[j, i] - off, values[j, i] + off
 
 
 @numba.njit(cache=True, parallel=True)
@@ -63,7 +55,7 @@ def _screen(
         tube = math.inf  # the least bound marched by: the segment's clear tube
         for _ in range(MAX_MARCHES):
             x, y = ax + t * ux, ay + t * uy
-            low, _ = _bounds(clear_values, cell, x, y)
+            low, _ = distance_bounds(clear_values, cell, x, y)
             if low > EPSILON:
                 # Half the bound a step: every point of the stretch keeps half the bound
                 # of clearance, which makes the stretch's tube.
@@ -80,7 +72,7 @@ def _screen(
             # nothing is proved about the stretch walked: undecided).
             while t < length:
                 x, y = ax + t * ux, ay + t * uy
-                _, high = _bounds(blocked_values, cell, x, y)
+                _, high = distance_bounds(blocked_values, cell, x, y)
                 if high < 0.0:
                     # Blocked; walk on through the wall for its deepest point, whose
                     # depth is the verdict's margin.
@@ -89,10 +81,10 @@ def _screen(
                     while t < length and high < 0.0:
                         deepest = max(deepest, -high)
                         t += 0.5 * cell
-                        _, high = _bounds(blocked_values, cell, ax + t * ux, ay + t * uy)
+                        _, high = distance_bounds(blocked_values, cell, ax + t * ux, ay + t * uy)
                     margins[k] = deepest
                     break
-                low, _ = _bounds(clear_values, cell, x, y)
+                low, _ = distance_bounds(clear_values, cell, x, y)
                 if low > cell:
                     break
                 t += 0.5 * cell

@@ -1,8 +1,9 @@
 """Lower bounds on the distance to the walls, many points at a time, from the wall
 distance field (nav/distance_field.py): exact at the field's nodes, and a distance is
 1-Lipschitz, so the nearest node's value less the way to it bounds the distance from
-below anywhere. The big squad's audits (sim/tunnelling.py) use them to leave out the
-followers nowhere near a wall."""
+below anywhere, and plus the way to it from above. The big squad's audits
+(sim/tunnelling.py) use them to leave out the followers nowhere near a wall, and the
+segment screen (nav/segment_screen.py) to march along lines of sight."""
 
 from __future__ import annotations
 
@@ -13,15 +14,23 @@ import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
+def distance_bounds(values: np.ndarray, cell: float, x: float, y: float) -> tuple[float, float]:
+    """Units: bounds from below and above on the signed distance from the finite point
+    (x, y) to the nearest wall: the nearest node's value less and plus the way to it."""
+    ny, nx = values.shape
+    i = min(max(math.floor(x / cell + 0.5), 0), nx - 1)
+    j = min(max(math.floor(y / cell + 0.5), 0), ny - 1)
+    off = math.hypot(x - i * cell, y - j * cell)
+    return values[j, i] - off, values[j, i] + off
+
+
+@numba.njit(cache=True, inline="always")
 def lower_bound(values: np.ndarray, cell: float, x: float, y: float) -> float:
     """Units: at most the distance from (x, y) to the nearest wall (-inf for NaN)."""
     if not (math.isfinite(x) and math.isfinite(y)):
         return -math.inf
-    ny, nx = values.shape
-    i = min(max(math.floor(x / cell + 0.5), 0), nx - 1)
-    j = min(max(math.floor(y / cell + 0.5), 0), ny - 1)
-    bound: float = values[j, i] - math.hypot(x - i * cell, y - j * cell)
-    return bound
+    low: float = distance_bounds(values, cell, x, y)[0]
+    return low
 
 
 @numba.njit(cache=True)

@@ -168,10 +168,9 @@ class Stepper:
         # units/s: the fastest moving obstacle's speed (the depth screen's slack)
         self._fastest_obstacle = max((ob.speed for ob in scenario.level.obstacles), default=0.0)
         # Each follower's position (units) and velocity (units/s) at the last step's end.
-        self.positions = np.array([f.position for f in scenario.followers], dtype=np.float64)
+        starts = [f.position for f in scenario.followers]
+        self.positions = np.array(starts, dtype=np.float64).reshape(-1, 2)
         self.velocities = np.zeros_like(self.positions)
-        self.positions = self.positions.reshape(-1, 2)
-        self.velocities = self.velocities.reshape(-1, 2)
         self._poses: list[tuple[Vec, Vec]] | None = None
         self.step_tunnelled = False
         self.step_tunnelled_each = [False] * len(followers)
@@ -344,14 +343,10 @@ class Stepper:
         `hops` (substeps + 1, n, 2): the exact test (tunnelling.py) for every follower
         the screen cannot clear."""
         each = self.step_tunnelled_each
-        suspects = range(len(each)) if self._screen is None else None
-        if suspects is None:
-            assert self._screen is not None
-            for i in range(len(each)):
-                each[i] = False
-            suspects = self._screen.suspects(hops, self._motion.obstacle_samples).tolist()
+        assert self._screen is not None  # the batched step's squads have one
+        each[:] = [False] * len(each)
         queries = self._queries
-        for i in suspects:
+        for i in self._screen.suspects(hops, self._motion.obstacle_samples).tolist():
             each[i] = tunnelled(queries, [(x, y) for x, y in hops[:, i].tolist()])
         self.step_tunnelled = any(each)
 

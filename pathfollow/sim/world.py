@@ -29,6 +29,7 @@ not part of the physics: the episode steps it beside the world
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -204,14 +205,10 @@ class World:
         """Every follower's command as an (n, 2) float array, each clipped to its
         follower's max_speed as `checked_command` clips it (the same arithmetic, done
         for the whole squad at once); CommandError names the first bad one."""
-        if len(self.max_speeds) < SCREEN_FROM:  # a few: one by one costs less
-            return np.array(
-                [self.checked_command(i, c) for i, c in enumerate(commands)], dtype=np.float64
-            ).reshape(-1, 2)
-        try:
-            array = np.array(commands, dtype=np.float64)
-        except (TypeError, ValueError):
-            array = None
+        array = None
+        if len(self.max_speeds) >= SCREEN_FROM:  # a few: one by one costs less
+            with contextlib.suppress(TypeError, ValueError):  # malformed: one by one says how
+                array = np.array(commands, dtype=np.float64)
         if array is None or array.shape != (len(self.max_speeds), 2):
             return np.array(
                 [self.checked_command(i, c) for i, c in enumerate(commands)], dtype=np.float64

@@ -88,6 +88,16 @@ def _wall(x: float, y: float, height: float) -> dict[str, Any]:
     return {"box": {"center": [x, y], "size": [1.0, height]}}
 
 
+def _timed_step(episode: Episode, times: list[float], physics: list[float]) -> None:
+    """Step `episode` once; add the step's wall time (s) to `times` and the part of it
+    spent inside `space.step` to `physics`."""
+    inside = episode.world.physics_s
+    t0 = time.perf_counter()
+    episode.step()
+    times.append(time.perf_counter() - t0)
+    physics.append(episode.world.physics_s - inside)
+
+
 def timed_row(scenario: Scenario, controller: str, steps: int = STEPS) -> dict[str, Any]:
     """One world and controller's figures (module docstring)."""
     t0 = time.perf_counter()
@@ -95,15 +105,10 @@ def timed_row(scenario: Scenario, controller: str, steps: int = STEPS) -> dict[s
     setup = time.perf_counter() - t0
     for _ in range(WARM_STEPS):
         episode.step()
-    world = episode.world
-    clock = time.perf_counter
-    times, physics = [], []
+    times: list[float] = []
+    physics: list[float] = []
     for _ in range(steps):
-        inside = world.physics_s
-        t0 = clock()
-        episode.step()
-        times.append(clock() - t0)
-        physics.append(world.physics_s - inside)
+        _timed_step(episode, times, physics)
     step, base = statistics.median(times), statistics.median(physics)
     return {
         "followers": len(scenario.followers),
@@ -127,15 +132,11 @@ def gathering_row(n: int, controller: str, limit_s: float = GATHER_LIMIT_S) -> d
     episode = Episode.start(scenario, controller)
     world = episode.world
     packing = RADIUS * math.sqrt(n / PACKING) + FOLLOW_DISTANCE  # units
-    clock = time.perf_counter
-    times, physics = [], []
+    times: list[float] = []
+    physics: list[float] = []
     gathered = None
     while world.t < limit_s:
-        inside = world.physics_s
-        t0 = clock()
-        episode.step()
-        times.append(clock() - t0)
-        physics.append(world.physics_s - inside)
+        _timed_step(episode, times, physics)
         if world.steps % GATHER_CHECK_EVERY == 0:
             gap = world.positions_array() - np.array(world.player_position)
             if float(np.mean(np.hypot(gap[:, 0], gap[:, 1]) <= packing)) >= GATHERED:
