@@ -158,3 +158,11 @@ def test_a_crowd_trace_is_written_as_a_numpy_archive_with_the_csv_values(
     assert archive["columns"].tolist() == rows[0]
     assert archive["trace"].tolist() == [[float(v) for v in row] for row in rows[1:]]
     assert npz.stat().st_size < text.stat().st_size
+
+
+def test_a_squad_label_writes_a_run_of_alike_controllers_once() -> None:
+    from pathfollow.model.controller_names import squad_label
+
+    assert squad_label(["pf", "pf"]) == "pf"
+    assert squad_label(["pf", "astar", "dpc"]) == "pf+astar+dpc"
+    assert squad_label(["astar"] + ["flowfield"] * 60 + ["pf", "pf"]) == "astar+flowfield*60+pf*2"

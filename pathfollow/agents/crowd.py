@@ -13,15 +13,17 @@ systems do (Detour's crowd, RVO2, flow-field tiles):
   nav/neighbours.py;
 - one gathering field round the target, made every REVIEW_S (`_basin`): over the free
   cells of a window round the target that no member at rest stands on, the least of
-  GATHER_WEIGHT times a cell's own distance from the target and the way to a cell of
-  less (a multi-source Dijkstra: Brian Walker's "Dijkstra maps", RogueBasin, 2010). Its
-  downhill way takes a member round the members already standing to the free ground
-  nearest the target, so the crowd packs round the target from the inside out, on
-  every side, instead of piling up on the side it came from;
+  GATHER_WEIGHT times a cell's own cost-to-go to the target (round the walls) and the
+  way to a cell of less (a multi-source Dijkstra: Brian Walker's "Dijkstra maps",
+  RogueBasin, 2010). Its downhill way takes a member round the members already
+  standing to the free ground nearest the target, so the crowd packs round the
+  target from the inside out, on every side, instead of piling up on the side it
+  came from;
 - its own steering, in one compiled pass over all members (`_steer`):
   1. where to go: inside the gathering field, down it (a member whose cell is taken
-     moves to a free cell near it that is MOVE_GAIN nearer the target, else stands;
-     one on a cell where walking on does not pay has arrived and stands); outside,
+     moves to a free cell near it that is MOVE_GAIN nearer the target; one where
+     walking on does not pay stands, if the way on is taken by another member standing
+     there, and has arrived); elsewhere,
      straight at the target where the member's line to it crosses only free cells
      (the line-of-sight pass of Emerson's flow-field tiles, "Crowd Pathfinding and
      Steering Using Flow Field Tiles", Game AI Pro, 2013, chapter 23), else at the
@@ -209,8 +211,9 @@ def _occupied(
     cell: float,
     out: np.ndarray,
 ) -> None:
-    """Mark in `out` the cells whose centres lie within a settled member's disc."""
-    out[:] = False
+    """Write into `out` the member whose settled disc holds each cell's centre (-1:
+    none)."""
+    out[:] = -1
     for i in range(pos.shape[0]):
         if not settled[i]:
             continue
@@ -220,13 +223,14 @@ def _occupied(
         for cj in range(j0, j1):
             for ci in range(i0, i1):
                 if math.hypot((ci + 0.5) * cell - x, (cj + 0.5) * cell - y) < r:
-                    out[cj * nx + ci] = True
+                    out[cj * nx + ci] = i
 
 
 @numba.njit(cache=True)
 def _basin(
     free: np.ndarray,
     occupied: np.ndarray,
+    to_go: np.ndarray,
     nx: int,
     ny: int,
     cell: float,
@@ -239,7 +243,8 @@ def _basin(
 ) -> None:
     """The gathering field round (tx, ty) (module docstring): over the free cells no
     settled member stands on, within `half` units each way, the least of GATHER_WEIGHT
-    times a cell's own distance from the target (no less than `stop`) and its way to
+    times a cell's own cost-to-go to the target (`to_go`, the shared field's: round
+    the walls, so no cell behind a wall looks near; no less than `stop`) and its way to
     a cell of less; `nxt` the neighbour each cell's value comes from (itself for a
     cell where walking on does not pay). A multi-source Dijkstra (Walker's "Dijkstra
     maps"); moves are 8-connected, diagonals only past two free sides."""
@@ -252,9 +257,8 @@ def _basin(
         for ci in range(i0, i1):
             u = cj * nx + ci
             nxt[u] = u
-            if free[u] and not occupied[u]:
-                d = math.hypot((ci + 0.5) * cell - tx, (cj + 0.5) * cell - ty)
-                dist[u] = GATHER_WEIGHT * max(d, stop)
+            if free[u] and not occupied[u] and np.isfinite(to_go[u]):
+                dist[u] = GATHER_WEIGHT * max(to_go[u], stop)
                 heap.append((dist[u], u))
     heapq.heapify(heap)
     diagonal = math.sqrt(2.0) * cell
@@ -299,39 +303,47 @@ def _cut_towards(vx: float, vy: float, ux: float, uy: float, allowed: float) -> 
 def _gathering_step(
     basin: np.ndarray,
     basin_next: np.ndarray,
+    taken_by: np.ndarray,
+    dist: np.ndarray,
+    nxt: np.ndarray,
     nx: int,
     ny: int,
     cell: float,
     x: float,
     y: float,
-    own: float,
+    me: int,
+    stop: float,
 ) -> tuple[int, float, float]:
-    """Where the gathering field sends a member at (x, y) whose own value is `own`:
-    (1, point) to walk to, (0, here) to stand, (-1, ...) outside the field."""
+    """Where the gathering field sends member `me` at (x, y): (1, point) to walk to,
+    (0, here) to stand, (-1, ...) nowhere (its own steering decides). It stands only
+    where the way on towards the target (the shared field's next cell) is taken by
+    another member standing there: a field window's edge, or its own disc, never
+    stops it."""
     u = _cell(x, y, cell, nx, ny)
+    g = _downhill_cell(dist, nxt, nx, ny, u)
+    if g < 0:
+        return -1, x, y
+    ahead = taken_by[nxt[g]]
+    blocked = ahead >= 0 and ahead != me
     if np.isfinite(basin[u]):
         if basin_next[u] == u:
-            return 0, x, y  # walking on does not pay: it has arrived
+            return (0 if blocked else -1), x, y  # walking on does not pay
         for _ in range(LOOK_AHEAD):
             u = basin_next[u]
         return 1, (u % nx + 0.5) * cell, (u // nx + 0.5) * cell
     # Its cell is taken (it stands on it, or touches one who does): a free cell near
-    # it that is worth the move, else it stands.
+    # it that is worth the move, else it stands if the way on is taken.
+    own = GATHER_WEIGHT * max(dist[g], stop)
     ui, uj = u % nx, u // nx
     best, best_value = -1, math.inf
-    found = False
     for j in range(max(uj - 2, 0), min(uj + 3, ny)):
         for i in range(max(ui - 2, 0), min(ui + 3, nx)):
             v = j * nx + i
-            if np.isfinite(basin[v]):
-                found = True
-                if basin[v] < best_value:
-                    best, best_value = v, basin[v]
-    if not found:
-        return -1, x, y
-    if best_value < own - GATHER_WEIGHT * MOVE_GAIN:
+            if basin[v] < best_value:
+                best, best_value = v, basin[v]
+    if best >= 0 and best_value < own - GATHER_WEIGHT * MOVE_GAIN:
         return 1, (best % nx + 0.5) * cell, (best // nx + 0.5) * cell
-    return 0, x, y
+    return (0 if blocked else -1), x, y
 
 
 @numba.njit(cache=True, parallel=True)
@@ -350,6 +362,7 @@ def _steer(
     nxt: np.ndarray,
     basin: np.ndarray,
     basin_next: np.ndarray,
+    taken_by: np.ndarray,
     nx: int,
     ny: int,
     cell: float,
@@ -375,8 +388,8 @@ def _steer(
         gx, gy, room = tx, ty, d - stop[i]
         where = -1
         if not here:
-            where, gx, gy = _gathering_step(basin, basin_next, nx, ny, cell, x, y,
-                                            GATHER_WEIGHT * max(d, stop[i]))  # fmt: skip
+            where, gx, gy = _gathering_step(basin, basin_next, taken_by, dist, nxt, nx, ny,
+                                            cell, x, y, i, stop[i])  # fmt: skip
             here = where == 0
         arrived[i] = here
         if not here:
@@ -479,7 +492,7 @@ class CrowdBrain:
         cells = self.field.nx * self.field.ny
         self.basin = np.full(cells, math.inf)
         self.basin_next = np.arange(cells, dtype=np.int64)
-        self._taken = np.zeros(cells, dtype=np.bool_)
+        self._taken_by = np.full(cells, -1, dtype=np.int64)  # the member standing on each
         self._basin_at = -math.inf  # s: when the field was last made
         self.last = np.zeros((n, 2))  # the last decision's commands, units/s
         # Per cell of the field, whether its centre sees the goal: -1 not yet known (the
@@ -493,8 +506,9 @@ class CrowdBrain:
         nx, ny, cell = field.nx, field.ny, field.cell
         velocities = np.asarray(view.velocities, dtype=np.float64)
         settled = np.hypot(velocities[:, 0], velocities[:, 1]) < REST_SPEED
-        _occupied(pos, self.radius, settled, nx, ny, cell, self._taken)
-        _basin(field.free, self._taken, nx, ny, cell, float(target[0]), float(target[1]),
+        _occupied(pos, self.radius, settled, nx, ny, cell, self._taken_by)
+        tx, ty = float(target[0]), float(target[1])
+        _basin(field.free, self._taken_by >= 0, field.dist, nx, ny, cell, tx, ty,
                self.basin_half, float(self.stop.min()), self.basin, self.basin_next)  # fmt: skip
         self._basin_at = view.t
 
@@ -530,7 +544,7 @@ class CrowdBrain:
                np.asarray(view.target, dtype=np.float64),
                np.asarray(view.target_velocity, dtype=np.float64), self.target_radius,
                neighbours, gaps, free, field.dist, field.next, self.basin, self.basin_next,
-               nx, ny, cell, self._sight, self.waypoint, self.held, obstacles,
+               self._taken_by, nx, ny, cell, self._sight, self.waypoint, self.held, obstacles,
                self.obstacle_radius,
                view.dt, out, arrived)  # fmt: skip
         self.arrived = arrived

@@ -12,6 +12,7 @@ controller").
 from __future__ import annotations
 
 import importlib.util
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -77,5 +78,13 @@ def controller_names_for(
 
 
 def squad_label(names: Sequence[str]) -> str:
-    """One name for a squad's controllers: the name when all agree, else `a+b+c`."""
-    return names[0] if len(set(names)) == 1 else "+".join(names)
+    """One name for a squad's controllers: the name when all agree, else their names in
+    squad order joined by `+`, a run of k alike written `name*k` (`astar+flowfield*60`:
+    a crowd's members do not make it thousands of names long)."""
+    if len(set(names)) == 1:
+        return names[0]
+    parts = []
+    for name, run in itertools.groupby(names):
+        k = len(list(run))
+        parts.append(name if k == 1 else f"{name}*{k}")
+    return "+".join(parts)
